@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(efference VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Eigen is about 3x slower without a real vector ISA; clusters with mixed nodes pick a
+# portable level such as x86-64-v3 instead of native.
+set(EFFERENCE_ISA "native" CACHE STRING "Target ISA passed to -march (native, x86-64-v3, ...)")
+option(EFFERENCE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EFFERENCE_WERROR "Treat warnings as errors" ON)
+
+add_compile_options(-Wall -Wextra -march=${EFFERENCE_ISA})
+if(EFFERENCE_WERROR)
+  add_compile_options(-Werror)
+endif()
+# -O3, never -Ofast: fast-math changes results across builds and produced NaNs in llm.c.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(EFFERENCE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(cmake/Dependencies.cmake)
+include(cmake/Version.cmake)
+
+enable_testing()
+include(GoogleTest)
+include(cmake/Testing.cmake)
+
+# One library target per module; a module joins the build when its folder has a CMakeLists.
+set(EFFERENCE_MODULES core config scene sim render vision data generate nn train attenuate
+    experiment stats report flow)
+foreach(m IN LISTS EFFERENCE_MODULES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
+    add_subdirectory(src/${m})
+  endif()
+endforeach()
+add_subdirectory(src/cli)
+foreach(m IN LISTS EFFERENCE_MODULES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${m}/CMakeLists.txt)
+    add_subdirectory(tests/${m})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/CMakeLists.txt)
+  add_subdirectory(tests/cli)
+endif()

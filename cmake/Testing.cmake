@@ -1,0 +1,16 @@
+# efference_add_test(NAME test_x SOURCES a.cpp b.cpp LIBS efference_x LABELS unit [gradcheck ...])
+# One GoogleTest binary per module; every test case becomes a ctest test carrying the
+# labels. The default run excludes the label "slow" (CI runs that default).
+function(efference_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${T_NAME} PRIVATE
+    EFFERENCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EFFERENCE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    EFFERENCE_BINARY="${CMAKE_BINARY_DIR}/efference")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()

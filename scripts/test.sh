@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs the default test suite: a Release build with
+# -march=${EFFERENCE_ISA:-native}, then the same tests under ASan+UBSan. Long checks carry
+# the ctest label "slow" and run only with EFFERENCE_SLOW=1.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+jobs=$(nproc)
+cmake --preset default -DEFFERENCE_ISA="${EFFERENCE_ISA:-native}" >/dev/null
+cmake --build --preset default -j "$jobs"
+label_args=(-LE "slow|bench")
+[ "${EFFERENCE_SLOW:-0}" = 1 ] && label_args=()
+echo "== tests (Release)"
+(cd build && ctest --output-on-failure -j "$jobs" "${label_args[@]}")
+if [ "${EFFERENCE_SKIP_ASAN:-0}" != 1 ]; then
+  echo "== tests (ASan+UBSan)"
+  cmake --preset asan >/dev/null
+  cmake --build --preset asan -j "$jobs"
+  (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+     ctest --output-on-failure -j "$jobs" -LE "slow|bench|noasan")
+fi

@@ -1,0 +1,130 @@
+#include "cli/args.hpp"
+
+#include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "core/error.hpp"
+
+namespace efference::cli {
+
+ArgParser::ArgParser(std::string usage, std::string description)
+    : usage_(std::move(usage)), description_(std::move(description)) {}
+
+void ArgParser::option(const std::string& name, const std::string& metavar,
+                       const std::string& help, std::optional<std::string> def,
+                       bool repeatable) {
+  opts_.push_back({name, Opt{metavar, help, std::move(def), false, repeatable}});
+}
+
+void ArgParser::flag(const std::string& name, const std::string& help) {
+  opts_.push_back({name, Opt{"", help, std::nullopt, true, false}});
+}
+
+void ArgParser::positional(const std::string& name, const std::string& help, bool required) {
+  pos_.push_back({name, help, required});
+}
+
+std::string ArgParser::help() const {
+  std::string s = "usage: " + usage_ + "\n\n" + description_ + "\n";
+  if (!pos_.empty()) {
+    s += "\narguments:\n";
+    for (const auto& p : pos_) s += "  " + p.name + std::string(p.name.size() < 22 ? 22 - p.name.size() : 1, ' ') + p.help + "\n";
+  }
+  s += "\noptions:\n";
+  for (const auto& [name, o] : opts_) {
+    std::string left = "--" + name + (o.is_flag ? "" : " " + o.metavar);
+    s += "  " + left + std::string(left.size() < 22 ? 22 - left.size() : 1, ' ') + o.help;
+    if (o.def) s += " (default " + *o.def + ")";
+    if (o.repeatable) s += " (repeatable)";
+    s += "\n";
+  }
+  s += "  --help                show this help\n";
+  return s;
+}
+
+bool ArgParser::parse(const Args& args) {
+  std::size_t npos = 0;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(help().c_str(), stdout);
+      return false;
+    }
+    if (a.rfind("--", 0) == 0 && a.size() > 2) {
+      std::string name = a.substr(2), value;
+      bool inline_value = false;
+      if (auto eq = name.find('='); eq != std::string::npos) {
+        value = name.substr(eq + 1);
+        name = name.substr(0, eq);
+        inline_value = true;
+      }
+      const Opt* opt = nullptr;
+      for (const auto& [n, o] : opts_)
+        if (n == name) opt = &o;
+      if (!opt) throw UsageError("unknown option --" + name + " (see --help)");
+      if (opt->is_flag) {
+        if (inline_value) throw UsageError("--" + name + " takes no value");
+        values_[name].push_back("1");
+        continue;
+      }
+      if (!inline_value) {
+        if (i + 1 >= args.size()) throw UsageError("--" + name + " needs a value " + opt->metavar);
+        value = args[++i];
+      }
+      if (!opt->repeatable && values_.count(name))
+        throw UsageError("--" + name + " given twice");
+      values_[name].push_back(value);
+      continue;
+    }
+    if (npos >= pos_.size()) throw UsageError("unexpected argument '" + a + "' (see --help)");
+    values_[pos_[npos++].name].push_back(a);
+  }
+  for (std::size_t k = npos; k < pos_.size(); ++k)
+    if (pos_[k].required) throw UsageError("missing argument " + pos_[k].name + " (see --help)");
+  for (const auto& [n, o] : opts_)
+    if (o.def && !values_.count(n)) values_[n].push_back(*o.def);
+  return true;
+}
+
+bool ArgParser::has(const std::string& name) const { return values_.count(name) > 0; }
+
+std::string ArgParser::get(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) throw UsageError("missing --" + name);
+  return it->second.back();
+}
+
+std::vector<std::string> ArgParser::all(const std::string& name) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? std::vector<std::string>{} : it->second;
+}
+
+long long ArgParser::get_int(const std::string& name, long long lo, long long hi) const {
+  const std::string v = get(name);
+  char* end = nullptr;
+  const long long x = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || x < lo || x > hi)
+    throw UsageError("--" + name + ": expected an integer in [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "], got '" + v + "'");
+  return x;
+}
+
+double ArgParser::get_double(const std::string& name) const {
+  const std::string v = get(name);
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0') throw UsageError("--" + name + ": expected a number, got '" + v + "'");
+  return x;
+}
+
+int apply_threads(const ArgParser& p) {
+  int t = p.has("threads") ? static_cast<int>(p.get_int("threads", 0, 4096)) : 0;
+  if (t == 0) t = omp_get_num_procs();
+  omp_set_num_threads(t);
+  omp_set_dynamic(0);
+  return t;
+}
+
+}  // namespace efference::cli

@@ -1,0 +1,53 @@
+#pragma once
+// A small declarative argument parser: options with help text, --help, and UsageError on
+// anything unknown, so every subcommand behaves the same.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli/command.hpp"
+
+namespace efference::cli {
+
+class ArgParser {
+ public:
+  ArgParser(std::string usage, std::string description);
+  // --name VALUE (repeatable collects all values).
+  void option(const std::string& name, const std::string& metavar, const std::string& help,
+              std::optional<std::string> def = std::nullopt, bool repeatable = false);
+  // --name (boolean).
+  void flag(const std::string& name, const std::string& help);
+  // A positional argument.
+  void positional(const std::string& name, const std::string& help, bool required = true);
+  // Returns false if --help was printed (the caller returns 0).
+  bool parse(const Args& args);
+
+  bool has(const std::string& name) const;
+  std::string get(const std::string& name) const;
+  std::vector<std::string> all(const std::string& name) const;
+  long long get_int(const std::string& name, long long lo, long long hi) const;
+  double get_double(const std::string& name) const;
+  bool flag_set(const std::string& name) const { return has(name); }
+  std::string help() const;
+
+ private:
+  struct Opt {
+    std::string metavar, help;
+    std::optional<std::string> def;
+    bool is_flag = false, repeatable = false;
+  };
+  struct Pos {
+    std::string name, help;
+    bool required;
+  };
+  std::string usage_, description_;
+  std::vector<std::pair<std::string, Opt>> opts_;
+  std::vector<Pos> pos_;
+  std::map<std::string, std::vector<std::string>> values_;
+};
+
+// Common: --threads T (0 = all cores); sets OpenMP and pins OpenCV to one thread.
+int apply_threads(const ArgParser& p);
+
+}  // namespace efference::cli

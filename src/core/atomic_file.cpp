@@ -1,0 +1,80 @@
+#include "core/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace efference {
+namespace fs = std::filesystem;
+
+AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
+  fs::path dir = target_.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw IoError("cannot write " + target_.string() + ": directory " + dir.string() +
+                  " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw IoError("cannot write " + target_.string() + ": directory " + dir.string() +
+                  " is not writable");
+  temp_ = target_;
+  temp_ += ".tmp." + std::to_string(::getpid());
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(temp_, ec);
+  }
+}
+
+void fsync_path(const fs::path& path) {
+  int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw IoError("cannot open " + path.string() + ": " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  ::close(fd);
+  if (rc != 0) throw IoError("fsync failed for " + path.string() + ": " + std::strerror(errno));
+}
+
+void AtomicFile::commit() {
+  fsync_path(temp_);
+  if (::rename(temp_.c_str(), target_.c_str()) != 0)
+    throw IoError("cannot rename " + temp_.string() + " to " + target_.string() + ": " +
+                  std::strerror(errno));
+  committed_ = true;
+  fs::path dir = target_.parent_path();
+  if (dir.empty()) dir = ".";
+  int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+void write_file_atomic(const fs::path& target, std::string_view content) {
+  AtomicFile f(target);
+  {
+    std::ofstream out(f.temp_path(), std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("cannot create " + f.temp_path().string());
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) throw IoError("write failed for " + f.temp_path().string());
+  }
+  f.commit();
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot read " + path.string());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace efference

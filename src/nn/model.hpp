@@ -1,0 +1,97 @@
+#pragma once
+// CONTRACT (written before the implementation; the nn module implements it and may add to
+// it, but the trainer codes against exactly this).
+//
+// The gated multi-modal forward model of the paper (Fig. 1, eqs. 1-2) with hand-written
+// forward and backward passes. Parameters live in one flat float buffer with views into it;
+// gradients mirror it, so Adam, reduction and checkpoints are one loop each.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace efference::nn {
+
+inline constexpr int kImage = 32;   // network image side
+inline constexpr int kJoints = 16;  // proprioception and motor command width
+inline constexpr int kFeature = 256;
+
+enum class AuxDecoder { Shared, Separate };
+enum class Regulariser { Paper, AsCoded, None };
+
+struct ModelOptions {
+  AuxDecoder aux_decoder = AuxDecoder::Shared;
+  Regulariser regulariser = Regulariser::Paper;
+  bool aux_weight_gradient = true;   // w in the alpha-weighted aux term receives gradient
+  bool custom_fusion_pass = false;   // the authors' extra pass (as-coded)
+  double alpha = 0.5;
+  double beta = 0.05;
+  double dropout = 0.4;
+  static ModelOptions paper();
+  static ModelOptions as_coded();
+};
+
+// One batch, row-major, already scaled: images / 255, joints and commands in [0, 1].
+struct Batch {
+  int size = 0;
+  const float* image = nullptr;     // (B, 32, 32)
+  const float* joints = nullptr;    // (B, 16)
+  const float* commands = nullptr;  // (B, 16)
+  const float* flow = nullptr;      // (B, 32, 32) target; may be null for prediction
+};
+
+// Sums over the batch and pixels (the authors' gradients are of the sum), and the loss of
+// eq. (1) as optimised.
+struct LossTerms {
+  double main_se = 0;                 // sum of squared errors, main output
+  std::array<double, 3> aux_se{};     // visual, proprio, motor
+  double total = 0;                   // value whose gradient is returned
+  std::array<double, 3> miw_sum{};    // sum over the batch of the fusion weights (v, p, m)
+  int count = 0;                      // samples
+};
+
+class Model {
+ public:
+  Model(const ModelOptions& opts, std::uint64_t init_seed);  // Glorot-uniform, zero biases
+  ~Model();
+  Model(Model&&) noexcept;
+  Model& operator=(Model&&) noexcept;
+
+  const ModelOptions& options() const;
+  std::size_t num_params() const;
+  std::span<float> params();
+  std::span<const float> params() const;
+  // Names and offsets of the parameter tensors (for checkpoints and gradient checks).
+  struct Tensor {
+    std::string name;
+    std::size_t offset, size;
+  };
+  const std::vector<Tensor>& tensors() const;
+
+  // Training forward + backward on one batch with dropout on. Writes d(total)/d(params)
+  // into `grads` (num_params floats, overwritten). The batch is split into fixed shards
+  // whose gradients are reduced in a fixed order, so results are bitwise identical for any
+  // OpenMP thread count. Dropout masks derive from (dropout_seed, sample index in batch).
+  LossTerms train_step(const Batch& batch, std::uint64_t dropout_seed, std::span<float> grads);
+
+  // Evaluation: dropout off. Loss terms as the validation loss uses them.
+  LossTerms evaluate(const Batch& batch);
+
+  // Prediction, dropout off. `flow_out` (B,32,32); `miw_out` (B,3) learned weights or null.
+  // With `weights` given, the decoder runs on sum_k weights[k] * feature_k instead of the
+  // learned MIW (WS0..WS5 and time-varying weights), no renormalisation.
+  void predict(const Batch& batch, float* flow_out, float* miw_out,
+               const std::array<float, 3>* weights = nullptr);
+
+  // FLOPs of one training sample's forward+backward (for the benchmark).
+  double train_flops_per_sample() const;
+  double predict_flops_per_sample() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace efference::nn

@@ -1,0 +1,1 @@
+efference_add_test(NAME test_core SOURCES rng_test.cpp atomic_file_test.cpp LIBS efference_core)
