@@ -35,7 +35,7 @@ include(GoogleTest)
 include(cmake/Testing.cmake)
 
 # One library target per module; a module joins the build when its folder has a CMakeLists.
-set(EFFERENCE_MODULES core config scene sim render vision data generate nn train attenuate
+set(EFFERENCE_MODULES core config scene sim render markers vision data generate nn train attenuate
     experiment stats report flow)
 foreach(m IN LISTS EFFERENCE_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${m}/CMakeLists.txt)

@@ -31,8 +31,9 @@ class Renderer {
   std::vector<float> depth_;
 };
 
-// Area (box-filter) downsample of the gray image to w x h; width and height must be
-// integer multiples of w and h. Used for the 32x32 network image.
+// Area (box-filter) downsample of the gray image to w x h (any size not larger than the
+// input; fractional pixel coverage is weighted exactly, so 320x240 -> 32x32 works). Used
+// for the 32x32 network image, which keeps the detection image's field of view.
 void area_downsample(const Frame& in, int w, int h, std::vector<std::uint8_t>& out);
 
 }  // namespace efference::render

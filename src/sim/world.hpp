@@ -30,10 +30,12 @@ struct WorldConfig {
   double ball_radius_m = 0.03;
   double ball_drop_height_m = 1.0;
   double max_joint_speed_deg_s = 60.0;  // servo speed bound
+  int image_width = 320;           // detection image ([camera] width/height)
+  int image_height = 240;
   // ... implementation may add fields with defaults
 };
 
-// Reads the [world] table (keys documented in datasets/SCHEMA.md); scenario defaults
+// Reads the [world] and [camera] tables (keys documented in datasets/SCHEMA.md); scenario defaults
 // (ball period, max balls) follow from `scenario`. Marks keys as used on `cfg`.
 WorldConfig load_world_config(const config::Config& cfg);
 
