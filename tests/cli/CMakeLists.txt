@@ -1,0 +1,14 @@
+# The command line's contract: help, exit codes for unknown commands and options.
+add_test(NAME cli.help COMMAND efference --help)
+set_tests_properties(cli.help PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "commands:")
+add_test(NAME cli.version COMMAND efference version)
+set_tests_properties(cli.version PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "efference [0-9]+\\.[0-9]+\\.[0-9]+\\+")
+add_test(NAME cli.unknown_command COMMAND efference no-such-command)
+set_tests_properties(cli.unknown_command PROPERTIES LABELS unit WILL_FAIL TRUE)
+add_test(NAME cli.unknown_option COMMAND efference version --bogus)
+set_tests_properties(cli.unknown_option PROPERTIES LABELS unit WILL_FAIL TRUE)
+# Exit code 2 and a message that names the option (PASS_REGULAR_EXPRESSION would ignore
+# the exit code, so the shell checks both).
+add_test(NAME cli.unknown_option_message COMMAND sh -c
+  "out=$($<TARGET_FILE:efference> version --bogus 2>&1); rc=$?; echo \"$out\" | grep -q 'unknown option --bogus' && test $rc -eq 2")
+set_tests_properties(cli.unknown_option_message PROPERTIES LABELS unit)
