@@ -1,4 +1,20 @@
 #pragma once
+// Configuration keys read by load_world_config (defaults; ranges; all optional):
+//   [world]
+//   scenario               "DS1"  "DS1" | "DS2" | "DS3"
+//   physics_hz             100    [50, 1000]   dWorldStep rate
+//   babble_period_s        6      [0.1, 3600]  a new random joint target this often
+//   ball_period_s          DS1 0, DS2 20, DS3 1   [0, 3600]; 0 = no balls
+//   max_balls              DS1 0, DS2 10, DS3 30  [0, 100]; at the cap the oldest ball
+//                                                 is re-dropped instead of a new one
+//   ball_radius_m          0.03   [0.005, 0.1]
+//   ball_drop_height_m     1.0    [0.1, 3]     above the table top
+//   max_joint_speed_deg_s  60     [1, 1000]    servo speed bound (joint units)
+//   [camera]
+//   width                  320    [160, 1920]  detection image
+//   height                 240    [120, 1440]  (width/height must be 4:3 within 1%)
+//   fov_y_deg              52     [20, 90]
+//
 // CONTRACT (written before the implementation; the world module implements it and may add
 // to it, but other modules code against exactly this).
 //
@@ -23,16 +39,17 @@ std::string to_string(Scenario s);
 
 struct WorldConfig {
   Scenario scenario = Scenario::DS1;
-  double physics_hz = 100.0;       // dWorldStep rate
-  double babble_period_s = 6.0;    // a new random target every 6 s
-  double ball_period_s = 0.0;      // 0 = no balls (DS1); DS2 20 s; DS3 1 s
-  int max_balls = 0;               // DS2 10, DS3 30
+  double physics_hz = 100.0;     // dWorldStep rate
+  double babble_period_s = 6.0;  // a new random target every 6 s
+  double ball_period_s = 0.0;    // 0 = no balls (DS1); DS2 20 s; DS3 1 s
+  int max_balls = 0;             // DS2 10, DS3 30
   double ball_radius_m = 0.03;
   double ball_drop_height_m = 1.0;
   double max_joint_speed_deg_s = 60.0;  // servo speed bound
-  int image_width = 320;           // detection image ([camera] width/height)
+  int image_width = 320;                // detection image ([camera] width/height)
   int image_height = 240;
   // ... implementation may add fields with defaults
+  double fov_y_deg = 52.0;  // [camera] fov_y_deg
 };
 
 // Reads the [world] and [camera] tables (keys documented in datasets/SCHEMA.md); scenario defaults
@@ -64,7 +81,16 @@ class World {
   int balls_alive() const;
   int balls_dropped() const;
 
-  scene::Scene scene() const;             // everything, current poses
+  // Added by the world module (tests, previews): replace the current motor command (clamped
+  // to the joint limits) until the next babbling period starts.
+  void set_command_deg(const JointVector& target);
+  std::uint64_t steps() const;  // dWorldStep calls so far
+  // Scheduled drops happen at t = 0, ball_period_s, 2 ball_period_s, ... (balls_dropped()
+  // counts them, including re-drops of the oldest ball at the max_balls cap). A ball that
+  // rolls off the table is dropped again at once from a new point: balls_recycled().
+  int balls_recycled() const;
+
+  scene::Scene scene() const;                                    // everything, current poses
   static scene::Scene background_scene(const WorldConfig& cfg);  // table, torso, boards only
   static scene::Camera camera(const WorldConfig& cfg);           // fixed head camera
 

@@ -1,0 +1,229 @@
+// The simulated world: joint limits and servo tracking, babbling, ball schedules per
+// scenario, config loading, and determinism (same seed, same bytes; threads do not matter;
+// ODE's process-wide RNG is not consumed).
+#include <gtest/gtest.h>
+#include <ode/ode.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "config/config.hpp"
+#include "core/error.hpp"
+#include "render/renderer.hpp"
+#include "sim/arm.hpp"
+#include "sim/world.hpp"
+
+using namespace efference;
+using sim::kNumJoints;
+
+TEST(World, StartsAtTheReferencePoseWithMatchingKinematics) {
+  sim::WorldConfig cfg;
+  sim::World w(cfg, 1);
+  const auto q = w.joints_deg();
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_NEAR(q[j], sim::start_pose_deg()[j], 1e-3) << "joint " << j;
+  // The scene's capsules sit where forward kinematics puts them.
+  const auto T = sim::arm::forward_kinematics(sim::start_pose_deg());
+  const auto s = w.scene();
+  const auto& L = sim::arm::links();
+  int c = 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (L[j].shape != sim::arm::Shape::Capsule) continue;
+    const Eigen::Vector3d want = T[j] * (0.5 * (L[j].a + L[j].b));
+    EXPECT_LT((s.capsules[c++].pose.p - want).norm(), 1e-9) << L[j].name;
+  }
+}
+
+TEST(World, BabblingStaysWithinLimitsAndHoldsTheWrist) {
+  sim::WorldConfig cfg;
+  sim::World w(cfg, 42);
+  std::printf("seed 42\n");
+  int changes = 0, steps_outside = 0;
+  sim::JointVector last = w.command_deg();
+  for (int i = 1; i <= 6000; ++i) {  // 60 s, every physics step
+    w.advance_to(0.01 * i);
+    const auto q = w.joints_deg(), cmd = w.command_deg();
+    bool outside = false;
+    for (int j = 0; j < kNumJoints; ++j) {
+      // ODE's stops sit 1.5 deg outside the limits; an impact on the table can push a
+      // joint a few degrees past its stop for a step or two.
+      ASSERT_GE(q[j], sim::joint_min_deg()[j] - 5.0) << "joint " << j << " t " << w.time();
+      ASSERT_LE(q[j], sim::joint_max_deg()[j] + 5.0) << "joint " << j << " t " << w.time();
+      outside |= q[j] < sim::joint_min_deg()[j] - 1.6 || q[j] > sim::joint_max_deg()[j] + 1.6;
+      ASSERT_GE(cmd[j], sim::joint_min_deg()[j]);
+      ASSERT_LE(cmd[j], sim::joint_max_deg()[j]);
+    }
+    steps_outside += outside;
+    EXPECT_EQ(cmd[4], -5.f);
+    EXPECT_EQ(cmd[5], 0.f);
+    EXPECT_EQ(cmd[6], 0.f);
+    if (cmd != last) {
+      ++changes;
+      // New targets come exactly at the babbling period.
+      EXPECT_NEAR(std::fmod(w.time() - 0.01, 6.0), 0.0, 1e-6) << "t " << w.time();
+    }
+    last = cmd;
+  }
+  EXPECT_EQ(changes, 10);
+  std::printf("steps with a joint past its stop: %d of 6000\n", steps_outside);
+  EXPECT_LE(steps_outside, 120);  // measured 94 (1.6%), all during impacts on the table  // t = 0
+                                  // (seen from the start pose), 6, ..., 54
+}
+
+TEST(World, ServosTrackTargetsAtBoundedSpeed) {
+  sim::WorldConfig cfg;
+  cfg.babble_period_s = 3600;  // the target set below stays
+  cfg.max_joint_speed_deg_s = 40;
+  sim::World w(cfg, 1);
+  const sim::JointVector target = {-60, 30, 10, 50, -5, 0, 0, 30, 50, 40, 90, 45, 90, 45, 90, 135};
+  w.advance_to(0.01);
+  w.set_command_deg(target);
+  auto prev = w.joints_deg();
+  double max_speed = 0;
+  int worst = -1;
+  for (int i = 2; i <= 400; ++i) {
+    w.advance_to(0.01 * i);
+    const auto q = w.joints_deg();
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double v = std::abs(q[j] - prev[j]) / 0.01;
+      if (v > max_speed) max_speed = v, worst = j;
+      if (v > 100) std::printf("t %.2f joint %d %.2f -> %.2f\n", w.time(), j, prev[j], q[j]);
+    }
+    prev = q;
+  }
+  std::printf("max speed %.2f deg/s (joint %d)\n", max_speed, worst);
+  EXPECT_LE(max_speed, 40 * 1.05);
+  EXPECT_GE(max_speed, 40 * 0.9);  // big moves run at the bound
+  const auto q = w.joints_deg();
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(q[j], target[j], 0.5) << "joint " << j;
+  // Out-of-range commands are clamped to the limits.
+  sim::JointVector wild = target;
+  wild[0] = 500;
+  w.set_command_deg(wild);
+  EXPECT_EQ(w.command_deg()[0], sim::joint_max_deg()[0]);
+}
+
+static sim::WorldConfig scenario(sim::Scenario s) {
+  auto cfg = config::Config::parse("[world]\nscenario = \"" + sim::to_string(s) + "\"\n", "t.toml");
+  return sim::load_world_config(cfg);
+}
+
+TEST(World, BallsFollowTheScenarioSchedule) {
+  {
+    sim::World w(scenario(sim::Scenario::DS1), 1);
+    w.advance_to(30);
+    EXPECT_EQ(w.balls_dropped(), 0);
+    EXPECT_TRUE(w.scene().spheres.empty());
+  }
+  {
+    sim::World w(scenario(sim::Scenario::DS2), 1);
+    w.advance_to(100);  // drops at 0, 20, 40, 60, 80
+    EXPECT_EQ(w.balls_dropped(), 5);
+    EXPECT_EQ(w.balls_alive(), 5);
+    w.advance_to(100.01);
+    EXPECT_EQ(w.balls_dropped(), 6);
+  }
+  {
+    sim::World w(scenario(sim::Scenario::DS3), 1);
+    w.advance_to(35);  // drops at 0..34; at most 30 alive, the oldest re-dropped
+    EXPECT_EQ(w.balls_dropped(), 35);
+    EXPECT_EQ(w.balls_alive(), 30);
+    const auto s = w.scene();
+    ASSERT_EQ(s.spheres.size(), 30u);
+    // Balls stay in the scene: on the table, ramp or floor, none fell through.
+    for (const auto& b : s.spheres) EXPECT_GT(b.center.z(), 0.0);
+    // They are seen: a fresh drop appears in the camera's view while it falls.
+    render::Renderer r(320, 240);
+    render::Frame f;
+    int ball_px = 0;
+    r.render(s, sim::World::camera(scenario(sim::Scenario::DS3)), f);
+    for (auto id : f.ids) ball_px += scene::source_of(id) == scene::Source::Ball;
+    EXPECT_GT(ball_px, 200);
+  }
+}
+
+TEST(WorldConfig, ScenarioDefaultsOverridesAndErrors) {
+  auto cfg = config::Config::parse(
+      "[world]\nscenario = \"DS2\"\nmax_balls = 4\n[camera]\nwidth = 640\nheight = 480\n",
+      "job.toml");
+  const auto w = sim::load_world_config(cfg);
+  EXPECT_EQ(w.scenario, sim::Scenario::DS2);
+  EXPECT_EQ(w.ball_period_s, 20.0);
+  EXPECT_EQ(w.max_balls, 4);
+  EXPECT_EQ(w.image_width, 640);
+  EXPECT_NO_THROW(cfg.finish());
+  EXPECT_THROW(sim::load_world_config(config::Config::parse("[world]\nscenario = \"DS4\"\n", "x")),
+               ConfigError);
+  EXPECT_THROW(sim::load_world_config(config::Config::parse("[camera]\nwidth = 100\n", "x")),
+               ConfigError);
+  EXPECT_THROW(
+      sim::load_world_config(config::Config::parse("[camera]\nwidth = 320\nheight = 320\n", "x")),
+      ConfigError);
+  EXPECT_THROW(sim::load_world_config(config::Config::parse("[world]\nphysics_hz = 5\n", "x")),
+               ConfigError);
+  sim::WorldConfig bad;
+  bad.physics_hz = 0;
+  EXPECT_THROW(sim::World(bad, 1), ConfigError);
+}
+
+namespace {
+
+struct Episode {
+  std::vector<sim::JointVector> joints;
+  std::vector<std::uint8_t> bytes;
+};
+
+Episode run_episode(std::uint64_t seed, int frames) {
+  sim::ensure_ode_thread();
+  sim::WorldConfig cfg = scenario(sim::Scenario::DS3);
+  sim::World w(cfg, seed);
+  render::Renderer r(cfg.image_width, cfg.image_height);
+  render::Frame f;
+  Episode e;
+  for (int i = 1; i <= frames; ++i) {
+    w.advance_to(0.2 * i);
+    e.joints.push_back(w.joints_deg());
+    r.render(w.scene(), sim::World::camera(cfg), f);
+    e.bytes.insert(e.bytes.end(), f.gray.begin(), f.gray.end());
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(Determinism, SameSeedSameBytesOtherSeedDiffers) {
+  const auto a = run_episode(9, 60), b = run_episode(9, 60), c = run_episode(10, 60);
+  EXPECT_EQ(a.joints, b.joints);
+  EXPECT_EQ(a.bytes, b.bytes);
+  EXPECT_NE(a.joints, c.joints);
+  EXPECT_NE(a.bytes, c.bytes);
+}
+
+TEST(Determinism, TwoThreadsGiveTheSameBytesAsOne) {
+  std::vector<Episode> seq(4), par(4);
+  for (int i = 0; i < 4; ++i) seq[i] = run_episode(100 + i, 40);
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+  for (int i = 0; i < 4; ++i) par[i] = run_episode(100 + i, 40);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(seq[i].joints, par[i].joints) << "episode " << i;
+    EXPECT_EQ(seq[i].bytes, par[i].bytes) << "episode " << i;
+  }
+}
+
+// ODE keeps one process-wide RNG (dRandSetSeed). If stepping or collision drew from it,
+// worlds on different threads would race on it. With hinge joints, dWorldStep (not
+// QuickStep, which may reorder constraints randomly) and box/sphere/capsule/plane geoms in
+// a simple space, nothing draws from it: its seed is untouched by a whole episode.
+TEST(Determinism, OdeGlobalRngIsNotConsumed) {
+  sim::ensure_ode_thread();
+  dRandSetSeed(12345);
+  (void)run_episode(5, 25);
+  EXPECT_EQ(dRandGetSeed(), 12345ul);
+  // And the episode does not depend on it.
+  dRandSetSeed(999);
+  const auto a = run_episode(5, 10);
+  dRandSetSeed(1);
+  const auto b = run_episode(5, 10);
+  EXPECT_EQ(a.bytes, b.bytes);
+}
