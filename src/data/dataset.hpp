@@ -20,7 +20,7 @@ inline constexpr int kMarkers = 9;
 
 struct DatasetInfo {
   int schema_version = kSchemaVersion;
-  std::string scenario;           // "DS1" | "DS2" | "DS3"
+  std::string scenario;  // "DS1" | "DS2" | "DS3"
   std::uint64_t seed = 0;
   std::string config;             // the full effective job text
   std::string config_hash;        // 16 hex digits
@@ -28,21 +28,28 @@ struct DatasetInfo {
   std::string library_versions;
   std::int64_t samples = 0;
   int hi_width = 0, hi_height = 0;
+  // Added by the data module (root attributes too):
+  std::int64_t episode_samples = 0;  // samples per independent episode
+  double sample_period_s = 0.0;      // time between frames i and i+1
+  float flow_scale = 0.0f;           // Farneback magnitude was divided by this
 };
 
 // A contiguous block of samples, row-major arrays as in the schema.
 struct Samples {
   std::int64_t count = 0;
   int hi_width = 0, hi_height = 0;
-  std::vector<std::uint8_t> image;      // (N,32,32)
-  std::vector<std::uint8_t> image_hi;   // (N,H,W) frame i+1; empty if not loaded
-  std::vector<float> joints;            // (N,16) degrees
-  std::vector<float> commands;          // (N,16) degrees
-  std::vector<float> flow;              // (N,32,32)
-  std::vector<double> time;             // (N) seconds
-  std::vector<float> marker_visible;    // (N,9)
-  std::vector<std::uint8_t> source;     // (N,32,32) 0 static, 1 arm, 2 ball
+  std::vector<std::uint8_t> image;     // (N,32,32)
+  std::vector<std::uint8_t> image_hi;  // (N,H,W) frame i+1; empty if not loaded
+  std::vector<float> joints;           // (N,16) degrees
+  std::vector<float> commands;         // (N,16) degrees
+  std::vector<float> flow;             // (N,32,32)
+  std::vector<double> time;            // (N) seconds
+  std::vector<float> marker_visible;   // (N,9)
+  std::vector<std::uint8_t> source;    // (N,32,32) 0 static, 1 arm, 2 ball
+  std::vector<std::int32_t> episode;   // (N) episode index (added by the data module)
   void append(const Samples& other);
+  // Sizes every array for n samples (image_hi only if with_hi); contents unspecified.
+  void resize(std::int64_t n, int hi_w, int hi_h, bool with_hi = true);
 };
 
 struct Background {
@@ -51,19 +58,34 @@ struct Background {
   std::vector<std::uint8_t> image_hi;  // (H,W)
 };
 
-// Streaming writer: samples appended in order, chunked and compressed.
+struct WriterOptions {
+  int deflate_level = 4;  // 0..9; shuffle is always on
+  int chunk_samples = 0;  // rows per chunk of /samples/*; 0 = about 1 MiB of image_hi
+};
+
+// Streaming writer: samples appended in order, chunked and compressed. Blocks are staged
+// so that every chunk is written once, whole: the file's bytes depend only on the
+// samples, not on how they were split into blocks.
 class DatasetWriter {
  public:
+  // Checks that the directory is writable (IoError) before creating anything.
   DatasetWriter(const std::filesystem::path& path, const DatasetInfo& info,
                 const Background& background);
+  DatasetWriter(const std::filesystem::path& path, const DatasetInfo& info,
+                const Background& background, const WriterOptions& options);
   ~DatasetWriter();  // without close(): the temporary is removed
   void append(const Samples& block);
-  void close();  // writes the sample count, flushes, renames into place
+  void close();                          // writes the sample count, flushes, renames into place
+  std::int64_t samples_written() const;  // appended so far (staged or on disk)
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Records the HDF5 library version with core's register_library_version (the writer does
+// it too; call it before capturing library_versions() so every file of a process agrees).
+void register_hdf5_version();
 
 // Throws InputError naming the file and field if the schema version, a shape or an
 // attribute is not as expected, or if a float field holds NaN/Inf.

@@ -18,14 +18,32 @@ inline constexpr int kImage = 32;   // network image side
 inline constexpr int kJoints = 16;  // proprioception and motor command width
 inline constexpr int kFeature = 256;
 
+// Variants (src/nn/VARIANTS.md has the full account; tests/nn checks each):
+//  aux_decoder   Shared: the aux heads reuse the main decoder's layers (paper);
+//                Separate: each aux head has its own decoder (authors' code; 504,255 params).
+//  regulariser   Paper: eq. (2) per sample in training, w' = w - beta (w - sigmoid(exp(-L^2)))
+//                with L the sample's per-pixel-mean aux loss of that modality, taken as a
+//                constant (stop-gradient on the target), so dw'/dw = 1 - beta;
+//                AsCoded: w' = w - mean_batch(beta (w - sigmoid(exp(-w^2)))^2), target with
+//                gradient (couples the samples of a batch); None: w' = w.
+//                Evaluation and prediction never regularise.
+//  aux_weight_gradient  whether the w in alpha * sum_k w_k SE_aux_k receives gradient. That w
+//                is the gate output before the regulariser.
+//  custom_fusion_pass  the authors' train_step: w from a dropout-off encoder pass, the Keras
+//                call (pass A with dropout -> gate -> regulariser -> main decoder; pass B with
+//                new masks -> aux heads) and se(main_decoder(fuse(f0, regul(w)))) with
+//                constant w. Dropout masks: (seed, sample index, pass 1 = A / 2 = B, layer).
+//  paper():    Shared, Paper, aux_weight_gradient, no custom pass (one dropout pass).
+//  as_coded(): Separate, AsCoded, no aux weight gradient, custom pass (= train_step_faithful
+//              of shared/bench/torch_reference.py).
 enum class AuxDecoder { Shared, Separate };
 enum class Regulariser { Paper, AsCoded, None };
 
 struct ModelOptions {
   AuxDecoder aux_decoder = AuxDecoder::Shared;
   Regulariser regulariser = Regulariser::Paper;
-  bool aux_weight_gradient = true;   // w in the alpha-weighted aux term receives gradient
-  bool custom_fusion_pass = false;   // the authors' extra pass (as-coded)
+  bool aux_weight_gradient = true;  // w in the alpha-weighted aux term receives gradient
+  bool custom_fusion_pass = false;  // the authors' extra pass (as-coded)
   double alpha = 0.5;
   double beta = 0.05;
   double dropout = 0.4;
@@ -45,11 +63,15 @@ struct Batch {
 // Sums over the batch and pixels (the authors' gradients are of the sum), and the loss of
 // eq. (1) as optimised.
 struct LossTerms {
-  double main_se = 0;                 // sum of squared errors, main output
-  std::array<double, 3> aux_se{};     // visual, proprio, motor
-  double total = 0;                   // value whose gradient is returned
-  std::array<double, 3> miw_sum{};    // sum over the batch of the fusion weights (v, p, m)
-  int count = 0;                      // samples
+  double main_se = 0;               // sum of squared errors, main output
+  std::array<double, 3> aux_se{};   // visual, proprio, motor
+  double total = 0;                 // value whose gradient is returned
+  std::array<double, 3> miw_sum{};  // sum over the batch of the fusion weights (v, p, m)
+  int count = 0;                    // samples
+  // Added by nn: SE of the custom-fusion term (as-coded only; included in `total`). miw_sum
+  // holds the weights of the aux term: the dropout-off gate's with custom_fusion_pass, the
+  // training pass's gate output otherwise (evaluate: the dropout-off gate's).
+  double custom_se = 0;
 };
 
 class Model {
@@ -88,6 +110,8 @@ class Model {
   // FLOPs of one training sample's forward+backward (for the benchmark).
   double train_flops_per_sample() const;
   double predict_flops_per_sample() const;
+  // Added by nn: bytes held by the training/prediction workspaces (allocated on first use).
+  std::size_t workspace_bytes() const;
 
  private:
   struct Impl;

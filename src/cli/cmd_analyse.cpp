@@ -1,0 +1,45 @@
+// efference analyse METRICS.csv --out DIR: the paper's statistics and tables.
+#include <cstdio>
+#include <string>
+
+#include "cli/args.hpp"
+#include "core/error.hpp"
+#include "report/report.hpp"
+
+namespace efference::cli {
+namespace {
+
+Registrar analyse_cmd{
+    {"analyse", "the paper's Welch tests, Holm post-hoc comparisons and tables from metrics.csv",
+     [](const Args& args) {
+       ArgParser p(
+           "efference analyse METRICS.csv --out DIR [options]",
+           "Per experiment and phase: marker counts minus the mean raw baseline, compared\n"
+           "across MIW and WS0..WS5 (t1way; where significant lincon with Holm across all\n"
+           "pairs); validation loss across exps 1-3 and 6 vs 7. Writes DIR/tables/\n"
+           "(tests.csv, groups.csv, posthoc.csv, *.tex, summary.txt). Format of the input:\n"
+           "analysis/METRICS.md.");
+       p.positional("METRICS.csv",
+                    "tidy metrics: experiment,phase,run,epoch,condition,metric,value");
+       p.option("out", "DIR", "output directory (tables/ is created inside)");
+       p.option("tr", "TR", "trimming level (the paper's df imply 0.1)", "0.1");
+       p.option("alpha", "A", "significance level", "0.05");
+       if (!p.parse(args)) return 0;
+       if (!p.has("out")) throw UsageError("missing --out DIR (see --help)");
+       report::AnalyseOptions o;
+       o.tr = p.get_double("tr");
+       if (!(o.tr >= 0 && o.tr < 0.5))
+         throw UsageError("--tr must be in [0, 0.5), got " + p.get("tr"));
+       o.alpha = p.get_double("alpha");
+       if (!(o.alpha > 0 && o.alpha < 1))
+         throw UsageError("--alpha must be in (0, 1), got " + p.get("alpha"));
+       const auto rows = report::read_metrics_csv(p.get("METRICS.csv"));
+       const report::Analysis a = report::analyse(rows, o);
+       const auto files = report::write_tables(a, p.get("out"));
+       std::fputs(report::summary_text(a).c_str(), stdout);
+       std::printf("\nwrote %zu files under %s/tables\n", files.size(), p.get("out").c_str());
+       return 0;
+     }}};
+
+}  // namespace
+}  // namespace efference::cli

@@ -1,0 +1,99 @@
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "cli/args.hpp"
+#include "config/config.hpp"
+#include "core/error.hpp"
+#include "generate/pipeline.hpp"
+
+namespace efference::cli {
+namespace {
+
+int run_bench_generate(const Args& args) {
+  ArgParser p(
+      "efference bench generate [SCENARIO.toml] [--threads T] [--samples N] [--format json]",
+      "Times the generation pipeline (simulate, render, flow, label, write a temporary\n"
+      "file that is then deleted). Without SCENARIO.toml it runs DS1, DS2 and DS3 with\n"
+      "N samples each (the mix of the three paper datasets). samples_per_s is wall rate\n"
+      "over all threads; the per-stage rates are samples per second of one thread's\n"
+      "time in that stage.");
+  p.positional("SCENARIO.toml", "scenario file (default: built-in DS1, DS2, DS3)", false);
+  p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
+  p.option("samples", "N", "samples per scenario (episodes of 500: use >= 500 * threads)", "1000");
+  p.option("format", "FMT", "text or json", "text");
+  p.option("set", "KEY=VALUE", "override a scenario key", std::nullopt, true);
+  if (!p.parse(args)) return 0;
+  const std::string format = p.get("format");
+  if (format != "text" && format != "json") throw UsageError("--format: expected text or json");
+  const int threads = apply_threads(p);
+  const auto samples = p.get_int("samples", 1, 10'000'000);
+
+  std::vector<config::Config> cfgs;
+  std::vector<std::string> overrides = p.all("set");
+  overrides.push_back("dataset.samples=" + std::to_string(samples));
+  if (p.has("SCENARIO.toml")) {
+    cfgs.push_back(config::Config::load(p.get("SCENARIO.toml"), overrides));
+  } else {
+    // As datasets/ds*.toml: episodes of 500 samples, warm-up with balls about.
+    const std::pair<const char*, const char*> scen[] = {
+        {"DS1", "0.0"}, {"DS2", "20.0"}, {"DS3", "10.0"}};
+    for (const auto& [name, warmup] : scen)
+      cfgs.push_back(
+          config::Config::parse(std::string("[dataset]\nepisode_samples = 500\nwarmup_s = ") +
+                                    warmup + "\n[world]\nscenario = \"" + name + "\"\n",
+                                std::string("<built-in ") + name + ">", overrides));
+  }
+  const auto tmp = std::filesystem::temp_directory_path() /
+                   ("efference-bench-generate-" + std::to_string(::getpid()) + ".h5");
+  generate::StageTimes stages;
+  double wall = 0;
+  std::string names;
+  for (const config::Config& cfg : cfgs) {
+    const generate::Job job = generate::load_job(cfg);
+    generate::RunOptions opt;
+    opt.threads = threads;
+    opt.quiet = true;
+    const generate::RunResult r = generate::generate_dataset(job, tmp, opt);
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    stages.add(r.stages);
+    wall += r.wall_s;
+    if (!names.empty()) names.push_back(',');
+    names.append(generate::scenario_name(job));
+  }
+  const double n = static_cast<double>(stages.samples);
+  auto rate = [n](double s) { return s > 0 ? n / s : 0.0; };
+  if (format == "json") {
+    std::printf(
+        "{\"bench\": \"generate\", \"scenarios\": \"%s\", \"threads\": %d, \"samples\": %.0f, "
+        "\"wall_s\": %.3f, \"samples_per_s\": %.1f, \"sim_samples_per_s\": %.1f, "
+        "\"render_samples_per_s\": %.1f, \"flow_samples_per_s\": %.1f, "
+        "\"label_samples_per_s\": %.1f, \"write_samples_per_s\": %.1f}\n",
+        names.c_str(), threads, n, wall, rate(wall), rate(stages.sim_s), rate(stages.render_s),
+        rate(stages.flow_s), rate(stages.label_s), rate(stages.write_s));
+  } else {
+    std::printf("bench generate: %s, %d threads, %.0f samples in %.2f s\n", names.c_str(), threads,
+                n, wall);
+    std::printf("  overall %10.1f samples/s (wall)\n", rate(wall));
+    std::printf("  sim     %10.1f samples/s per thread (%.2f s)\n", rate(stages.sim_s),
+                stages.sim_s);
+    std::printf("  render  %10.1f samples/s per thread (%.2f s)\n", rate(stages.render_s),
+                stages.render_s);
+    std::printf("  flow    %10.1f samples/s per thread (%.2f s)\n", rate(stages.flow_s),
+                stages.flow_s);
+    std::printf("  label   %10.1f samples/s per thread (%.2f s)\n", rate(stages.label_s),
+                stages.label_s);
+    std::printf("  write   %10.1f samples/s (%.2f s, serialised)\n", rate(stages.write_s),
+                stages.write_s);
+    std::printf("  -> 75,000 samples would take %.1f min at this rate\n",
+                75000.0 / rate(wall) / 60.0);
+  }
+  return 0;
+}
+
+Registrar reg{{"bench generate", "time dataset generation per stage", run_bench_generate}};
+
+}  // namespace
+}  // namespace efference::cli

@@ -1,0 +1,99 @@
+#include <cstdio>
+#include <string>
+
+#include "cli/args.hpp"
+#include "core/error.hpp"
+#include "train/bench.hpp"
+
+namespace efference::cli {
+namespace {
+
+// The first number after "key": in the peer's one-line JSON.
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) throw InputError("peer output has no \"" + key + "\": " + json);
+  const auto colon = json.find(':', at);
+  return std::stod(json.substr(colon + 1));
+}
+
+std::string run_peer(const std::string& script, int threads, const std::string& mode,
+                     long long samples) {
+  const std::string cmd = "/usr/bin/python3 '" + script + "' --threads " + std::to_string(threads) +
+                          " --mode " + mode + " --samples " + std::to_string(samples);
+  FILE* f = ::popen(cmd.c_str(), "r");
+  if (!f) throw IoError("cannot run " + cmd);
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  const int rc = ::pclose(f);
+  if (rc != 0 || out.find('{') == std::string::npos)
+    throw IoError("peer failed (exit " + std::to_string(rc) + "): " + cmd);
+  return out.substr(out.find('{'), out.rfind('}') - out.find('{') + 1);
+}
+
+int run_bench_train(const Args& args) {
+  ArgParser p("efference bench train [options]",
+              "Times the training step (model train_step + Adam update, batch 32) on synthetic\n"
+              "data of the paper's shapes. --peer also runs the PyTorch peer\n"
+              "(shared/bench/torch_reference.py; as-coded <-> faithful, paper <-> lean) with the\n"
+              "same threads and samples and reports ratio_vs_peer = ours / peer samples/s.");
+  p.option("threads", "T", "OpenMP threads, 0 = all cores", "1");
+  p.option("variant", "V", "paper | as-coded", "paper");
+  p.option("samples", "N", "timed training samples (held in memory like a run)", "23750");
+  p.option("warmup", "K", "untimed warm-up steps", "10");
+  p.option("format", "F", "text | json", "text");
+  p.flag("peer", "also run the PyTorch peer");
+  p.option("peer-script", "PATH", "the peer script", train::default_peer_script());
+  if (!p.parse(args)) return 0;
+  const int threads = apply_threads(p);
+  const std::string variant = p.get("variant");
+  if (variant != "paper" && variant != "as-coded")
+    throw UsageError("--variant: expected paper or as-coded, got " + variant);
+  const std::string format = p.get("format");
+  if (format != "text" && format != "json")
+    throw UsageError("--format: expected text or json, got " + format);
+  const long long samples = p.get_int("samples", 32, 100'000'000);
+  const auto opts = variant == "paper" ? nn::ModelOptions::paper() : nn::ModelOptions::as_coded();
+  const train::BenchResult r =
+      train::bench_train(opts, samples, 32, static_cast<int>(p.get_int("warmup", 0, 100000)));
+
+  std::string peer_json;
+  double ratio = 0, peer_sps = 0, peer_flops = 0;
+  const std::string mode = variant == "paper" ? "lean" : "faithful";
+  if (p.flag_set("peer")) {
+    peer_json = run_peer(p.get("peer-script"), threads, mode, samples);
+    peer_sps = json_number(peer_json, "samples_per_s");
+    peer_flops = json_number(peer_json, "flops_per_sample");
+    ratio = r.samples_per_s / peer_sps;
+  }
+  if (format == "json") {
+    std::printf(
+        "{\"bench\": \"train\", \"variant\": \"%s\", \"threads\": %d, \"batch\": 32, "
+        "\"samples\": %lld, \"seconds\": %.6g, \"samples_per_s\": %.6g, "
+        "\"flops_per_sample\": %.6g, \"gflops\": %.6g, \"params\": %zu, \"peak_rss_mb\": %.1f",
+        variant.c_str(), threads, static_cast<long long>(r.samples), r.seconds, r.samples_per_s,
+        r.flops_per_sample, r.gflops, r.params, r.peak_rss_mb);
+    if (!peer_json.empty())
+      std::printf(
+          ", \"peer_mode\": \"%s\", \"peer_samples_per_s\": %.6g, "
+          "\"peer_flops_per_sample\": %.6g, \"ratio_vs_peer\": %.4g, \"peer\": %s",
+          mode.c_str(), peer_sps, peer_flops, ratio, peer_json.c_str());
+    std::printf("}\n");
+  } else {
+    std::printf(
+        "train step, %s, %d threads, batch 32, %lld samples: %.1f samples/s, "
+        "%.3g MFLOP/sample, %.2f GFLOP/s, peak RSS %.0f MB\n",
+        variant.c_str(), threads, static_cast<long long>(r.samples), r.samples_per_s,
+        r.flops_per_sample / 1e6, r.gflops, r.peak_rss_mb);
+    if (!peer_json.empty())
+      std::printf("peer (pytorch %s): %.1f samples/s, %.3g MFLOP/sample; ratio %.3g\n",
+                  mode.c_str(), peer_sps, peer_flops / 1e6, ratio);
+  }
+  return 0;
+}
+
+Registrar reg{
+    {"bench train", "benchmark the training step (optionally against PyTorch)", run_bench_train}};
+
+}  // namespace
+}  // namespace efference::cli

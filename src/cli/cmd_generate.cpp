@@ -1,0 +1,52 @@
+#include <cstdio>
+
+#include "cli/args.hpp"
+#include "config/config.hpp"
+#include "core/error.hpp"
+#include "generate/pipeline.hpp"
+
+namespace efference::cli {
+namespace {
+
+int run_generate(const Args& args) {
+  ArgParser p("efference generate SCENARIO.toml --out FILE.h5 [options]",
+              "Simulates the scenario (datasets/ds1.toml, ds2.toml, ds3.toml) and writes one HDF5\n"
+              "dataset (schema: datasets/SCHEMA.md). Episodes run in parallel; the file is\n"
+              "byte-identical for any --threads. The file appears only when complete (written\n"
+              "as FILE.h5.tmp.PID, renamed at the end); a killed run leaves at most that\n"
+              "temporary, which may be deleted. Rerunning restarts from scratch (no resume).");
+  p.positional("SCENARIO.toml", "scenario file");
+  p.option("out", "FILE.h5", "output dataset");
+  p.option("samples", "N", "number of samples (overrides dataset.samples)");
+  p.option("seed", "S", "job seed (overrides dataset.seed)");
+  p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
+  p.option("set", "KEY=VALUE", "override any key of the scenario file", std::nullopt, true);
+  p.flag("quiet", "no progress output");
+  if (!p.parse(args)) return 0;
+  if (!p.has("out")) throw UsageError("missing --out FILE.h5 (see --help)");
+  const int threads = apply_threads(p);
+  std::vector<std::string> overrides = p.all("set");
+  if (p.has("samples"))
+    overrides.push_back("dataset.samples=" + std::to_string(p.get_int("samples", 1, 100'000'000)));
+  if (p.has("seed"))
+    overrides.push_back("dataset.seed=" +
+                        std::to_string(p.get_int("seed", 0, 9'223'372'036'854'775'807LL)));
+  const config::Config cfg = config::Config::load(p.get("SCENARIO.toml"), overrides);
+  const generate::Job job = generate::load_job(cfg);  // unknown keys fail here, before work
+
+  generate::RunOptions opt;
+  opt.threads = threads;
+  opt.quiet = p.flag_set("quiet");
+  const generate::RunResult r = generate::generate_dataset(job, p.get("out"), opt);
+  if (!opt.quiet)
+    std::fprintf(stderr, "wrote %s: %s, %lld samples in %.1f s (%.1f samples/s, %d threads)\n",
+                 p.get("out").c_str(), generate::scenario_name(job).c_str(),
+                 static_cast<long long>(r.samples), r.wall_s,
+                 static_cast<double>(r.samples) / r.wall_s, threads);
+  return 0;
+}
+
+Registrar reg{{"generate", "simulate a scenario and write its HDF5 dataset", run_generate}};
+
+}  // namespace
+}  // namespace efference::cli

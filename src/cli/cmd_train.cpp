@@ -1,0 +1,60 @@
+#include <cstdio>
+
+#include "cli/args.hpp"
+#include "config/config.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/version.hpp"
+#include "train/job.hpp"
+
+namespace efference::cli {
+namespace {
+
+int run_train(const Args& args) {
+  ArgParser p("efference train JOB.toml --out DIR [options]",
+              "Trains the forward model as the job's [train] table says (keys in\n"
+              "src/train/job.hpp): --reps independently seeded runs, each writing\n"
+              "DIR/exp<E>/run<RR>/{checkpoint.bin,metrics.csv} after every epoch, and\n"
+              "DIR/metrics.csv (tidy rows of every run) at the end. --resume continues killed\n"
+              "runs from their checkpoints and ends with the same bytes as an uninterrupted run.");
+  p.positional("JOB.toml", "job file with a [train] table");
+  p.option("out", "DIR", "output directory");
+  p.option("reps", "N", "repetitions (runs 0..N-1)", "1");
+  p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
+  p.flag("resume", "continue from the runs' checkpoints where present");
+  p.option("set", "KEY=VALUE", "override a key of the job file", std::nullopt, true);
+  p.flag("quiet", "no progress output");
+  if (!p.parse(args)) return 0;
+  if (!p.has("out")) throw UsageError("missing --out DIR (see --help)");
+  train::JobOptions opt;
+  opt.threads = apply_threads(p);
+  opt.reps = static_cast<int>(p.get_int("reps", 1, 10000));
+  opt.out = p.get("out");
+  opt.resume = p.flag_set("resume");
+  opt.quiet = p.flag_set("quiet");
+  const config::Config cfg = config::Config::load(p.get("JOB.toml"), p.all("set"));
+  const train::TrainJob job = train::read_train_job(cfg);
+  cfg.finish();
+
+  std::filesystem::create_directories(opt.out);
+  write_file_atomic(opt.out / "train_config.toml", "# efference " + efference_version() +
+                                                       "\n# config hash " + job.config_hash + "\n" +
+                                                       cfg.canonical());
+  const auto results = train::run_job(job, opt);
+  if (!opt.quiet)
+    for (std::size_t r = 0; r < results.size(); ++r) {
+      const auto& rows = results[r].loop.metrics;
+      for (auto it = rows.rbegin(); it != rows.rend(); ++it)
+        if (it->metric == "val_loss") {
+          std::fprintf(stderr, "run %zu: final val_loss %.6g (%s)\n", r, it->value,
+                       train::run_dir(opt.out, job.experiment, static_cast<int>(r)).c_str());
+          break;
+        }
+    }
+  return 0;
+}
+
+Registrar reg{{"train", "train the forward model (repetitions, checkpoints, resume)", run_train}};
+
+}  // namespace
+}  // namespace efference::cli

@@ -1,0 +1,57 @@
+#pragma once
+// One episode: its own World (seeded from the job seed and the episode index), frames
+// 0..count rendered at the sample period, and sample i built from frames i and i+1. Every
+// thread owns one EpisodeGenerator (renderer and frame buffers); nothing is shared, so an
+// episode's bytes do not depend on the thread that ran it.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "generate/job.hpp"
+#include "render/renderer.hpp"
+
+namespace efference::generate {
+
+// Wall seconds spent per stage (summed over threads when merged).
+struct StageTimes {
+  double sim_s = 0, render_s = 0, flow_s = 0, label_s = 0, write_s = 0;
+  std::int64_t samples = 0;
+  void add(const StageTimes& o);
+};
+
+// The scene without arm and balls, at both resolutions, with each board's unoccluded pixel
+// count (the denominator of marker_visible).
+struct BackgroundRender {
+  data::Background images;
+  std::array<std::int64_t, data::kMarkers> board_pixels{};
+};
+BackgroundRender render_background(const Job& job);
+
+// Ground truth for the pair (a, b) of id buffers at the detection resolution:
+// source (32,32): per cell, the class of the moving objects whose pixels overlap the cell in
+// frame a or b, ball (2) over arm (1) over static (0); an object "moves" if some pixel holds
+// it in one frame and not in the other.
+void source_mask(const std::vector<std::uint16_t>& ids_a, const std::vector<std::uint16_t>& ids_b,
+                 int w, int h, std::vector<std::uint8_t>& moved_scratch, std::uint8_t* out32);
+// visible (9): pixels of board k in `ids` / board_pixels[k] (0 if the board is out of view).
+void marker_visibility(const std::vector<std::uint16_t>& ids,
+                       const std::array<std::int64_t, data::kMarkers>& board_pixels, float* out);
+
+class EpisodeGenerator {
+ public:
+  EpisodeGenerator(const Job& job, const BackgroundRender& background);
+  // Fills `out` with the episode's samples (resized; buffers reused).
+  void run(const Episode& ep, data::Samples& out, StageTimes& times);
+
+ private:
+  const Job& job_;
+  const BackgroundRender& background_;
+  render::Renderer renderer_;
+  scene::Camera camera_;
+  render::Frame frame_[2];
+  std::vector<std::uint8_t> small_[2];
+  std::vector<std::uint8_t> moved_;
+};
+
+}  // namespace efference::generate

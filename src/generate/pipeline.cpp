@@ -1,0 +1,121 @@
+#include "generate/pipeline.hpp"
+
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <map>
+#include <mutex>
+
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "core/version.hpp"
+#include "data/dataset.hpp"
+#include "sim/world.hpp"
+#include "vision/flow.hpp"
+
+namespace efference::generate {
+
+std::string scenario_name(const Job& job) { return sim::to_string(job.world.scenario); }
+
+RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
+                           const RunOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  std::error_code ec;
+  if (std::filesystem::is_directory(out, ec))
+    throw IoError("cannot write " + out.string() + ": it is a directory");
+  vision::pin_opencv_threads();
+  data::register_hdf5_version();
+  sim::ensure_ode_thread();
+  const BackgroundRender background = render_background(job);
+
+  data::DatasetInfo info;
+  info.scenario = scenario_name(job);
+  info.seed = job.dataset.seed;
+  info.config = job.canonical;
+  info.config_hash = job.hash;
+  info.efference_version = efference_version();
+  info.library_versions = library_versions();
+  info.hi_width = job.world.image_width;
+  info.hi_height = job.world.image_height;
+  info.episode_samples = job.dataset.episode_samples;
+  info.sample_period_s = job.dataset.sample_period_s;
+  info.flow_scale = job.flow_scale;
+  data::WriterOptions wopt;
+  wopt.deflate_level = job.dataset.deflate_level;
+  // Checks the directory before any episode runs.
+  data::DatasetWriter writer(out, info, background.images, wopt);
+
+  const std::int64_t n_episodes = num_episodes(job.dataset);
+  const int threads = std::max(1, options.threads);
+  const std::int64_t capacity = options.reorder_capacity > 0
+                                    ? options.reorder_capacity
+                                    : static_cast<std::int64_t>(threads) + 1;
+  Progress progress("generate " + info.scenario, static_cast<std::uint64_t>(job.dataset.samples),
+                    "samples", options.quiet);
+
+  std::atomic<std::int64_t> next_episode{0};
+  std::mutex mu;
+  std::condition_variable cv;
+  std::map<std::int64_t, data::Samples> ready;  // finished, waiting for earlier episodes
+  std::int64_t next_write = 0;
+  bool abort = false;
+  std::exception_ptr error;
+  StageTimes total;
+
+#pragma omp parallel num_threads(threads)
+  {
+    StageTimes local;
+    try {
+      sim::ensure_ode_thread();
+      EpisodeGenerator gen(job, background);
+      for (;;) {
+        const std::int64_t e = next_episode.fetch_add(1);
+        if (e >= n_episodes) break;
+        {
+          // Bounded: do not run further ahead of the writer than `capacity` episodes. The
+          // thread holding episode next_write never waits, so this cannot deadlock.
+          std::unique_lock lock(mu);
+          cv.wait(lock, [&] { return abort || e < next_write + capacity; });
+          if (abort) break;
+        }
+        data::Samples block;
+        gen.run(episode(job.dataset, e), block, local);
+        std::unique_lock lock(mu);
+        if (abort) break;
+        ready.emplace(e, std::move(block));
+        while (!ready.empty() && ready.begin()->first == next_write) {
+          auto node = ready.extract(ready.begin());
+          const auto t0 = Clock::now();
+          writer.append(node.mapped());
+          local.write_s += std::chrono::duration<double>(Clock::now() - t0).count();
+          progress.add(static_cast<std::uint64_t>(node.mapped().count));
+          ++next_write;
+        }
+        cv.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard lock(mu);
+      if (!error) error = std::current_exception();
+      abort = true;
+      cv.notify_all();
+    }
+    std::lock_guard lock(mu);
+    total.add(local);
+  }
+  if (error) std::rethrow_exception(error);
+  const auto t0 = Clock::now();
+  writer.close();
+  total.write_s += std::chrono::duration<double>(Clock::now() - t0).count();
+  progress.finish();
+  RunResult r;
+  r.stages = total;
+  r.samples = job.dataset.samples;
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return r;
+}
+
+}  // namespace efference::generate

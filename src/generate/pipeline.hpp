@@ -1,0 +1,34 @@
+#pragma once
+// The generation pipeline: episodes run on OpenMP threads, finished blocks are appended to
+// the dataset strictly in episode order through a bounded reorder buffer, so the file is
+// byte-identical for any thread count.
+#include <filesystem>
+
+#include "generate/episode.hpp"
+#include "generate/job.hpp"
+
+namespace efference::generate {
+
+struct RunOptions {
+  int threads = 1;
+  bool quiet = false;  // no progress output
+  // Episodes running or finished but not yet written, at most: memory is about this many
+  // episodes of samples (about 42 MB per 500 samples at 320x240). 0 = threads + 1.
+  int reorder_capacity = 0;
+};
+
+struct RunResult {
+  StageTimes stages;  // per stage, summed over threads
+  double wall_s = 0;
+  std::int64_t samples = 0;
+};
+
+// Writes the dataset to `out` (temporary name, renamed when complete). The output directory
+// is checked for writability before any episode runs.
+RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
+                           const RunOptions& options);
+
+// The scenario name recorded in the file ("DS1", ...).
+std::string scenario_name(const Job& job);
+
+}  // namespace efference::generate

@@ -1,0 +1,155 @@
+#include <algorithm>
+#include <cstddef>
+#include <cstring>
+
+#include "nn/kernels.hpp"
+
+// GCC 12 reports false -W(maybe-)uninitialized inside Eigen's AVX-512 packet code.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+// EIGEN_DONT_PARALLELIZE is set by CMake: one GEMM never splits over threads.
+#include <Eigen/Core>
+
+namespace efference::nn {
+
+template <class T>
+using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <class T>
+using CMap = Eigen::Map<const RowMat<T>, 0, Eigen::OuterStride<>>;
+template <class T>
+using MMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
+
+// Small-batch dense layers (S <= a shard, a few rows): a GEMM library packs the whole
+// (in, out) kernel on every call, which costs as much as the product itself at 8 rows.
+// These loops stream the kernel once, vectorised over `out`; Eigen is kept for the
+// products whose output is the kernel-shaped dK.
+namespace {
+template <class T>
+struct Vec {
+  typedef T type __attribute__((vector_size(64)));
+  static constexpr int lanes = 64 / static_cast<int>(sizeof(T));
+};
+template <class V, class T>
+inline V loadu(const T* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class V, class T>
+inline void storeu(T* p, const V& v) {
+  std::memcpy(p, &v, sizeof v);
+}
+constexpr int kRows = 8;
+
+// Y[s][o] = sum_i X[s][i] K[i][o] for s in [0, R), o in [o0, o0 + VL).
+template <class T, int R>
+void dense_rows_block(const T* X, int ldx, int in, int out, const T* K, T* Y, int ldy, int o0) {
+  using V = typename Vec<T>::type;
+  V acc[R];
+  for (int r = 0; r < R; ++r) acc[r] = V{};
+  for (int i = 0; i < in; ++i) {
+    const V k = loadu<V>(K + static_cast<std::size_t>(i) * out + o0);
+    for (int r = 0; r < R; ++r) acc[r] += X[static_cast<std::size_t>(r) * ldx + i] * k;
+  }
+  for (int r = 0; r < R; ++r) storeu(Y + static_cast<std::size_t>(r) * ldy + o0, acc[r]);
+}
+}  // namespace
+
+template <class T>
+void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, const T* b, T* Y,
+                   int ldy, bool relu) {
+  constexpr int VL = Vec<T>::lanes;
+  const int ov = out / VL * VL;
+  for (int s0 = 0; s0 < S; s0 += kRows) {
+    const int R = std::min(kRows, S - s0);
+    const T* Xs = X + static_cast<std::size_t>(s0) * ldx;
+    T* Ys = Y + static_cast<std::size_t>(s0) * ldy;
+    for (int o0 = 0; o0 < ov; o0 += VL) {
+      switch (R) {
+#define EFFERENCE_DENSE_CASE(r)                               \
+  case r:                                                     \
+    dense_rows_block<T, r>(Xs, ldx, in, out, K, Ys, ldy, o0); \
+    break;
+        EFFERENCE_DENSE_CASE(1)
+        EFFERENCE_DENSE_CASE(2)
+        EFFERENCE_DENSE_CASE(3)
+        EFFERENCE_DENSE_CASE(4)
+        EFFERENCE_DENSE_CASE(5)
+        EFFERENCE_DENSE_CASE(6)
+        EFFERENCE_DENSE_CASE(7)
+        EFFERENCE_DENSE_CASE(8)
+#undef EFFERENCE_DENSE_CASE
+      }
+    }
+    for (int r = 0; r < R; ++r)  // the columns left over (out = 3 of the gate)
+      for (int o = ov; o < out; ++o) {
+        T acc = 0;
+        for (int i = 0; i < in; ++i)
+          acc +=
+              Xs[static_cast<std::size_t>(r) * ldx + i] * K[static_cast<std::size_t>(i) * out + o];
+        Ys[static_cast<std::size_t>(r) * ldy + o] = acc;
+      }
+  }
+  for (int s = 0; s < S; ++s) {
+    T* r = Y + static_cast<std::size_t>(s) * ldy;
+    for (int o = 0; o < out; ++o) {
+      const T v = r[o] + b[o];
+      r[o] = relu ? (v > T(0) ? v : T(0)) : v;
+    }
+  }
+}
+
+template <class T>
+using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <class T>
+using CMap = Eigen::Map<const RowMat<T>, 0, Eigen::OuterStride<>>;
+template <class T>
+using MMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
+
+template <class T>
+void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
+                    T* dK, T* db, T* dX, int lddx, bool accumulate) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  const int ov = out / VL * VL;
+  // dK += X^T dY: rank-S update streamed row by row of dK.
+  for (int i = 0; i < in; ++i) {
+    T* dk = dK + static_cast<std::size_t>(i) * out;
+    for (int o0 = 0; o0 < ov; o0 += VL) {
+      V acc = loadu<V>(dk + o0);
+      for (int s = 0; s < S; ++s)
+        acc += X[static_cast<std::size_t>(s) * ldx + i] *
+               loadu<V>(dY + static_cast<std::size_t>(s) * lddy + o0);
+      storeu(dk + o0, acc);
+    }
+    for (int o = ov; o < out; ++o) {
+      T acc = dk[o];
+      for (int s = 0; s < S; ++s)
+        acc +=
+            X[static_cast<std::size_t>(s) * ldx + i] * dY[static_cast<std::size_t>(s) * lddy + o];
+      dk[o] = acc;
+    }
+  }
+  for (int s = 0; s < S; ++s)
+    for (int o = 0; o < out; ++o) db[o] += dY[static_cast<std::size_t>(s) * lddy + o];
+  if (dX) {
+    CMap<T> g(dY, S, out, Eigen::OuterStride<>(lddy));
+    CMap<T> k(K, in, out, Eigen::OuterStride<>(out));
+    MMap<T> dx(dX, S, in, Eigen::OuterStride<>(lddx));
+    if (accumulate)
+      dx.noalias() += g * k.transpose();
+    else
+      dx.noalias() = g * k.transpose();
+  }
+}
+
+template void dense_forward<float>(const float*, int, int, int, int, const float*, const float*,
+                                   float*, int, bool);
+template void dense_forward<double>(const double*, int, int, int, int, const double*, const double*,
+                                    double*, int, bool);
+template void dense_backward<float>(const float*, int, const float*, int, int, int, int,
+                                    const float*, float*, float*, float*, int, bool);
+template void dense_backward<double>(const double*, int, const double*, int, int, int, int,
+                                     const double*, double*, double*, double*, int, bool);
+
+}  // namespace efference::nn

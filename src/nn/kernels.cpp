@@ -1,0 +1,450 @@
+#include "nn/kernels.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+
+#include "core/rng.hpp"
+
+namespace efference::nn {
+namespace {
+
+// GCC vector extensions: one 64-byte register of T (split into narrower ones by the
+// compiler when the ISA has no 512-bit vectors). Keeps accumulators in registers where
+// plain arrays would spill.
+template <class T>
+struct Vec {
+  typedef T type __attribute__((vector_size(64)));
+  static constexpr int lanes = 64 / static_cast<int>(sizeof(T));
+};
+
+template <class V, class T>
+inline V loadu(const T* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class V, class T>
+inline void storeu(T* p, const V& v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+void tap_offsets(int n, int* off) {
+  const int P = pitch(n);
+  for (int dy = 0; dy < 3; ++dy)
+    for (int dx = 0; dx < 3; ++dx) off[dy * 3 + dx] = (dy - 1) * P + (dx - 1);
+}
+
+// Core of the direct convolution: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
+// for q over the interior span, CB output channels x NV vectors of pixels per register block.
+template <class T, int CB, int NV>
+void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  const int S = plane_size(n), q0 = interior_first(n);
+  const int L = round_up(interior_span(n), VL * NV);
+  int off[9];
+  tap_offsets(n, off);
+  for (int q = q0; q < q0 + L; q += VL * NV) {
+    for (int co0 = 0; co0 < cout; co0 += CB) {
+      V acc[CB][NV];
+      for (int j = 0; j < CB; ++j) {
+        const T bj = b ? b[co0 + j] : T(0);
+        for (int v = 0; v < NV; ++v) acc[j][v] = V{} + bj;
+      }
+      for (int ci = 0; ci < cin; ++ci) {
+        const T* src = in + static_cast<std::size_t>(ci) * S + q;
+        const T* wc = w + (static_cast<std::size_t>(co0) * cin + ci) * 9;
+        for (int t = 0; t < 9; ++t) {
+          V x[NV];
+          for (int v = 0; v < NV; ++v) x[v] = loadu<V>(src + off[t] + v * VL);
+          for (int j = 0; j < CB; ++j) {
+            const T wj = wc[static_cast<std::size_t>(j) * cin * 9 + t];
+            for (int v = 0; v < NV; ++v) acc[j][v] += wj * x[v];
+          }
+        }
+      }
+      for (int j = 0; j < CB; ++j) {
+        T* dst = out + static_cast<std::size_t>(co0 + j) * S + q;
+        for (int v = 0; v < NV; ++v) {
+          V a = acc[j][v];
+          if (relu) a = a > V{} ? a : V{};
+          storeu(dst + v * VL, a);
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void conv_dispatch(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out,
+                   bool relu) {
+  if (cout % 8 == 0) {
+    conv_core<T, 8, 2>(in, cin, cout, n, w, b, out, relu);
+  } else {
+    assert(cout == 1);
+    conv_core<T, 1, 4>(in, cin, cout, n, w, b, out, relu);
+  }
+  zero_border(out, cout, n);
+}
+
+}  // namespace
+
+template <class T>
+void zero_border(T* planes, int count, int n) {
+  const int P = pitch(n), S = plane_size(n);
+  for (int c = 0; c < count; ++c) {
+    T* p = planes + static_cast<std::size_t>(c) * S;
+    std::fill(p, p + P, T(0));
+    for (int y = 1; y <= n; ++y) {
+      p[y * P] = T(0);
+      p[y * P + n + 1] = T(0);
+    }
+    std::fill(p + (n + 1) * P, p + S, T(0));
+  }
+}
+
+template <class T>
+void pack_planes(const T* src, int count, int n, T* dst) {
+  const int P = pitch(n), S = plane_size(n);
+  for (int c = 0; c < count; ++c) {
+    T* p = dst + static_cast<std::size_t>(c) * S;
+    std::fill(p, p + S, T(0));
+    for (int y = 0; y < n; ++y)
+      std::copy(src + (static_cast<std::size_t>(c) * n + y) * n,
+                src + (static_cast<std::size_t>(c) * n + y) * n + n, p + (y + 1) * P + 1);
+  }
+}
+
+template <class T>
+void unpack_planes(const T* src, int count, int n, T* dst) {
+  const int P = pitch(n), S = plane_size(n);
+  for (int c = 0; c < count; ++c) {
+    const T* p = src + static_cast<std::size_t>(c) * S;
+    for (int y = 0; y < n; ++y)
+      std::copy(p + (y + 1) * P + 1, p + (y + 1) * P + 1 + n,
+                dst + (static_cast<std::size_t>(c) * n + y) * n);
+  }
+}
+
+template <class T>
+void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out) {
+  const std::size_t ps = plane_size(n);
+  for (int s = 0; s < S; ++s)
+    conv_dispatch(in + s * cin * ps, cin, cout, n, w, b, out + s * cout * ps, true);
+}
+
+template <class T>
+void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
+                           T* wt) {
+  // gin[ci][q] = sum_{co,t} w[co][ci][t] gout[co][q - off_t], and -off_t = off_{8-t}:
+  // a forward convolution with the kernel transposed over channels and flipped.
+  for (int co = 0; co < cout; ++co)
+    for (int ci = 0; ci < cin; ++ci)
+      for (int t = 0; t < 9; ++t)
+        wt[(static_cast<std::size_t>(ci) * cout + co) * 9 + (8 - t)] =
+            w[(static_cast<std::size_t>(co) * cin + ci) * 9 + t];
+  const std::size_t ps = plane_size(n);
+  for (int s = 0; s < S; ++s)
+    conv_dispatch<T>(gout + s * cout * ps, cout, cin, n, wt, nullptr, gin + s * cin * ps, false);
+}
+
+namespace {
+// dw[co][ci][t] += sum_{s,q} gout[s][co][q] in[s][ci][q + off_t] for CB output channels and
+// taps [T0, T0+NT) at once: CB*NT vector accumulators, one (unaligned) input load per tap
+// feeds CB FMAs. (CB=4 with taps split 6+3 measured no faster than CB=2.)
+template <class T, int CB, int T0 = 0, int NT = 9>
+void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  const std::size_t ps = plane_size(n);
+  const int q0 = interior_first(n);
+  // gout is zero outside the interior, so the span may be rounded up freely.
+  const int L = round_up(interior_span(n), VL);
+  int off[9];
+  tap_offsets(n, off);
+  for (int ci = 0; ci < cin; ++ci) {
+    V acc[CB][NT];
+    for (int j = 0; j < CB; ++j)
+      for (int t = 0; t < NT; ++t) acc[j][t] = V{};
+    for (int s = 0; s < S; ++s) {
+      const T* x = in + (s * cin + ci) * ps + q0;
+      const T* g = gout + (s * cout + co0) * ps + q0;
+      for (int q = 0; q < L; q += VL) {
+        V gv[CB];
+        for (int j = 0; j < CB; ++j) gv[j] = loadu<V>(g + j * ps + q);
+#pragma GCC unroll 9
+        for (int t = 0; t < NT; ++t) {
+          const V xv = loadu<V>(x + q + off[T0 + t]);
+          for (int j = 0; j < CB; ++j) acc[j][t] += gv[j] * xv;
+        }
+      }
+    }
+    for (int j = 0; j < CB; ++j)
+      for (int t = 0; t < NT; ++t) {
+        T sum = 0;
+        for (int l = 0; l < VL; ++l) sum += acc[j][t][l];
+        dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + T0 + t] += sum;
+      }
+  }
+}
+}  // namespace
+
+template <class T>
+void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int cout, int n, T* dw,
+                              T* db) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  const std::size_t ps = plane_size(n);
+  int co0 = 0;
+  for (; co0 + 2 <= cout; co0 += 2) wgrad_core<T, 2>(gout, in, S, cin, cout, n, co0, dw);
+  for (; co0 < cout; ++co0) wgrad_core<T, 1>(gout, in, S, cin, cout, n, co0, dw);
+  const int q0 = interior_first(n), L = round_up(interior_span(n), VL);
+  for (int co = 0; co < cout; ++co) {
+    V acc = V{};
+    for (int s = 0; s < S; ++s) {
+      const T* g = gout + (s * cout + co) * ps + q0;
+      for (int q = 0; q < L; q += VL) acc += loadu<V>(g + q);
+    }
+    T sum = 0;
+    for (int l = 0; l < VL; ++l) sum += acc[l];
+    db[co] += sum;
+  }
+}
+
+template <class T>
+void relu_dropout_backward(T* g, const T* y, std::size_t count, T scale) {
+  for (std::size_t i = 0; i < count; ++i) g[i] = y[i] > T(0) ? g[i] * scale : T(0);
+}
+
+std::uint32_t dropout_threshold(double p) {
+  assert(p >= 0 && p < 1);
+  return static_cast<std::uint32_t>(
+      std::llround(p * 4294967296.0 > 4294967295.0 ? 4294967295.0 : p * 4294967296.0));
+}
+
+template <class T>
+void dropout_mask(std::uint64_t key, int count, std::uint32_t thr, T scale, T* m) {
+  for (int e = 0; e < count; ++e)
+    m[e] = static_cast<std::uint32_t>(mix64(key + static_cast<std::uint64_t>(e)) >> 32) >= thr
+               ? scale
+               : T(0);
+}
+
+template <class T>
+void dropout_planes(T* x, int S, int C, int n, const std::uint64_t* keys, std::uint32_t thr,
+                    T scale) {
+  const int P = pitch(n);
+  const std::size_t ps = plane_size(n);
+  for (int s = 0; s < S; ++s)
+    for (int c = 0; c < C; ++c) {
+      T* p = x + (static_cast<std::size_t>(s) * C + c) * ps;
+      for (int y = 0; y < n; ++y) {
+        T* row = p + (y + 1) * P + 1;
+        const std::uint64_t base = keys[s] + static_cast<std::uint64_t>((c * n + y) * n);
+        for (int xi = 0; xi < n; ++xi) {
+          const bool keep =
+              static_cast<std::uint32_t>(mix64(base + static_cast<std::uint64_t>(xi)) >> 32) >= thr;
+          row[xi] = keep ? row[xi] * scale : T(0);
+        }
+      }
+    }
+}
+
+template <class T>
+void dropout_rows(T* x, int S, int len, int ld, const std::uint64_t* keys, std::uint32_t thr,
+                  T scale) {
+  for (int s = 0; s < S; ++s) {
+    T* row = x + static_cast<std::size_t>(s) * ld;
+    for (int e = 0; e < len; ++e) {
+      const bool keep =
+          static_cast<std::uint32_t>(mix64(keys[s] + static_cast<std::uint64_t>(e)) >> 32) >= thr;
+      row[e] = keep ? row[e] * scale : T(0);
+    }
+  }
+}
+
+template <class T>
+void maxpool2_forward(const T* in, int S, int C, int n, T* out) {
+  const int m = n / 2, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* a = in + sc * pi;
+    T* o = out + sc * po;
+    std::fill(o, o + po, T(0));
+    for (int y = 0; y < m; ++y)
+      for (int x = 0; x < m; ++x) {
+        const T* r0 = a + (2 * y + 1) * P + 2 * x + 1;
+        const T* r1 = r0 + P;
+        o[(y + 1) * Q + x + 1] = std::max(std::max(r0[0], r0[1]), std::max(r1[0], r1[1]));
+      }
+  }
+}
+
+namespace {
+// One row of windows; __restrict__ and select-only logic let GCC vectorise it.
+template <class T>
+void pool_back_row(const T* __restrict__ r0, const T* __restrict__ r1, const T* __restrict__ g,
+                   T* __restrict__ d0, T* __restrict__ d1, int m) {
+  for (int x = 0; x < m; ++x) {
+    const T v0 = r0[2 * x], v1 = r0[2 * x + 1], v2 = r1[2 * x], v3 = r1[2 * x + 1];
+    const T mx = std::max(std::max(v0, v1), std::max(v2, v3));
+    // the first maximum in the order (0,0), (0,1), (1,0), (1,1) takes the gradient
+    T rem = g[x];
+    d0[2 * x] = v0 == mx ? rem : T(0);
+    rem = v0 == mx ? T(0) : rem;
+    d0[2 * x + 1] = v1 == mx ? rem : T(0);
+    rem = v1 == mx ? T(0) : rem;
+    d1[2 * x] = v2 == mx ? rem : T(0);
+    rem = v2 == mx ? T(0) : rem;
+    d1[2 * x + 1] = rem;
+  }
+}
+}  // namespace
+
+template <class T>
+void maxpool2_backward(const T* gout, const T* in, int S, int C, int n, T* gin) {
+  // The argmax is recomputed from the inputs: the stored output may be scaled by dropout.
+  // Windows tile the interior, so every interior element is written once.
+  const int m = n / 2, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* a = in + sc * pi;
+    const T* g = gout + sc * po;
+    T* d = gin + sc * pi;
+    for (int y = 0; y < m; ++y)
+      pool_back_row(a + (2 * y + 1) * P + 1, a + (2 * y + 2) * P + 1, g + (y + 1) * Q + 1,
+                    d + (2 * y + 1) * P + 1, d + (2 * y + 2) * P + 1, m);
+  }
+  zero_border(gin, S * C, n);
+}
+
+template <class T>
+void upsample2_forward(const T* in, int S, int C, int n, T* out) {
+  const int m = 2 * n, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* a = in + sc * pi;
+    T* o = out + sc * po;
+    for (int y = 0; y < n; ++y) {
+      const T* r = a + (y + 1) * P + 1;
+      T* o0 = o + (2 * y + 1) * Q + 1;
+      for (int x = 0; x < m; ++x) o0[x] = r[x / 2];
+      std::copy(o0, o0 + m, o0 + Q);
+    }
+  }
+  zero_border(out, S * C, m);
+}
+
+template <class T>
+void upsample2_backward(const T* gout, int S, int C, int n, T* gin) {
+  const int m = 2 * n, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* g = gout + sc * po;
+    T* d = gin + sc * pi;
+    std::fill(d, d + pi, T(0));
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const T* r = g + (2 * y + 1) * Q + 2 * x + 1;
+        d[(y + 1) * P + x + 1] = (r[0] + r[1]) + (r[Q] + r[Q + 1]);
+      }
+  }
+}
+
+template <class T>
+void softmax_sigmoid_forward(const T* a, int S, T* s, T* w) {
+  for (int i = 0; i < S; ++i) {
+    T e[3], sum = 0;
+    for (int k = 0; k < 3; ++k) s[3 * i + k] = T(1) / (T(1) + std::exp(-a[3 * i + k]));
+    // s is in (0, 1): exp cannot overflow, no max-shift needed.
+    for (int k = 0; k < 3; ++k) sum += (e[k] = std::exp(s[3 * i + k]));
+    for (int k = 0; k < 3; ++k) w[3 * i + k] = e[k] / sum;
+  }
+}
+
+template <class T>
+void softmax_sigmoid_backward(const T* dw, const T* s, const T* w, int S, T* da) {
+  for (int i = 0; i < S; ++i) {
+    T dot = 0;
+    for (int k = 0; k < 3; ++k) dot += w[3 * i + k] * dw[3 * i + k];
+    for (int k = 0; k < 3; ++k) {
+      const T ds = w[3 * i + k] * (dw[3 * i + k] - dot);
+      const T sk = s[3 * i + k];
+      da[3 * i + k] = ds * sk * (T(1) - sk);
+    }
+  }
+}
+
+template <class T>
+T reg_target(T x) {
+  return T(1) / (T(1) + std::exp(-std::exp(-x * x)));
+}
+template <class T>
+T reg_target_deriv(T x) {
+  const T e = std::exp(-x * x);
+  const T s = T(1) / (T(1) + std::exp(-e));
+  return s * (T(1) - s) * e * (T(-2) * x);
+}
+
+template <class T>
+void regulariser_ascoded_forward(const T* w, int B, T beta, T* out) {
+  for (int k = 0; k < 3; ++k) {
+    T sum = 0;
+    for (int b = 0; b < B; ++b) {
+      const T r = w[3 * b + k] - reg_target(w[3 * b + k]);
+      sum += beta * r * r;
+    }
+    for (int b = 0; b < B; ++b) out[3 * b + k] = w[3 * b + k] - sum / T(B);
+  }
+}
+template <class T>
+void regulariser_ascoded_backward(const T* w, const T* dout, int B, T beta, T* dw) {
+  for (int k = 0; k < 3; ++k) {
+    T sum = 0;
+    for (int b = 0; b < B; ++b) sum += dout[3 * b + k];
+    for (int b = 0; b < B; ++b) {
+      const T x = w[3 * b + k];
+      dw[3 * b + k] = dout[3 * b + k] -
+                      sum / T(B) * T(2) * beta * (x - reg_target(x)) * (T(1) - reg_target_deriv(x));
+    }
+  }
+}
+template <class T>
+void regulariser_paper_forward(const T* w, const T* l, int B, T beta, T* out) {
+  for (int i = 0; i < 3 * B; ++i) out[i] = w[i] - beta * (w[i] - reg_target(l[i]));
+}
+template <class T>
+void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
+  for (int i = 0; i < 3 * B; ++i) dw[i] = (T(1) - beta) * dout[i];
+}
+
+#define EFFERENCE_NN_INSTANTIATE(T)                                                           \
+  template void zero_border<T>(T*, int, int);                                                 \
+  template void pack_planes<T>(const T*, int, int, T*);                                       \
+  template void unpack_planes<T>(const T*, int, int, T*);                                     \
+  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*);     \
+  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);     \
+  template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*);  \
+  template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                       \
+  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T); \
+  template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);   \
+  template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                    \
+  template void maxpool2_forward<T>(const T*, int, int, int, T*);                             \
+  template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);                  \
+  template void upsample2_forward<T>(const T*, int, int, int, T*);                            \
+  template void upsample2_backward<T>(const T*, int, int, int, T*);                           \
+  template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                            \
+  template void softmax_sigmoid_backward<T>(const T*, const T*, const T*, int, T*);           \
+  template T reg_target<T>(T);                                                                \
+  template T reg_target_deriv<T>(T);                                                          \
+  template void regulariser_ascoded_forward<T>(const T*, int, T, T*);                         \
+  template void regulariser_ascoded_backward<T>(const T*, const T*, int, T, T*);              \
+  template void regulariser_paper_forward<T>(const T*, const T*, int, T, T*);                 \
+  template void regulariser_paper_backward<T>(const T*, int, T, T*);
+
+EFFERENCE_NN_INSTANTIATE(float)
+EFFERENCE_NN_INSTANTIATE(double)
+
+}  // namespace efference::nn

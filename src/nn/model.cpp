@@ -1,0 +1,100 @@
+#include "nn/model.hpp"
+
+#include <cmath>
+
+#include "core/rng.hpp"
+#include "nn/net.hpp"
+
+namespace efference::nn {
+
+ModelOptions ModelOptions::paper() {
+  ModelOptions o;
+  o.aux_decoder = AuxDecoder::Shared;
+  o.regulariser = Regulariser::Paper;
+  o.aux_weight_gradient = true;
+  o.custom_fusion_pass = false;
+  return o;
+}
+
+ModelOptions ModelOptions::as_coded() {
+  ModelOptions o;
+  o.aux_decoder = AuxDecoder::Separate;
+  o.regulariser = Regulariser::AsCoded;
+  o.aux_weight_gradient = false;
+  o.custom_fusion_pass = true;
+  return o;
+}
+
+struct Model::Impl {
+  ModelOptions opts;
+  ParamLayout layout;
+  std::vector<float> params;
+  Engine<float> engine;
+  Impl(const ModelOptions& o)
+      : opts(o), layout(o.aux_decoder), params(layout.total, 0.0f), engine(o, layout) {}
+};
+
+namespace {
+BatchT<float> to_batch(const Batch& b) { return {b.size, b.image, b.joints, b.commands, b.flow}; }
+}  // namespace
+
+Model::Model(const ModelOptions& opts, std::uint64_t init_seed)
+    : impl_(std::make_unique<Impl>(opts)) {
+  // Glorot-uniform kernels (Keras: fan_in = k*k*cin, fan_out = k*k*cout), zero biases.
+  const ParamLayout& L = impl_->layout;
+  auto init = [&](std::size_t off, double fan_in, double fan_out, std::uint64_t index) {
+    Rng rng(init_seed, "nn.init", {index});
+    const double lim = std::sqrt(6.0 / (fan_in + fan_out));
+    const auto& t = L.tensors;
+    for (const auto& tt : t)
+      if (tt.offset == off)
+        for (std::size_t i = 0; i < tt.size; ++i)
+          impl_->params[off + i] = static_cast<float>(rng.uniform(-lim, lim));
+  };
+  std::uint64_t idx = 0;
+  auto conv = [&](const ParamLayout::Conv& c) { init(c.w, 9.0 * c.cin, 9.0 * c.cout, idx++); };
+  auto dense = [&](const ParamLayout::Dense& d) { init(d.w, d.in, d.out, idx++); };
+  for (const auto& c : L.vconv) conv(c);
+  dense(L.vfc);
+  for (const auto& b : L.vec)
+    for (const auto& d : b) dense(d);
+  dense(L.g1);
+  dense(L.g2);
+  const int ndec = opts.aux_decoder == AuxDecoder::Separate ? 4 : 1;
+  for (int k = 0; k < ndec; ++k) {
+    dense(L.dec[k].fc);
+    conv(L.dec[k].c1);
+    conv(L.dec[k].c2);
+  }
+}
+
+Model::~Model() = default;
+Model::Model(Model&&) noexcept = default;
+Model& Model::operator=(Model&&) noexcept = default;
+
+const ModelOptions& Model::options() const { return impl_->opts; }
+std::size_t Model::num_params() const { return impl_->layout.total; }
+std::span<float> Model::params() { return impl_->params; }
+std::span<const float> Model::params() const { return impl_->params; }
+const std::vector<Model::Tensor>& Model::tensors() const { return impl_->layout.tensors; }
+
+LossTerms Model::train_step(const Batch& batch, std::uint64_t dropout_seed,
+                            std::span<float> grads) {
+  return impl_->engine.train_step(impl_->params.data(), to_batch(batch), dropout_seed,
+                                  grads.data());
+}
+
+LossTerms Model::evaluate(const Batch& batch) {
+  return impl_->engine.evaluate(impl_->params.data(), to_batch(batch));
+}
+
+void Model::predict(const Batch& batch, float* flow_out, float* miw_out,
+                    const std::array<float, 3>* weights) {
+  impl_->engine.predict(impl_->params.data(), to_batch(batch), flow_out, miw_out, weights);
+}
+
+double Model::train_flops_per_sample() const { return train_flops(impl_->opts); }
+double Model::predict_flops_per_sample() const { return predict_flops(); }
+std::size_t Model::workspace_bytes() const { return impl_->engine.workspace_bytes(); }
+
+}  // namespace efference::nn

@@ -1,0 +1,76 @@
+#pragma once
+// `efference analyse`: the paper's statistics from the tidy metrics file that experiment
+// runs write (format: analysis/METRICS.md), and its tables (CSV, LaTeX booktabs, a text
+// summary in the paper's style) under DIR/tables/.
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "stats/stats.hpp"
+
+namespace efference::report {
+
+struct MetricRow {
+  std::string experiment;  // "1".."7" in the paper's numbering
+  int phase = 0, run = 0, epoch = 0;
+  std::string condition;  // raw, MIW, WS0..WS5, or "-" for losses
+  std::string metric;     // train_loss, val_loss, markers
+  double value = 0;
+};
+
+// Throws InputError naming the file, line and field (header, unknown metric or condition,
+// non-integer phase/run/epoch, non-finite value, duplicate key).
+std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::string& name);
+std::vector<MetricRow> read_metrics_csv(const std::filesystem::path& path);
+
+struct AnalyseOptions {
+  double tr = 0.1;  // the paper's df2 values imply 10% trimming
+  double alpha = 0.05;
+};
+
+// One group's descriptive statistics: the plain mean and SD (denominator n-1) the paper
+// reports as M and SD, and the trimmed mean the test compares.
+struct GroupStats {
+  std::string label;
+  std::size_t n = 0;
+  double mean = 0, sd = 0, trimmed_mean = 0;
+};
+
+// One omnibus test (t1way) and, where it is significant, its post-hoc comparisons (lincon
+// with Holm across all pairs).
+struct TestBlock {
+  std::string what;        // "markers" (minus the raw baseline) or "val_loss"
+  std::string experiment;  // "4", or "1,2,3" for a comparison across experiments
+  int phase = 0;
+  double baseline = 0;  // mean raw marker count (markers only)
+  std::vector<GroupStats> groups;
+  bool tested = false;
+  std::string skipped;  // why no test, if !tested
+  stats::T1wayResult omnibus;
+  bool significant = false;
+  bool posthoc_done = false;
+  std::string posthoc_skipped;
+  stats::LinconResult posthoc;
+};
+
+struct Analysis {
+  AnalyseOptions options;
+  std::vector<TestBlock> markers;   // per experiment and phase: MIW, WS0..WS5
+  std::vector<TestBlock> val_loss;  // exps 1,2,3 and exps 6,7
+  std::vector<std::string> notes;   // what was skipped and why
+};
+
+Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt);
+
+// "***" p < .001, "**" p < .01, "*" p < .05, "n.s." otherwise.
+std::string significance_mark(double p);
+// The paper's style: "p < 0.0001", "p = 0.009", "p = 0.46".
+std::string format_p(double p);
+
+std::string summary_text(const Analysis& a);
+// Writes DIR/tables/*.csv, *.tex and summary.txt atomically; returns the files written.
+std::vector<std::filesystem::path> write_tables(const Analysis& a,
+                                                const std::filesystem::path& dir);
+
+}  // namespace efference::report

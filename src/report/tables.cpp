@@ -1,0 +1,281 @@
+// The paper's tables from an Analysis: tidy CSV, LaTeX (booktabs) and a text summary.
+// GCC 12 reports a false -Wrestrict in std::string operator+ at -O3 (GCC bug 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
+#include <cstdio>
+#include <string>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "report/report.hpp"
+
+namespace efference::report {
+namespace {
+
+std::string num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string shortg(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+std::string fixed(double v, int digits) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+// M and SD as the paper prints them: three decimals, or scientific for tiny values (losses).
+std::string short_num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, std::abs(v) >= 0.001 || v == 0 ? "%.3f" : "%.3g", v);
+  return b;
+}
+
+std::string label_of(const TestBlock& b) {
+  if (b.what == "val_loss") return "val_loss, exps " + b.experiment;
+  return "Exp. " + b.experiment + ", phase " + std::to_string(b.phase);
+}
+
+std::string f_text(const TestBlock& b) {
+  const auto& o = b.omnibus;
+  return "F(" + fixed(o.df1, 0) + ", " + fixed(o.df2, 3) + ") = " + fixed(o.F, 3) + ", " +
+         format_p(o.p_value);
+}
+
+bool is_reported_pair(const TestBlock& b, const stats::Comparison& c) {
+  // Markers: the paper reports the six MIW-vs-WSk rows of the 21 (Holm across all 21).
+  return b.what != "markers" || c.group1 == "MIW";
+}
+
+std::string tests_csv(const Analysis& a) {
+  std::string s =
+      "what,experiment,phase,baseline,tr,alpha,groups,F,df1,df2,p_value,significant,posthoc,note\n";
+  auto row = [&](const TestBlock& b) {
+    s += b.what + ",\"" + b.experiment + "\"," + std::to_string(b.phase) + "," +
+         (b.what == "markers" ? num(b.baseline) : "") + "," + num(a.options.tr) + "," +
+         num(a.options.alpha) + "," + std::to_string(b.groups.size()) + ",";
+    if (b.tested)
+      s += num(b.omnibus.F) + "," + num(b.omnibus.df1) + "," + num(b.omnibus.df2) + "," +
+           num(b.omnibus.p_value) + "," + (b.significant ? "1" : "0") + "," +
+           (b.posthoc_done ? "1" : "0") + ",\"" + b.posthoc_skipped + "\"\n";
+    else
+      s += ",,,,,0,\"" + b.skipped + "\"\n";
+  };
+  for (const auto& b : a.markers) row(b);
+  for (const auto& b : a.val_loss) row(b);
+  return s;
+}
+
+std::string groups_csv(const Analysis& a) {
+  std::string s = "what,experiment,phase,group,n,mean,sd,trimmed_mean,tr\n";
+  auto rows = [&](const TestBlock& b) {
+    for (const auto& g : b.groups)
+      s += b.what + ",\"" + b.experiment + "\"," + std::to_string(b.phase) + "," + g.label + "," +
+           std::to_string(g.n) + "," + num(g.mean) + "," + num(g.sd) + "," + num(g.trimmed_mean) +
+           "," + num(a.options.tr) + "\n";
+  };
+  for (const auto& b : a.markers) rows(b);
+  for (const auto& b : a.val_loss) rows(b);
+  return s;
+}
+
+std::string posthoc_csv(const Analysis& a) {
+  std::string s =
+      "what,experiment,phase,group1,group2,psihat,se,df,ci_lower,ci_upper,p_value,p_holm,mark,"
+      "reported,n_pairs,tr\n";
+  auto rows = [&](const TestBlock& b) {
+    if (!b.posthoc_done) return;
+    for (const auto& c : b.posthoc.comparisons)
+      s += b.what + ",\"" + b.experiment + "\"," + std::to_string(b.phase) + "," + c.group1 + "," +
+           c.group2 + "," + num(c.psihat) + "," + num(c.se) + "," + num(c.df) + "," +
+           num(c.ci_lower) + "," + num(c.ci_upper) + "," + num(c.p_value) + "," +
+           num(c.p_adjusted) + "," + significance_mark(c.p_adjusted) + "," +
+           (is_reported_pair(b, c) ? "1" : "0") + "," +
+           std::to_string(b.posthoc.comparisons.size()) + "," + num(a.options.tr) + "\n";
+  };
+  for (const auto& b : a.markers) rows(b);
+  for (const auto& b : a.val_loss) rows(b);
+  return s;
+}
+
+// Rows "Model vs WSk", one column per tested block whose omnibus test was significant (the
+// paper leaves out the phases without post-hoc comparisons); cells are significance marks
+// of the Holm-adjusted p across all 21 pairs.
+std::string marks_table(const Analysis& a, const std::vector<const TestBlock*>& blocks,
+                        const std::string& caption, const std::string& label, bool by_phase) {
+  std::vector<const TestBlock*> cols;
+  std::string omitted;
+  for (const TestBlock* b : blocks) {
+    if (b->posthoc_done)
+      cols.push_back(b);
+    else
+      omitted +=
+          std::string(omitted.empty() ? "" : "; ") +
+          (by_phase ? "Ph.~" + std::to_string(b->phase) : "Exp.~" + b->experiment) + " (" +
+          (b->tested ? (b->significant ? b->posthoc_skipped : f_text(*b) + ", n.s.") : b->skipped) +
+          ")";
+  }
+  std::string s = "% efference analyse: tr = " + shortg(a.options.tr) +
+                  ", alpha = " + shortg(a.options.alpha) +
+                  "\n\\begin{table}[t]\n\\centering\n\\begin{tabular}{l";
+  for (std::size_t i = 0; i < cols.size(); ++i) s += "c";
+  s += "}\n\\toprule\n";
+  for (const TestBlock* b : cols)
+    s += " & " + (by_phase ? "Ph.~" + std::to_string(b->phase) : "Exp.~" + b->experiment);
+  s += " \\\\\n\\midrule\n";
+  s += "$F$";
+  for (const TestBlock* b : cols)
+    s += " & $F(" + fixed(b->omnibus.df1, 0) + ", " + fixed(b->omnibus.df2, 1) +
+         ") = " + fixed(b->omnibus.F, 2) + "$" + significance_mark(b->omnibus.p_value);
+  s += " \\\\\n\\midrule\n";
+  for (int k = 0; k <= 5; ++k) {
+    const std::string ws = "WS" + std::to_string(k);
+    s += "Model vs " + ws;
+    for (const TestBlock* b : cols) {
+      std::string cell = "--";
+      for (const auto& c : b->posthoc.comparisons)
+        if (c.group1 == "MIW" && c.group2 == ws) cell = significance_mark(c.p_adjusted);
+      s += " & " + cell;
+    }
+    s += " \\\\\n";
+  }
+  s += "\\bottomrule\n\\end{tabular}\n\\caption{" + caption + " Welch's test on trimmed means (" +
+       fixed(100 * a.options.tr, 0) +
+       "\\% trimming); post-hoc comparisons with Holm's correction across all pairs. "
+       "n.s.: $p \\ge .05$; *: $p < .05$; **: $p < .01$; ***: $p < .001$.";
+  if (!omitted.empty()) s += " Not shown: " + omitted + ".";
+  s += "}\n\\label{" + label + "}\n\\end{table}\n";
+  return s;
+}
+
+std::string val_loss_table(const Analysis& a) {
+  std::string s = "% efference analyse: tr = " + shortg(a.options.tr) +
+                  ", alpha = " + shortg(a.options.alpha) +
+                  "\n\\begin{table}[t]\n\\centering\n\\begin{tabular}{llll}\n\\toprule\n"
+                  "Comparison & Test & $p$ (Holm) & \\\\\n\\midrule\n";
+  for (const TestBlock& b : a.val_loss) {
+    s += "Exps " + b.experiment + " & " + (b.tested ? "$" + f_text(b) + "$" : b.skipped) + " & & " +
+         (b.tested ? significance_mark(b.omnibus.p_value) : "") + " \\\\\n";
+    if (b.posthoc_done && b.posthoc.comparisons.size() > 1)
+      for (const auto& c : b.posthoc.comparisons)
+        s += "\\quad " + c.group1 + " vs " + c.group2 + " & $\\hat\\psi = " + short_num(c.psihat) +
+             "$ & $" + format_p(c.p_adjusted) + "$ & " + significance_mark(c.p_adjusted) +
+             " \\\\\n";
+  }
+  s += "\\bottomrule\n\\end{tabular}\n\\caption{Validation loss across experiments. Welch's "
+       "test on trimmed means (" +
+       fixed(100 * a.options.tr, 0) +
+       "\\% trimming); post-hoc comparisons with Holm's correction.}\n"
+       "\\label{tab:val_loss}\n\\end{table}\n";
+  return s;
+}
+
+std::vector<const TestBlock*> select(const Analysis& a, const std::vector<std::string>& exps) {
+  std::vector<const TestBlock*> out;
+  for (const std::string& e : exps)
+    for (const TestBlock& b : a.markers)
+      if (b.experiment == e) out.push_back(&b);
+  return out;
+}
+
+}  // namespace
+
+std::string summary_text(const Analysis& a) {
+  std::string s =
+      "efference analyse: Welch's test = t1way on trimmed means (tr = " + shortg(a.options.tr) +
+      "), post-hoc = lincon with Holm across all pairs, alpha = " + shortg(a.options.alpha) +
+      ". M, SD: plain mean and SD of the values.\n\n";
+  auto block = [&](const TestBlock& b) {
+    s += label_of(b);
+    if (b.what == "markers") s += " (markers minus raw baseline " + short_num(b.baseline) + ")";
+    s += ": ";
+    if (!b.tested) {
+      s += "not tested (" + b.skipped + ")\n";
+      return;
+    }
+    s += f_text(b);
+    for (const auto& g : b.groups)
+      s += "; " + g.label + " M = " + short_num(g.mean) + ", SD = " + short_num(g.sd);
+    s += "\n";
+    if (!b.significant) {
+      s += "  not significant: no post-hoc comparisons\n";
+    } else if (!b.posthoc_done) {
+      s += "  post-hoc comparisons failed: " + b.posthoc_skipped + "\n";
+    } else {
+      s += "  post-hoc (Holm across " + std::to_string(b.posthoc.comparisons.size()) + " pairs):";
+      for (const auto& c : b.posthoc.comparisons)
+        if (is_reported_pair(b, c))
+          s += " " + c.group1 + " vs " + c.group2 + " " + format_p(c.p_adjusted) + " " +
+               significance_mark(c.p_adjusted) + ";";
+      s.back() = '\n';
+    }
+  };
+  for (const auto& b : a.markers) block(b);
+  for (const auto& b : a.val_loss) block(b);
+  if (!a.notes.empty()) {
+    s += "\nSkipped:\n";
+    for (const auto& n : a.notes) s += "  " + n + "\n";
+  }
+  return s;
+}
+
+std::vector<std::filesystem::path> write_tables(const Analysis& a,
+                                                const std::filesystem::path& dir) {
+  const auto t = dir / "tables";
+  std::error_code ec;
+  std::filesystem::create_directories(t, ec);
+  if (ec) throw IoError("cannot create " + t.string() + ": " + ec.message());
+  std::vector<std::filesystem::path> written;
+  auto put = [&](const std::string& name, const std::string& content) {
+    write_file_atomic(t / name, content);
+    written.push_back(t / name);
+  };
+  put("tests.csv", tests_csv(a));
+  put("groups.csv", groups_csv(a));
+  put("posthoc.csv", posthoc_csv(a));
+  put("summary.txt", summary_text(a));
+  struct Tex {
+    const char* file;
+    std::vector<std::string> exps;
+    const char* caption;
+    const char* label;
+    bool by_phase;
+  };
+  const Tex texs[] = {
+      {"exp1_3_markers.tex",
+       {"1", "2", "3"},
+       "Comparisons of means of object detection in experiments 1, 2 and 3.",
+       "tab:exp1_3",
+       false},
+      {"table3_exp4.tex",
+       {"4"},
+       "Comparisons of means of object detection with DS1 as test set in experiment 4 (Ph.: "
+       "phase).",
+       "tab:exp4",
+       true},
+      {"table4_exp5.tex",
+       {"5"},
+       "Comparisons of means of object detection with DS3 as test set in experiment 5 (Ph.: "
+       "phase).",
+       "tab:exp5",
+       true},
+      {"table5_exp6_7.tex",
+       {"6", "7"},
+       "Comparisons of means of object detection in experiments 6 and 7.",
+       "tab:exp6_7",
+       false},
+  };
+  for (const Tex& x : texs) {
+    const auto blocks = select(a, x.exps);
+    if (!blocks.empty()) put(x.file, marks_table(a, blocks, x.caption, x.label, x.by_phase));
+  }
+  if (!a.val_loss.empty()) put("val_loss.tex", val_loss_table(a));
+  return written;
+}
+
+}  // namespace efference::report

@@ -1,0 +1,79 @@
+#include "stats/groups_csv.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <string>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace efference::stats {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
+  return s;
+}
+
+std::string_view unquote(std::string_view s) {
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') return s.substr(1, s.size() - 2);
+  return s;
+}
+
+}  // namespace
+
+std::vector<Sample> parse_groups_csv(std::string_view text, const std::string& name) {
+  std::vector<Sample> groups;
+  std::map<std::string, std::size_t> index;
+  std::size_t line_no = 0, pos = 0;
+  bool header = false;
+  auto fail = [&](const std::string& what) {
+    throw InputError(name + ":" + std::to_string(line_no) + ": " + what);
+  };
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = trim(text.substr(pos, end - pos));
+    pos = end + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    const std::size_t comma = line.find(',');
+    if (comma == std::string_view::npos || line.find(',', comma + 1) != std::string_view::npos)
+      fail("expected 2 comma-separated fields (group,value), got '" + std::string(line) + "'");
+    const std::string_view f1 = unquote(trim(line.substr(0, comma)));
+    const std::string_view f2 = unquote(trim(line.substr(comma + 1)));
+    if (!header) {
+      if (f1 != "group" || f2 != "value")
+        fail("expected the header 'group,value', got '" + std::string(line) + "'");
+      header = true;
+      continue;
+    }
+    if (f1.empty()) fail("empty group label");
+    const std::string num(f2);
+    char* stop = nullptr;
+    const double v = std::strtod(num.c_str(), &stop);
+    if (num.empty() || stop != num.c_str() + num.size())
+      fail("value '" + num + "' of group '" + std::string(f1) + "' is not a number");
+    if (!std::isfinite(v))
+      fail("value '" + num + "' of group '" + std::string(f1) + "' is not a finite number");
+    const std::string label(f1);
+    auto it = index.find(label);
+    if (it == index.end()) {
+      it = index.emplace(label, groups.size()).first;
+      groups.push_back({label, {}});
+    }
+    groups[it->second].values.push_back(v);
+  }
+  if (!header) throw InputError(name + ": empty file (expected the header 'group,value')");
+  if (groups.empty()) throw InputError(name + ": no data rows after the header");
+  return groups;
+}
+
+std::vector<Sample> read_groups_csv(const std::filesystem::path& path) {
+  return parse_groups_csv(read_file(path), path.string());
+}
+
+}  // namespace efference::stats

@@ -1,0 +1,59 @@
+// WRS2 t1way, in WRS2's order of operations (w = h(h-1) / ((n-1) s2_w); sums in long
+// double like R's sum()).
+#include <cmath>
+#include <string>
+
+#include <boost/math/distributions/fisher_f.hpp>
+
+#include "core/error.hpp"
+#include "stats/stats.hpp"
+
+namespace efference::stats {
+
+T1wayResult t1way(const std::vector<Sample>& groups, double tr) {
+  const std::size_t J = groups.size();
+  if (J < 2) throw InputError("t1way needs at least 2 groups, got " + std::to_string(J));
+  T1wayResult r;
+  r.tr = tr;
+  for (const Sample& s : groups) r.groups.push_back(summarize(s, tr));
+  std::vector<double> w(J), xbar(J), h(J);
+  for (std::size_t j = 0; j < J; ++j) {
+    const GroupSummary& g = r.groups[j];
+    if (g.winsorized_variance == 0.0)
+      throw InputError(
+          "Standard error cannot be computed because of Winsorized variance of 0 (e.g., due "
+          "to ties). Try do decrease the trimming level. (group '" +
+          g.label + "')");
+    h[j] = static_cast<double>(g.h);
+    w[j] = h[j] * (h[j] - 1.0) / (static_cast<double>(g.n - 1) * g.winsorized_variance);
+    xbar[j] = g.trimmed_mean;
+  }
+  long double su = 0, swx = 0;
+  for (std::size_t j = 0; j < J; ++j) {
+    su += w[j];
+    swx += w[j] * xbar[j];
+  }
+  const double u = static_cast<double>(su);
+  const double xtil = static_cast<double>(swx) / u;
+  long double sa = 0, ss = 0;
+  for (std::size_t j = 0; j < J; ++j) {
+    const double dev = xbar[j] - xtil;
+    sa += w[j] * (dev * dev);
+    const double q = 1.0 - w[j] / u;
+    ss += q * q / (h[j] - 1.0);
+  }
+  const double Jd = static_cast<double>(J);
+  const double S = static_cast<double>(ss);
+  r.u = u;
+  r.xtilde = xtil;
+  r.A = static_cast<double>(sa) / (Jd - 1.0);
+  r.B = 2.0 * (Jd - 2.0) * S / (Jd * Jd - 1.0);
+  r.F = r.A / (r.B + 1.0);
+  r.df1 = Jd - 1.0;
+  r.df2 = 1.0 / (3.0 * S / (Jd * Jd - 1.0));
+  const boost::math::fisher_f dist(r.df1, r.df2);
+  r.p_value = r.F > 0.0 ? boost::math::cdf(boost::math::complement(dist, r.F)) : 1.0;
+  return r;
+}
+
+}  // namespace efference::stats

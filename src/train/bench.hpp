@@ -1,0 +1,27 @@
+#pragma once
+// Training speed on synthetic data of the paper's shapes: the benchmark behind
+// `efference bench train`, timing exactly model.train_step + Adam.step per batch.
+#include <cstdint>
+#include <string>
+
+#include "nn/model.hpp"
+
+namespace efference::train {
+
+struct BenchResult {
+  std::int64_t samples = 0;
+  double seconds = 0, samples_per_s = 0, flops_per_sample = 0, gflops = 0;
+  double peak_rss_mb = 0;  // getrusage ru_maxrss of the process
+  std::size_t params = 0;
+};
+
+// `samples` synthetic samples held like a real run's training set (one epoch, batches of
+// `batch`, shuffled), after `warmup` untimed steps.
+BenchResult bench_train(const nn::ModelOptions& opts, std::int64_t samples, int batch = 32,
+                        int warmup = 10);
+
+double peak_rss_mb();
+// shared/bench/torch_reference.py beside the source tree this binary was built from.
+std::string default_peer_script();
+
+}  // namespace efference::train

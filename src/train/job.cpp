@@ -1,0 +1,153 @@
+#include "train/job.hpp"
+
+#include <omp.h>
+
+#include <cstdio>
+#include <exception>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "core/version.hpp"
+
+namespace efference::train {
+
+namespace {
+
+std::vector<std::filesystem::path> split_files(const std::string& entry) {
+  std::vector<std::filesystem::path> out;
+  std::stringstream ss(entry);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    const auto b = part.find_first_not_of(" \t");
+    const auto e = part.find_last_not_of(" \t");
+    if (b != std::string::npos) out.emplace_back(part.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+}  // namespace
+
+TrainJob read_train_job(const config::Config& cfg) {
+  const config::Config t = cfg.table("train");
+  TrainJob job;
+  job.config_hash = cfg.hash_hex();
+  job.experiment = static_cast<int>(t.get_int("experiment", 1, 0, 1000000));
+  job.seed = static_cast<std::uint64_t>(t.get_int("seed", 1, 0, INT64_MAX));
+  for (const auto& entry : t.get_strings("phases", {})) {
+    auto files = split_files(entry);
+    if (files.empty())
+      throw ConfigError(t.where("phases") +
+                        ": train.phases has an empty entry; expected a "
+                        "dataset path or \"a.h5,b.h5\"");
+    job.phases.push_back(std::move(files));
+  }
+  if (job.phases.empty())
+    throw ConfigError(cfg.source_name() +
+                      ": train.phases is missing or empty; expected a list "
+                      "of training datasets, one per phase");
+  job.test = t.require_string("test");
+  job.epochs = static_cast<int>(t.get_int("epochs", 10, 1, 100000));
+  job.batch = static_cast<int>(t.get_int("batch", 32, 1, 65536));
+  job.adam.lr = t.get_double("lr", 1e-3, 1e-12, 10.0);
+  job.adam.beta1 = t.get_double("beta1", 0.9, 0.0, 0.999999);
+  job.adam.beta2 = t.get_double("beta2", 0.999, 0.0, 0.99999999);
+  job.adam.eps = t.get_double("eps", 1e-7, 1e-30, 1.0);
+  job.variant = t.get_string("variant", "paper", {"paper", "as-coded"});
+  job.model = job.variant == "paper" ? nn::ModelOptions::paper() : nn::ModelOptions::as_coded();
+  if (t.has("aux_decoder"))
+    job.model.aux_decoder =
+        t.get_string("aux_decoder", "shared", {"shared", "separate"}) == "shared"
+            ? nn::AuxDecoder::Shared
+            : nn::AuxDecoder::Separate;
+  if (t.has("regulariser")) {
+    const auto r = t.get_string("regulariser", "paper", {"paper", "as-coded", "none"});
+    job.model.regulariser = r == "paper"      ? nn::Regulariser::Paper
+                            : r == "as-coded" ? nn::Regulariser::AsCoded
+                                              : nn::Regulariser::None;
+  }
+  if (t.has("aux_weight_gradient"))
+    job.model.aux_weight_gradient = t.get_bool("aux_weight_gradient", true);
+  if (t.has("custom_fusion_pass"))
+    job.model.custom_fusion_pass = t.get_bool("custom_fusion_pass", false);
+  job.scaling = parse_scaling(t.get_string(
+      "scaling", job.variant == "paper" ? "limits" : "as-coded", {"limits", "as-coded"}));
+  return job;
+}
+
+std::uint64_t run_seed(const TrainJob& job, int rep) {
+  return derive_seed(job.seed, "run",
+                     {static_cast<std::uint64_t>(job.experiment), static_cast<std::uint64_t>(rep)});
+}
+
+std::filesystem::path run_dir(const std::filesystem::path& out, int experiment, int rep) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "run%02d", rep);
+  return out / ("exp" + std::to_string(experiment)) / buf;
+}
+
+RunSpec run_spec(const TrainJob& job, int rep, const std::filesystem::path& out) {
+  RunSpec s;
+  s.experiment = job.experiment;
+  s.run = rep;
+  s.seed = run_seed(job, rep);
+  s.model = job.model;
+  s.epochs = job.epochs;
+  s.batch = job.batch;
+  s.adam = job.adam;
+  s.out_dir = out.empty() ? out : run_dir(out, job.experiment, rep);
+  s.config_hash = job.config_hash;
+  return s;
+}
+
+std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
+                               const std::function<void(int, EpochEnd&)>& on_epoch) {
+  if (opts.reps < 1) throw UsageError("--reps must be at least 1");
+  // One copy of the data serves every run: it does not depend on the run seed.
+  const TrainData data = TrainData::load(job.phases, job.test, job.scaling);
+  std::uint64_t total = 0;
+  for (const auto& p : data.view().phases)
+    total += static_cast<std::uint64_t>(p->count) * static_cast<std::uint64_t>(job.epochs);
+  Progress progress("train exp " + std::to_string(job.experiment), total * opts.reps, "samples",
+                    opts.quiet);
+
+  std::vector<RunResult> results(static_cast<std::size_t>(opts.reps));
+  std::vector<std::exception_ptr> errors(results.size());
+  auto one = [&](int rep) {
+    try {
+      RunSpec spec = run_spec(job, rep, opts.out);
+      spec.resume = opts.resume;
+      spec.quiet = opts.quiet;
+      std::function<void(EpochEnd&)> hook;
+      if (on_epoch) hook = [&](EpochEnd& e) { on_epoch(rep, e); };
+      results[static_cast<std::size_t>(rep)] = train_run(spec, data, hook, &progress);
+    } catch (...) {
+      errors[static_cast<std::size_t>(rep)] = std::current_exception();
+    }
+  };
+  const int threads = std::max(1, opts.threads);
+  if (opts.reps >= threads && threads > 1) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+    for (int rep = 0; rep < opts.reps; ++rep) {
+      omp_set_num_threads(1);  // the model's parallel regions inside this run: one thread
+      one(rep);
+    }
+  } else {
+    omp_set_num_threads(threads);
+    for (int rep = 0; rep < opts.reps; ++rep) one(rep);
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  progress.finish();
+
+  if (!opts.out.empty()) {
+    std::vector<MetricRow> all;
+    for (const auto& r : results)
+      all.insert(all.end(), r.loop.metrics.begin(), r.loop.metrics.end());
+    write_metrics_csv(opts.out / kMetricsFile, all);
+  }
+  return results;
+}
+
+}  // namespace efference::train

@@ -1,0 +1,67 @@
+#pragma once
+// A training job: the [train] table of a job file and the repetitions it runs.
+//
+//   [train]
+//   experiment = 1
+//   seed = 1                       # job seed; run seed = derive_seed(seed, "run", {exp, rep})
+//   phases = ["data/ds1.h5"]       # one entry per phase; "a.h5,b.h5" = both collections
+//   test = "data/ds1.h5"           # its last 5% is the test (and validation) set
+//   epochs = 10                    # per phase
+//   batch = 32
+//   lr = 1e-3                      # also beta1, beta2, eps (Keras defaults)
+//   variant = "paper"              # "paper" | "as-coded": preset of the options below
+//   aux_decoder = "shared"         # "shared" | "separate"
+//   regulariser = "paper"          # "paper" | "as-coded" | "none"
+//   aux_weight_gradient = true
+//   custom_fusion_pass = false
+//   scaling = "limits"             # "limits" | "as-coded" (default follows variant)
+//
+// Paths are taken relative to the working directory.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+#include "train/trainer.hpp"
+
+namespace efference::train {
+
+struct TrainJob {
+  int experiment = 1;
+  std::uint64_t seed = 1;
+  std::vector<std::vector<std::filesystem::path>> phases;
+  std::filesystem::path test;
+  int epochs = 10, batch = 32;
+  AdamOptions adam;
+  std::string variant = "paper";
+  nn::ModelOptions model;
+  Scaling scaling = Scaling::Limits;
+  std::string config_hash;  // of the whole effective job configuration
+};
+
+// Reads the [train] table (marks its keys on `cfg`; the caller runs cfg.finish()).
+TrainJob read_train_job(const config::Config& cfg);
+
+std::uint64_t run_seed(const TrainJob& job, int rep);
+// Where run `rep` keeps its checkpoint and metrics: OUT/exp<E>/run<RR>.
+std::filesystem::path run_dir(const std::filesystem::path& out, int experiment, int rep);
+RunSpec run_spec(const TrainJob& job, int rep, const std::filesystem::path& out);
+
+struct JobOptions {
+  int reps = 1;
+  int threads = 1;  // cores to use
+  std::filesystem::path out;
+  bool resume = false, quiet = false;
+};
+
+// Runs reps 0..reps-1: one run per core in an outer OpenMP loop when reps >= threads (each
+// model single-threaded), else one after another with data-parallel train steps. The
+// model's train step is bitwise thread-count independent, so both give the same bytes.
+// Writes OUT/metrics.csv (every run's rows, in rep order). `on_epoch` (optional) must be
+// thread-safe when runs go in parallel.
+std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
+                               const std::function<void(int rep, EpochEnd&)>& on_epoch = {});
+
+}  // namespace efference::train

@@ -1,0 +1,187 @@
+#include "train/loop.hpp"
+
+#include <cstdio>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "train/checkpoint.hpp"
+
+namespace efference::train {
+
+namespace {
+
+struct Position {
+  int phase = 0, epoch = 0;
+};
+
+// Restores model and optimizer; returns where to continue.
+Position restore(const LoopSpec& spec, const DataView& data, LoopModel& model, Adam& adam,
+                 std::vector<MetricRow>& rows) {
+  const auto path = spec.out_dir / kCheckpointFile;
+  const Checkpoint c = read_checkpoint(path);
+  const std::string where = "checkpoint " + path.string() + ": ";
+  if (c.config_hash != spec.config_hash)
+    throw InputError(where + "written for another configuration (config hash " + c.config_hash +
+                     ", this job " + spec.config_hash + "); use another --out or drop --resume");
+  if (c.run_seed != spec.run_seed || c.experiment != spec.experiment || c.run != spec.run)
+    throw InputError(where + "belongs to experiment " + std::to_string(c.experiment) + " run " +
+                     std::to_string(c.run) + " with another seed");
+  auto params = model.params();
+  if (c.layout_hash != model.layout_hash() || c.params.size() != params.size())
+    throw InputError(where + "holds another model architecture (" +
+                     std::to_string(c.params.size()) + " parameters, model has " +
+                     std::to_string(params.size()) + ")");
+  if (c.lr != spec.adam.lr || c.beta1 != spec.adam.beta1 || c.beta2 != spec.adam.beta2 ||
+      c.eps != spec.adam.eps)
+    throw InputError(where + "was written with other Adam settings");
+  const int phases = static_cast<int>(data.phases.size());
+  if (c.phase < 0 || c.phase >= phases || c.epoch < 0 || c.epoch >= spec.epochs)
+    throw InputError(where + "position phase " + std::to_string(c.phase) + " epoch " +
+                     std::to_string(c.epoch) + " lies outside this job's " +
+                     std::to_string(phases) + " phases x " + std::to_string(spec.epochs) +
+                     " epochs");
+  std::copy(c.params.begin(), c.params.end(), params.begin());
+  adam.set_state(c.adam_step, c.m, c.v);
+  rows = c.metrics;
+  Position next{c.phase, c.epoch + 1};
+  if (next.epoch == spec.epochs) next = {c.phase + 1, 0};
+  return next;
+}
+
+void save(const LoopSpec& spec, LoopModel& model, const Adam& adam, Position done,
+          const std::vector<MetricRow>& rows) {
+  write_metrics_csv(spec.out_dir / kMetricsFile, rows);
+  Checkpoint c;
+  c.config_hash = spec.config_hash;
+  c.run_seed = spec.run_seed;
+  c.layout_hash = model.layout_hash();
+  c.experiment = spec.experiment;
+  c.run = spec.run;
+  c.phase = done.phase;
+  c.epoch = done.epoch;
+  c.adam_step = adam.steps();
+  c.lr = spec.adam.lr;
+  c.beta1 = spec.adam.beta1;
+  c.beta2 = spec.adam.beta2;
+  c.eps = spec.adam.eps;
+  const auto p = model.params();
+  c.params.assign(p.begin(), p.end());
+  c.m.assign(adam.m().begin(), adam.m().end());
+  c.v.assign(adam.v().begin(), adam.v().end());
+  c.metrics = rows;
+  write_checkpoint(spec.out_dir / kCheckpointFile, c);
+}
+
+EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopModel& model,
+                           BatchBuffer& buf, double train_sum, std::int64_t train_count) {
+  double total = 0, main = 0;
+  std::array<double, 3> aux{}, miw{};
+  std::int64_t count = 0;
+  // Fixed chunks in a fixed order: the double sums are the same every time.
+  for (std::int64_t first = 0; first < test.count; first += spec.batch) {
+    const int k = static_cast<int>(std::min<std::int64_t>(spec.batch, test.count - first));
+    const nn::LossTerms t = model.evaluate(buf.range(test, first, k));
+    total += t.total;
+    main += t.main_se;
+    for (int i = 0; i < 3; ++i) aux[i] += t.aux_se[i], miw[i] += t.miw_sum[i];
+    count += t.count;
+  }
+  EpochMetrics m;
+  const double px = static_cast<double>(kPixels);
+  m.train_loss = train_sum / (static_cast<double>(train_count) * px);
+  const double n = static_cast<double>(count);
+  m.val_loss = total / (n * px);
+  m.val_main = main / (n * px);
+  for (int i = 0; i < 3; ++i) m.val_aux[i] = aux[i] / (n * px), m.miw[i] = miw[i] / n;
+  return m;
+}
+
+}  // namespace
+
+std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
+                                  const EpochMetrics& m) {
+  const std::pair<const char*, double> values[] = {{"train_loss", m.train_loss},
+                                                   {"val_loss", m.val_loss},
+                                                   {"val_main", m.val_main},
+                                                   {"val_aux_visual", m.val_aux[0]},
+                                                   {"val_aux_proprio", m.val_aux[1]},
+                                                   {"val_aux_motor", m.val_aux[2]},
+                                                   {"miw_visual", m.miw[0]},
+                                                   {"miw_proprio", m.miw[1]},
+                                                   {"miw_motor", m.miw[2]}};
+  std::vector<MetricRow> rows;
+  for (const auto& [name, v] : values)
+    rows.push_back({experiment, phase, run, epoch, "-", name, v});
+  return rows;
+}
+
+LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model,
+                    const std::function<void(LoopEpoch&)>& on_epoch, Progress* progress) {
+  if (spec.batch < 1 || spec.epochs < 1 || data.phases.empty() || !data.test ||
+      data.test->count < 1)
+    throw std::invalid_argument("run_loop: needs batch >= 1, epochs >= 1, phases and a test set");
+  for (const SampleSet* s : data.phases)
+    if (!s || s->count < 1) throw std::invalid_argument("run_loop: empty training set");
+  auto params = model.params();
+  Adam adam(params.size(), spec.adam);
+  LoopResult result;
+  Position start;
+  const bool files = !spec.out_dir.empty();
+  if (files) std::filesystem::create_directories(spec.out_dir);
+  if (files && spec.resume && std::filesystem::exists(spec.out_dir / kCheckpointFile)) {
+    start = restore(spec, data, model, adam, result.metrics);
+    // Count the epochs already done, so the ETA is for what remains.
+    if (progress) {
+      std::int64_t done = 0;
+      for (int p = 0; p < start.phase && p < static_cast<int>(data.phases.size()); ++p)
+        done += data.phases[p]->count * spec.epochs;
+      if (start.phase < static_cast<int>(data.phases.size()))
+        done += data.phases[start.phase]->count * start.epoch;
+      progress->add(static_cast<std::uint64_t>(done));
+    }
+  }
+
+  std::vector<float> grads(params.size());
+  BatchBuffer buf(spec.batch);
+  const int phases = static_cast<int>(data.phases.size());
+  for (int phase = start.phase; phase < phases; ++phase) {
+    const SampleSet& train = *data.phases[phase];
+    for (int epoch = phase == start.phase ? start.epoch : 0; epoch < spec.epochs; ++epoch) {
+      const auto perm = epoch_permutation(train.count, spec.run_seed, phase, epoch);
+      double train_sum = 0;
+      std::uint64_t b = 0;
+      for (std::int64_t first = 0; first < train.count; first += spec.batch, ++b) {
+        const auto k = std::min<std::int64_t>(spec.batch, train.count - first);
+        const nn::Batch batch = buf.gather(
+            train,
+            std::span(perm).subspan(static_cast<std::size_t>(first), static_cast<std::size_t>(k)));
+        const std::uint64_t seed =
+            derive_seed(spec.run_seed, "dropout",
+                        {static_cast<std::uint64_t>(phase), static_cast<std::uint64_t>(epoch), b});
+        const nn::LossTerms t = model.train_step(batch, seed, grads);
+        adam.step(params, grads);
+        train_sum += t.total;
+        if (progress) progress->add(static_cast<std::uint64_t>(k));
+      }
+      const EpochMetrics m = evaluate_test(spec, *data.test, model, buf, train_sum, train.count);
+      auto rows = epoch_rows(spec.experiment, phase, spec.run, epoch, m);
+      if (on_epoch) {
+        LoopEpoch end{phase, epoch, m, rows};
+        on_epoch(end);
+      }
+      result.metrics.insert(result.metrics.end(), rows.begin(), rows.end());
+      ++result.epochs_trained;
+      if (files) save(spec, model, adam, {phase, epoch}, result.metrics);
+      if (!spec.quiet)
+        std::fprintf(stderr,
+                     "exp %d run %d phase %d epoch %d/%d: loss %.6g val_loss %.6g "
+                     "miw (%.3f %.3f %.3f)\n",
+                     spec.experiment, spec.run, phase, epoch + 1, spec.epochs, m.train_loss,
+                     m.val_loss, m.miw[0], m.miw[1], m.miw[2]);
+    }
+  }
+  result.adam_steps = adam.steps();
+  return result;
+}
+
+}  // namespace efference::train

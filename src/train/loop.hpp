@@ -1,0 +1,89 @@
+#pragma once
+// The training loop of one run, over any model that offers train_step/evaluate on a flat
+// parameter buffer (nn::Model in production, small stand-ins in the trainer's tests).
+//
+// Per phase, per epoch: shuffle (permutation from (run seed, phase, epoch)), batches of
+// `batch` with the last partial batch kept, model.train_step + one Adam step per batch,
+// evaluation on the test set, metrics, the caller's end-of-epoch hook, then metrics and
+// checkpoint written atomically. Weights and Adam state carry across phases.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/progress.hpp"
+#include "nn/model.hpp"
+#include "train/adam.hpp"
+#include "train/metrics.hpp"
+#include "train/samples.hpp"
+
+namespace efference::train {
+
+class LoopModel {
+ public:
+  virtual ~LoopModel() = default;
+  virtual std::span<float> params() = 0;
+  // Hash of tensor names and sizes: a checkpoint of another architecture is refused.
+  virtual std::uint64_t layout_hash() const = 0;
+  virtual nn::LossTerms train_step(const nn::Batch& b, std::uint64_t dropout_seed,
+                                   std::span<float> grads) = 0;
+  virtual nn::LossTerms evaluate(const nn::Batch& b) = 0;
+};
+
+struct LoopSpec {
+  int experiment = 0, run = 0;
+  std::uint64_t run_seed = 0;
+  int epochs = 10;  // per phase
+  int batch = 32;
+  AdamOptions adam;
+  std::filesystem::path out_dir;  // checkpoint.bin and metrics.csv; empty: write nothing
+  std::string config_hash;        // stored in, and checked against, the checkpoint
+  bool resume = false;            // continue from out_dir/checkpoint.bin if present
+  bool quiet = false;             // no per-epoch log line
+};
+
+// Shared read-only by every run of a job.
+struct DataView {
+  std::vector<const SampleSet*> phases;  // training set of each phase
+  const SampleSet* test = nullptr;
+};
+
+// Losses per sample per pixel (sums / (samples * 1024), as Keras reports them); MIW means
+// over the test set.
+struct EpochMetrics {
+  double train_loss = 0, val_loss = 0, val_main = 0;
+  std::array<double, 3> val_aux{}, miw{};  // visual, proprio, motor
+};
+
+struct LoopEpoch {
+  int phase, epoch;
+  const EpochMetrics& metrics;
+  // Rows the hook adds here (e.g. detection counts) are stored with the trainer's rows, in
+  // metrics.csv and in the checkpoint, so they survive a resume.
+  std::vector<MetricRow>& rows;
+};
+
+struct LoopResult {
+  std::vector<MetricRow> metrics;  // all rows of the run (also those of resumed epochs)
+  int epochs_trained = 0;          // in this call (0 if a finished run was resumed)
+  std::uint64_t adam_steps = 0;
+};
+
+inline constexpr const char* kCheckpointFile = "checkpoint.bin";
+inline constexpr const char* kMetricsFile = "metrics.csv";
+
+// `progress` (may be null) is advanced by training samples. The hook runs before the
+// epoch's checkpoint is written: a run killed in between repeats the epoch on resume, so
+// the hook sees every epoch at least once, with identical results.
+LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model,
+                    const std::function<void(LoopEpoch&)>& on_epoch = {},
+                    Progress* progress = nullptr);
+
+// The trainer's rows for one epoch (train_loss, val_loss, val_main, val_aux_*, miw_*).
+std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
+                                  const EpochMetrics& m);
+
+}  // namespace efference::train

@@ -1,0 +1,138 @@
+#include "train/samples.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+
+namespace efference::train {
+
+Scaling parse_scaling(const std::string& s) {
+  if (s == "limits") return Scaling::Limits;
+  if (s == "as-coded") return Scaling::AsCoded;
+  throw std::invalid_argument("parse_scaling: expected \"limits\" or \"as-coded\", got \"" + s +
+                              "\"");
+}
+
+std::string to_string(Scaling s) { return s == Scaling::Limits ? "limits" : "as-coded"; }
+
+void SampleSet::resize(std::int64_t n) {
+  count = n;
+  const auto un = static_cast<std::size_t>(n);
+  image.resize(un * kPixels);
+  joints.resize(un * kJoints);
+  commands.resize(un * kJoints);
+  flow.resize(un * kPixels);
+}
+
+void SampleSet::append(const SampleSet& o) {
+  count += o.count;
+  image.insert(image.end(), o.image.begin(), o.image.end());
+  joints.insert(joints.end(), o.joints.begin(), o.joints.end());
+  commands.insert(commands.end(), o.commands.begin(), o.commands.end());
+  flow.insert(flow.end(), o.flow.begin(), o.flow.end());
+}
+
+MinMax MinMax::limits() { return {joint_min_deg(), joint_max_deg()}; }
+
+MinMax MinMax::fit(std::span<const float> rows, std::int64_t count) {
+  MinMax s;
+  if (count <= 0) return s;
+  for (int j = 0; j < kJoints; ++j) s.lo[j] = s.hi[j] = rows[static_cast<std::size_t>(j)];
+  for (std::int64_t i = 0; i < count; ++i)
+    for (int j = 0; j < kJoints; ++j) {
+      const float x = rows[static_cast<std::size_t>(i * kJoints + j)];
+      s.lo[j] = std::min(s.lo[j], x);
+      s.hi[j] = std::max(s.hi[j], x);
+    }
+  return s;
+}
+
+void MinMax::apply(std::span<float> rows) const {
+  std::array<float, kJoints> inv{};
+  for (int j = 0; j < kJoints; ++j) inv[j] = hi[j] > lo[j] ? 1.0f / (hi[j] - lo[j]) : 0.0f;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto j = i % kJoints;
+    rows[i] = (rows[i] - lo[j]) * inv[j];
+  }
+}
+
+void scale_inputs(SampleSet& set, Scaling scaling) {
+  if (scaling == Scaling::Limits) {
+    MinMax::limits().apply(set.joints);
+    MinMax::limits().apply(set.commands);
+  } else {
+    MinMax::fit(set.joints, set.count).apply(set.joints);
+    MinMax::fit(set.commands, set.count).apply(set.commands);
+  }
+}
+
+std::int64_t split_index(std::int64_t n, std::span<const std::int32_t> episode) {
+  if (n < 2)
+    throw InputError("a collection needs at least 2 samples to split, has " + std::to_string(n));
+  const std::int64_t n_test =
+      std::max<std::int64_t>(1, std::llround(kTestFraction * static_cast<double>(n)));
+  const std::int64_t target = n - n_test;
+  if (static_cast<std::int64_t>(episode.size()) != n) return target;
+  std::int64_t best = target, best_dist = n_test / 2 + 1;
+  for (std::int64_t b = 1; b < n; ++b) {
+    if (episode[static_cast<std::size_t>(b)] == episode[static_cast<std::size_t>(b - 1)]) continue;
+    const std::int64_t d = std::abs(b - target);
+    if (d < best_dist) best = b, best_dist = d;
+  }
+  return best;
+}
+
+std::vector<std::int64_t> epoch_permutation(std::int64_t n, std::uint64_t run_seed, int phase,
+                                            int epoch) {
+  std::vector<std::int64_t> p(static_cast<std::size_t>(n));
+  std::iota(p.begin(), p.end(), std::int64_t{0});
+  Rng rng(run_seed, "shuffle",
+          {static_cast<std::uint64_t>(phase), static_cast<std::uint64_t>(epoch)});
+  rng.shuffle(p.begin(), p.end());
+  return p;
+}
+
+BatchBuffer::BatchBuffer(int capacity)
+    : capacity_(capacity),
+      image_(static_cast<std::size_t>(capacity) * kPixels),
+      joints_(static_cast<std::size_t>(capacity) * kJoints),
+      commands_(static_cast<std::size_t>(capacity) * kJoints),
+      flow_(static_cast<std::size_t>(capacity) * kPixels) {}
+
+nn::Batch BatchBuffer::gather(const SampleSet& set, std::span<const std::int64_t> idx) {
+  if (static_cast<int>(idx.size()) > capacity_)
+    throw std::invalid_argument("BatchBuffer::gather: more samples than capacity");
+  // A table of v / 255 (true division, as the authors' numpy code), not v * (1/255).
+  static const std::array<float, 256> kByte = [] {
+    std::array<float, 256> t{};
+    for (int v = 0; v < 256; ++v) t[static_cast<std::size_t>(v)] = static_cast<float>(v) / 255.0f;
+    return t;
+  }();
+  for (std::size_t b = 0; b < idx.size(); ++b) {
+    const auto s = static_cast<std::size_t>(idx[b]);
+    const std::uint8_t* im = set.image.data() + s * kPixels;
+    for (int k = 0; k < kPixels; ++k) image_[b * kPixels + k] = kByte[im[k]];
+    std::copy_n(set.joints.data() + s * kJoints, kJoints, joints_.data() + b * kJoints);
+    std::copy_n(set.commands.data() + s * kJoints, kJoints, commands_.data() + b * kJoints);
+    std::copy_n(set.flow.data() + s * kPixels, kPixels, flow_.data() + b * kPixels);
+  }
+  nn::Batch batch;
+  batch.size = static_cast<int>(idx.size());
+  batch.image = image_.data();
+  batch.joints = joints_.data();
+  batch.commands = commands_.data();
+  batch.flow = flow_.data();
+  return batch;
+}
+
+nn::Batch BatchBuffer::range(const SampleSet& set, std::int64_t first, int k) {
+  std::vector<std::int64_t> idx(static_cast<std::size_t>(k));
+  std::iota(idx.begin(), idx.end(), first);
+  return gather(set, idx);
+}
+
+}  // namespace efference::train

@@ -1,0 +1,74 @@
+#pragma once
+// The trainer's in-memory data: a scaled sample set, the train/test split, per-epoch
+// shuffling and batch assembly. Nothing here reads files (loader.hpp does), so it is tested
+// on arrays.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "nn/model.hpp"
+#include "train/joint_limits.hpp"
+
+namespace efference::train {
+
+inline constexpr int kPixels = nn::kImage * nn::kImage;  // 1024
+inline constexpr double kTestFraction = 0.05;            // Table I footnote: 95% / 5%
+
+enum class Scaling {
+  Limits,   // joints and commands by the joint limits: fixed, no data enters the scaler
+  AsCoded,  // the authors' MinMaxScaler refit on each set (train part and test part alike)
+};
+Scaling parse_scaling(const std::string& s);  // "limits" | "as-coded"
+std::string to_string(Scaling s);
+
+// Images stay uint8 (divided by 255 when a batch is assembled: a quarter of the memory);
+// joints and commands are scaled in place once loaded.
+struct SampleSet {
+  std::int64_t count = 0;
+  std::vector<std::uint8_t> image;  // (N,32,32) 0..255
+  std::vector<float> joints;        // (N,16) degrees, then scaled
+  std::vector<float> commands;      // (N,16) degrees, then scaled
+  std::vector<float> flow;          // (N,32,32)
+  void resize(std::int64_t n);
+  void append(const SampleSet& other);
+};
+
+// Per-column affine map x' = (x - lo) / (hi - lo); a column with hi == lo maps to 0 (as
+// sklearn's MinMaxScaler does).
+struct MinMax {
+  JointLimits lo{}, hi{};
+  static MinMax limits();
+  static MinMax fit(std::span<const float> rows, std::int64_t count);  // (count,16)
+  void apply(std::span<float> rows) const;
+};
+
+// Scales joints and commands of `set` as `scaling` says (as-coded fits on `set` itself).
+void scale_inputs(SampleSet& set, Scaling scaling);
+
+// The first index of the test part of a collection of n samples: the last 5%, moved to the
+// nearest episode boundary when one lies within half that distance (episode = per-sample
+// episode index, may be empty). A contiguous tail, not a random 5%: with a random split every
+// test frame would have its temporal neighbours (nearly the same image and joints) in the
+// training set; the tail shares at most one adjacent pair with it, none at an episode cut.
+std::int64_t split_index(std::int64_t n, std::span<const std::int32_t> episode = {});
+
+// Deterministic permutation of [0, n) for one epoch of one phase of a run.
+std::vector<std::int64_t> epoch_permutation(std::int64_t n, std::uint64_t run_seed, int phase,
+                                            int epoch);
+
+// Contiguous, scaled batch buffers and the nn::Batch view of them.
+class BatchBuffer {
+ public:
+  explicit BatchBuffer(int capacity);
+  // Copies samples idx[0..k) of `set`, images / 255.
+  nn::Batch gather(const SampleSet& set, std::span<const std::int64_t> idx);
+  // Copies the contiguous range [first, first+k).
+  nn::Batch range(const SampleSet& set, std::int64_t first, int k);
+
+ private:
+  int capacity_;
+  std::vector<float> image_, joints_, commands_, flow_;
+};
+
+}  // namespace efference::train

@@ -1,0 +1,62 @@
+#include "train/trainer.hpp"
+
+#include "core/rng.hpp"
+
+namespace efference::train {
+
+std::uint64_t layout_hash(const nn::Model& m) {
+  std::string s;
+  for (const auto& t : m.tensors())
+    s += t.name + ":" + std::to_string(t.offset) + "+" + std::to_string(t.size) + ";";
+  return fnv1a(s);
+}
+
+namespace {
+
+class ModelAdapter final : public LoopModel {
+ public:
+  explicit ModelAdapter(nn::Model& m) : m_(m), layout_(train::layout_hash(m)) {}
+  std::span<float> params() override { return m_.params(); }
+  std::uint64_t layout_hash() const override { return layout_; }
+  nn::LossTerms train_step(const nn::Batch& b, std::uint64_t seed,
+                           std::span<float> grads) override {
+    return m_.train_step(b, seed, grads);
+  }
+  nn::LossTerms evaluate(const nn::Batch& b) override { return m_.evaluate(b); }
+
+ private:
+  nn::Model& m_;
+  std::uint64_t layout_;
+};
+
+}  // namespace
+
+RunResult train_run(const RunSpec& spec, const TrainData& data,
+                    const std::function<void(EpochEnd&)>& on_epoch, Progress* progress) {
+  nn::Model model(spec.model, derive_seed(spec.seed, "init"));
+  ModelAdapter adapter(model);
+  LoopSpec ls;
+  ls.experiment = spec.experiment;
+  ls.run = spec.run;
+  ls.run_seed = spec.seed;
+  ls.epochs = spec.epochs;
+  ls.batch = spec.batch;
+  ls.adam = spec.adam;
+  ls.out_dir = spec.out_dir;
+  ls.config_hash = spec.config_hash;
+  ls.resume = spec.resume;
+  ls.quiet = spec.quiet;
+  std::function<void(LoopEpoch&)> hook;
+  if (on_epoch)
+    hook = [&](LoopEpoch& e) {
+      EpochEnd end{e.phase, e.epoch, spec, model, data.test(), e.metrics, e.rows};
+      on_epoch(end);
+    };
+  RunResult r;
+  r.loop = run_loop(ls, data.view(), adapter, hook, progress);
+  const auto p = model.params();
+  r.params.assign(p.begin(), p.end());
+  return r;
+}
+
+}  // namespace efference::train

@@ -1,0 +1,55 @@
+#pragma once
+// Training one run of the gated forward model (nn::Model), the library entry point the CLI
+// (`efference train`) and the experiment runner (`efference run`) call.
+//
+//   train::RunSpec spec = ...;
+//   train::train_run(spec, data, [&](train::EpochEnd& e) {
+//     e.model.predict(...);             // attenuation and detection on e.test
+//     e.rows.push_back({...});          // stored with the run's metrics and checkpoint
+//   });
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "nn/model.hpp"
+#include "train/loader.hpp"
+#include "train/loop.hpp"
+
+namespace efference::train {
+
+struct RunSpec {
+  int experiment = 0, run = 0;
+  std::uint64_t seed = 0;  // the run seed (init from derive_seed(seed, "init"))
+  nn::ModelOptions model;
+  int epochs = 10, batch = 32;
+  AdamOptions adam;
+  std::filesystem::path out_dir;  // checkpoint.bin, metrics.csv; empty: no files
+  std::string config_hash;
+  bool resume = false, quiet = false;
+};
+
+struct EpochEnd {
+  int phase, epoch;
+  const RunSpec& spec;
+  // predict() is non-const in the nn contract; the hook must not change the parameters.
+  nn::Model& model;
+  const SampleSet& test;  // scaled test set of the run
+  const EpochMetrics& metrics;
+  std::vector<MetricRow>& rows;  // add rows here (see LoopEpoch)
+};
+
+struct RunResult {
+  LoopResult loop;
+  std::vector<float> params;  // final weights
+};
+
+RunResult train_run(const RunSpec& spec, const TrainData& data,
+                    const std::function<void(EpochEnd&)>& on_epoch = {},
+                    Progress* progress = nullptr);
+
+// Hash of the model's tensor names and sizes (checkpoint compatibility).
+std::uint64_t layout_hash(const nn::Model& m);
+
+}  // namespace efference::train

@@ -1,0 +1,28 @@
+#pragma once
+// Dense optical-flow magnitude, the network's target: OpenCV Farneback on the 32x32 uint8
+// frames with the reference's parameters, magnitude divided by a scale (52 in the
+// reference) and not clipped.
+#include <cstdint>
+
+namespace efference::vision {
+
+struct FarnebackParams {
+  double pyr_scale = 0.5;
+  int levels = 3;
+  int winsize = 5;
+  int iterations = 3;
+  int poly_n = 5;
+  double poly_sigma = 0.9;
+  int flags = 0;
+};
+
+// prev, next (h,w) uint8 row-major -> out (h,w) = |flow(prev -> next)| / scale.
+// Thread-safe (no shared state); call pin_opencv_threads() once so OpenCV does not start
+// its own pool inside our OpenMP threads.
+void flow_magnitude(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
+                    const FarnebackParams& params, float scale, float* out);
+
+// cv::setNumThreads(1), OpenCL off, and records OpenCV's version for provenance.
+void pin_opencv_threads();
+
+}  // namespace efference::vision

@@ -1,0 +1,91 @@
+#!/usr/bin/python3
+"""Independent check of an efference dataset with h5py (not our reader).
+
+usage: check_schema.py FILE.h5 [--samples N] [--hi WxH]
+Exits non-zero with a message on the first mismatch."""
+import sys
+
+import h5py
+import numpy as np
+
+
+def fail(msg):
+    print("check_schema.py: " + msg, file=sys.stderr)
+    sys.exit(1)
+
+
+def main():
+    args = sys.argv[1:]
+    path = args[0]
+    want_n = None
+    want_hi = None
+    if "--samples" in args:
+        want_n = int(args[args.index("--samples") + 1])
+    if "--hi" in args:
+        w, h = args[args.index("--hi") + 1].split("x")
+        want_hi = (int(h), int(w))
+    with h5py.File(path, "r") as f:
+        a = f.attrs
+        for k in ["schema_version", "scenario", "seed", "config", "config_hash",
+                  "efference_version", "library_versions", "samples", "episode_samples",
+                  "sample_period_s", "flow_scale"]:
+            if k not in a:
+                fail("missing root attribute " + k)
+        if int(a["schema_version"]) != 1:
+            fail("schema_version %r" % a["schema_version"])
+        if a["scenario"] not in ("DS1", "DS2", "DS3"):
+            fail("scenario %r" % a["scenario"])
+        if not isinstance(a["config"], str) or not a["config"]:
+            fail("config is not a non-empty str")
+        if len(a["config_hash"]) != 16:
+            fail("config_hash %r" % a["config_hash"])
+        n = int(a["samples"])
+        if want_n is not None and n != want_n:
+            fail("samples %d, expected %d" % (n, want_n))
+        hi = f["background/image_hi"].shape
+        if want_hi is not None and hi != want_hi:
+            fail("background/image_hi shape %r, expected %r" % (hi, want_hi))
+        expect = {
+            "background/image": ((32, 32), np.uint8),
+            "background/image_hi": (hi, np.uint8),
+            "samples/image": ((n, 32, 32), np.uint8),
+            "samples/image_hi": ((n,) + hi, np.uint8),
+            "samples/joints": ((n, 16), np.float32),
+            "samples/commands": ((n, 16), np.float32),
+            "samples/flow": ((n, 32, 32), np.float32),
+            "samples/time": ((n,), np.float64),
+            "samples/marker_visible": ((n, 9), np.float32),
+            "samples/source": ((n, 32, 32), np.uint8),
+            "samples/episode": ((n,), np.int32),
+        }
+        for name, (shape, dtype) in expect.items():
+            if name not in f:
+                fail("missing dataset " + name)
+            d = f[name]
+            if d.shape != shape:
+                fail("%s shape %r, expected %r" % (name, d.shape, shape))
+            if d.dtype != dtype:
+                fail("%s dtype %s, expected %s" % (name, d.dtype, np.dtype(dtype)))
+            if name.startswith("samples/"):
+                if d.chunks is None or d.compression != "gzip" or not d.shuffle:
+                    fail("%s is not chunked with shuffle+deflate" % name)
+                if d.maxshape[0] is not None:
+                    fail("%s: first dimension is not unlimited" % name)
+        for name in ["samples/joints", "samples/commands", "samples/flow", "samples/time",
+                     "samples/marker_visible"]:
+            if n and not np.all(np.isfinite(f[name][...])):
+                fail(name + " holds NaN/Inf")
+        if n:
+            src = f["samples/source"][...]
+            if src.max() > 2:
+                fail("source value > 2")
+            mv = f["samples/marker_visible"][...]
+            if mv.min() < 0 or mv.max() > 1:
+                fail("marker_visible outside [0,1]")
+            if f["samples/flow"][...].min() < 0:
+                fail("negative flow magnitude")
+    print("check_schema.py: %s ok (%d samples, hi %dx%d)" % (path, n, hi[1], hi[0]))
+
+
+if __name__ == "__main__":
+    main()

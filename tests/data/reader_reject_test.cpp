@@ -1,0 +1,145 @@
+// The reader must refuse damaged or foreign files with an InputError naming the file and
+// the dataset or attribute; each case edits a valid file with the HDF5 C API.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+
+#include "core/error.hpp"
+#include "data/dataset.hpp"
+#include "test_util.hpp"
+
+namespace efference::data {
+namespace {
+
+using testing::make_background;
+using testing::make_info;
+using testing::make_samples;
+using testing::TempDir;
+
+constexpr int kW = 12, kH = 9;
+
+std::filesystem::path write_valid(const std::filesystem::path& dir, Samples s) {
+  const auto p = dir / "v.h5";
+  DatasetWriter w(p, make_info(kW, kH), make_background(kW, kH));
+  w.append(s);
+  w.close();
+  return p;
+}
+
+void edit(const std::filesystem::path& p, const std::function<void(hid_t)>& fn) {
+  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  fn(f);
+  H5Fclose(f);
+}
+
+void replace_dataset(hid_t f, const char* path, hid_t type, std::vector<hsize_t> dims) {
+  ASSERT_GE(H5Ldelete(f, path, H5P_DEFAULT), 0);
+  const hid_t s = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t d = H5Dcreate2(f, path, type, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  H5Dclose(d);
+  H5Sclose(s);
+}
+
+void set_int_attr(hid_t f, const char* name, hid_t type, std::int64_t v) {
+  H5Adelete(f, name);
+  const hid_t s = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(f, name, type, s, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(a, H5T_NATIVE_INT64, &v);
+  H5Aclose(a);
+  H5Sclose(s);
+}
+
+// Expects read_samples (and so read_info for header faults) to throw InputError whose
+// message names the file and `what`.
+void expect_rejected(const std::filesystem::path& p, const std::string& what) {
+  try {
+    read_samples(p, 0, -1, true);
+    FAIL() << "accepted a file with a bad " << what;
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(p.string()), std::string::npos) << m;
+    EXPECT_NE(m.find(what), std::string::npos) << m;
+  }
+}
+
+TEST(DatasetReader, RejectsNaNAndInfInEveryFloatField) {
+  struct Case {
+    const char* name;
+    std::function<void(Samples&)> poison;
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<Case> cases = {
+      {"/samples/flow", [&](Samples& s) { s.flow[1500] = nan; }},
+      {"/samples/joints", [&](Samples& s) { s.joints[3] = inf; }},
+      {"/samples/commands", [&](Samples& s) { s.commands[20] = -inf; }},
+      {"/samples/marker_visible", [&](Samples& s) { s.marker_visible[0] = nan; }},
+      {"/samples/time", [&](Samples& s) { s.time[2] = std::nan(""); }},
+  };
+  for (const Case& c : cases) {
+    TempDir dir("rej-nan");
+    Samples s = make_samples(0, 4, kW, kH);
+    c.poison(s);
+    expect_rejected(write_valid(dir.path, s), c.name);
+  }
+}
+
+TEST(DatasetReader, RejectsSchemaAndShapeFaults) {
+  struct Case {
+    const char* what;
+    std::function<void(hid_t)> damage;
+  };
+  const std::vector<Case> cases = {
+      {"schema_version", [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, 2); }},
+      {"samples", [](hid_t f) { set_int_attr(f, "samples", H5T_STD_I64LE, 3); }},
+      {"/samples/joints", [](hid_t f) { H5Ldelete(f, "/samples/joints", H5P_DEFAULT); }},
+      {"/samples/marker_visible",
+       [](hid_t f) {
+         replace_dataset(f, "/samples/marker_visible", H5T_IEEE_F32LE, {4, 8});
+       }},
+      {"/samples/flow",
+       [](hid_t f) {
+         replace_dataset(f, "/samples/flow", H5T_IEEE_F64LE, {4, 32, 32});
+       }},
+      {"/samples/image_hi",
+       [](hid_t f) {
+         replace_dataset(f, "/samples/image_hi", H5T_STD_U8LE, {4, kH, kW + 1});
+       }},
+      {"/samples/source",
+       [](hid_t f) {
+         replace_dataset(f, "/samples/source", H5T_STD_I8LE, {4, 32, 32});
+       }},
+      {"scenario", [](hid_t f) { H5Adelete(f, "scenario"); }},
+      {"/background/image_hi", [](hid_t f) { H5Ldelete(f, "/background/image_hi", H5P_DEFAULT); }},
+  };
+  for (const Case& c : cases) {
+    TempDir dir("rej-schema");
+    const auto p = write_valid(dir.path, make_samples(0, 4, kW, kH));
+    edit(p, c.damage);
+    expect_rejected(p, c.what);
+  }
+}
+
+TEST(DatasetReader, RejectsSourceOutOfRange) {
+  TempDir dir("rej-src");
+  Samples s = make_samples(0, 4, kW, kH);
+  s.source[77] = 3;
+  expect_rejected(write_valid(dir.path, s), "/samples/source");
+}
+
+TEST(DatasetReader, RejectsMissingAndForeignFiles) {
+  TempDir dir("rej-file");
+  expect_rejected(dir.path / "nope.h5", "no such file");
+  const auto txt = dir.path / "text.h5";
+  std::ofstream(txt) << "not hdf5\n";
+  expect_rejected(txt, "not an HDF5 file");
+}
+
+}  // namespace
+}  // namespace efference::data

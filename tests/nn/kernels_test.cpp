@@ -1,0 +1,171 @@
+// Optimised padded-plane kernels against the naive reference kernels, in float and double.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "nn/kernels.hpp"
+#include "nn/reference_kernels.hpp"
+
+namespace efference::nn {
+namespace {
+
+template <class T>
+std::vector<T> rnd(std::size_t n, std::uint64_t seed, double lo = -1, double hi = 1) {
+  Rng r(seed, "kernels_test");
+  std::vector<T> v(n);
+  for (auto& x : v) x = T(r.uniform(lo, hi));
+  return v;
+}
+
+template <class T>
+void expect_close(const std::vector<T>& a, const std::vector<T>& b, double tol, const char* what) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    ASSERT_NEAR(double(a[i]), double(b[i]), tol * (1 + std::fabs(double(b[i]))))
+        << what << " " << i;
+}
+
+template <class T>
+void conv_agrees(int S, int cin, int cout, int n, double tol) {
+  const std::size_t ps = plane_size(n);
+  auto in = rnd<T>(S * cin * n * n, 1, 0, 1);
+  auto w = rnd<T>(cout * cin * 9, 2, -0.5, 0.5);
+  auto b = rnd<T>(cout, 3, -0.1, 0.1);
+  auto gpre = rnd<T>(S * cout * n * n, 4);  // gradient at the pre-activation
+  std::vector<T> out_ref(S * cout * n * n), out(S * cout * n * n);
+  reference::conv3x3_forward(in.data(), S, cin, cout, n, w.data(), b.data(), out_ref.data(), true);
+  std::vector<T> inp(S * cin * ps), outp(S * cout * ps);
+  pack_planes(in.data(), S * cin, n, inp.data());
+  conv3x3_forward(inp.data(), S, cin, cout, n, w.data(), b.data(), outp.data());
+  unpack_planes(outp.data(), S * cout, n, out.data());
+  expect_close(out, out_ref, tol, "forward");
+  // borders stay zero
+  std::vector<T> repacked(S * cout * ps);
+  pack_planes(out.data(), S * cout, n, repacked.data());
+  for (std::size_t i = 0; i < repacked.size(); ++i) ASSERT_EQ(repacked[i], outp[i]) << i;
+
+  std::vector<T> gin_ref(S * cin * n * n), dw_ref(w.size(), 0), db_ref(cout, 0);
+  reference::conv3x3_backward(gpre.data(), in.data(), S, cin, cout, n, w.data(), gin_ref.data(),
+                              dw_ref.data(), db_ref.data());
+  std::vector<T> gp(S * cout * ps), ginp(S * cin * ps), gin(S * cin * n * n), dw(w.size(), 0),
+      db(cout, 0), wt(cin * cout * 9);
+  pack_planes(gpre.data(), S * cout, n, gp.data());
+  conv3x3_backward_data(gp.data(), S, cin, cout, n, w.data(), ginp.data(), wt.data());
+  conv3x3_backward_weights(gp.data(), inp.data(), S, cin, cout, n, dw.data(), db.data());
+  unpack_planes(ginp.data(), S * cin, n, gin.data());
+  expect_close(gin, gin_ref, tol, "backward data");
+  expect_close(dw, dw_ref, tol * n * n * S, "backward weights");
+  expect_close(db, db_ref, tol * n * n * S, "backward bias");
+}
+
+TEST(Kernels, ConvAgreesWithReference) {
+  // every (cin, cout, n) of the model, both scalars
+  const int shapes[][3] = {{1, 8, 32},  {8, 8, 32}, {8, 16, 16}, {16, 16, 16},
+                           {16, 32, 8}, {1, 8, 16}, {8, 1, 32}};
+  for (const auto& s : shapes) {
+    conv_agrees<double>(3, s[0], s[1], s[2], 1e-12);
+    conv_agrees<float>(2, s[0], s[1], s[2], 1e-5);
+  }
+}
+
+template <class T>
+void pool_upsample_agree(int S, int C, int n) {
+  const std::size_t ps = plane_size(n), ph = plane_size(n / 2), pd = plane_size(2 * n);
+  auto in = rnd<T>(S * C * n * n, 5, 0, 1);
+  std::vector<T> inp(S * C * ps), outp(S * C * ph), out(S * C * n * n / 4), ref(out.size());
+  pack_planes(in.data(), S * C, n, inp.data());
+  maxpool2_forward(inp.data(), S, C, n, outp.data());
+  unpack_planes(outp.data(), S * C, n / 2, out.data());
+  reference::maxpool2_forward(in.data(), S, C, n, ref.data());
+  EXPECT_EQ(out, ref);
+  auto g = rnd<T>(out.size(), 6);
+  std::vector<T> gp(S * C * ph), ginp(S * C * ps), gin(in.size()), gref(in.size());
+  pack_planes(g.data(), S * C, n / 2, gp.data());
+  maxpool2_backward(gp.data(), inp.data(), S, C, n, ginp.data());
+  unpack_planes(ginp.data(), S * C, n, gin.data());
+  reference::maxpool2_backward(g.data(), in.data(), S, C, n, gref.data());
+  EXPECT_EQ(gin, gref);
+
+  std::vector<T> up(S * C * pd), upu(S * C * 4 * n * n), upr(upu.size());
+  upsample2_forward(inp.data(), S, C, n, up.data());
+  unpack_planes(up.data(), S * C, 2 * n, upu.data());
+  reference::upsample2_forward(in.data(), S, C, n, upr.data());
+  EXPECT_EQ(upu, upr);
+  auto gu = rnd<T>(upu.size(), 7);
+  std::vector<T> gup(S * C * pd), gdp(S * C * ps), gd(in.size()), gdr(in.size());
+  pack_planes(gu.data(), S * C, 2 * n, gup.data());
+  upsample2_backward(gup.data(), S, C, n, gdp.data());
+  unpack_planes(gdp.data(), S * C, n, gd.data());
+  reference::upsample2_backward(gu.data(), S, C, n, gdr.data());
+  expect_close(gd, gdr, 1e-6, "upsample backward");
+}
+
+TEST(Kernels, PoolAndUpsampleAgreeWithReference) {
+  pool_upsample_agree<float>(2, 8, 32);
+  pool_upsample_agree<double>(2, 16, 8);
+  pool_upsample_agree<float>(3, 8, 16);
+}
+
+template <class T>
+void dense_agrees(int S, int in, int out, int ld_extra, double tol) {
+  auto X = rnd<T>(S * in, 8), K = rnd<T>(in * out, 9, -0.3, 0.3), b = rnd<T>(out, 10);
+  std::vector<T> Y(S * (out + ld_extra)), Yr(S * out);
+  dense_forward(X.data(), in, S, in, out, K.data(), b.data(), Y.data(), out + ld_extra, true);
+  reference::dense_forward(X.data(), S, in, out, K.data(), b.data(), Yr.data(), true);
+  for (int s = 0; s < S; ++s)
+    for (int o = 0; o < out; ++o) ASSERT_NEAR(Y[s * (out + ld_extra) + o], Yr[s * out + o], tol);
+  auto dY = rnd<T>(S * out, 11);
+  std::vector<T> dK(K.size(), 0), db(out, 0), dX(X.size()), dKr(K.size(), 0), dbr(out, 0),
+      dXr(X.size());
+  dense_backward(X.data(), in, dY.data(), out, S, in, out, K.data(), dK.data(), db.data(),
+                 dX.data(), in, false);
+  reference::dense_backward(X.data(), dY.data(), S, in, out, K.data(), dKr.data(), dbr.data(),
+                            dXr.data());
+  expect_close(dK, dKr, tol, "dK");
+  expect_close(db, dbr, tol, "db");
+  expect_close(dX, dXr, tol, "dX");
+}
+
+TEST(Kernels, DenseAgreesWithReference) {
+  dense_agrees<float>(5, 512, 256, 512, 1e-4);
+  dense_agrees<double>(3, 768, 16, 0, 1e-12);
+  dense_agrees<float>(8, 16, 32, 0, 1e-5);
+}
+
+TEST(Kernels, DropoutRateDeterminismAndLayout) {
+  const std::uint32_t thr = dropout_threshold(0.4);
+  std::vector<float> m(100000);
+  dropout_mask<float>(12345, int(m.size()), thr, 1 / 0.6f, m.data());
+  int kept = 0;
+  for (float v : m) {
+    ASSERT_TRUE(v == 0.0f || v == 1 / 0.6f);
+    kept += v != 0;
+  }
+  EXPECT_NEAR(kept / 1e5, 0.6, 0.005);
+  // The plane and row forms apply exactly this mask, element e = c*n*n + y*n + x.
+  const int C = 3, n = 16;
+  auto x = rnd<float>(C * n * n, 12, 0.1, 1);
+  std::vector<float> xp(C * plane_size(n)), back(x.size());
+  pack_planes(x.data(), C, n, xp.data());
+  const std::uint64_t key = 777;
+  dropout_planes(xp.data(), 1, C, n, &key, thr, 1 / 0.6f);
+  unpack_planes(xp.data(), C, n, back.data());
+  std::vector<float> mk(x.size());
+  dropout_mask<float>(key, int(x.size()), thr, 1 / 0.6f, mk.data());
+  for (std::size_t i = 0; i < x.size(); ++i) ASSERT_EQ(back[i], x[i] * mk[i]);
+  std::vector<float> row(x.begin(), x.begin() + 64);
+  dropout_rows(row.data(), 1, 64, 64, &key, thr, 1 / 0.6f);
+  for (int i = 0; i < 64; ++i) ASSERT_EQ(row[i], x[i] * mk[i]);
+}
+
+TEST(Kernels, GateWeightsSumToOne) {
+  auto a = rnd<double>(30, 13, -4, 4);
+  std::vector<double> s(30), w(30);
+  softmax_sigmoid_forward(a.data(), 10, s.data(), w.data());
+  for (int i = 0; i < 10; ++i) EXPECT_NEAR(w[3 * i] + w[3 * i + 1] + w[3 * i + 2], 1.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace efference::nn

@@ -1,0 +1,1 @@
+efference_add_test(NAME test_report SOURCES report_test.cpp LIBS efference_report)

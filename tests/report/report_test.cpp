@@ -1,0 +1,186 @@
+// analyse on a synthetic metrics file: the groups it builds (values minus the mean raw
+// baseline), the tests it runs (recomputed here from the raw rows), what it skips and why,
+// and the tables it writes.
+#pragma GCC diagnostic ignored \
+    "-Wrestrict"  // GCC 12 false positive in string operator+ (bug 105329)
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "report/report.hpp"
+#include "synthetic_metrics.hpp"
+
+namespace efference::report {
+namespace {
+
+const TestBlock* find(const std::vector<TestBlock>& v, const std::string& e, int phase) {
+  for (const auto& b : v)
+    if (b.experiment == e && b.phase == phase) return &b;
+  return nullptr;
+}
+
+// The exp 1 groups rebuilt from the rows independently of analyse().
+std::vector<stats::Sample> exp1_groups(const std::vector<MetricRow>& rows) {
+  double sum = 0;
+  int n = 0;
+  std::map<std::string, std::vector<double>> by;
+  for (const auto& r : rows)
+    if (r.experiment == "1" && r.metric == "markers") {
+      if (r.condition == "raw") {
+        sum += r.value;
+        ++n;
+      } else {
+        by[r.condition].push_back(r.value);
+      }
+    }
+  std::vector<stats::Sample> g;
+  for (const char* c : {"MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"}) {
+    stats::Sample s{c, {}};
+    for (double v : by[c]) s.values.push_back(v - sum / n);
+    g.push_back(s);
+  }
+  return g;
+}
+
+TEST(Analyse, MarkersAgainstAnIndependentRecomputation) {
+  const auto rows = parse_metrics_csv(testing::synthetic_metrics(), "synthetic");
+  const Analysis a = analyse(rows, {0.1, 0.05});
+  const TestBlock* b = find(a.markers, "1", 0);
+  ASSERT_NE(b, nullptr);
+  ASSERT_TRUE(b->tested);
+  const auto groups = exp1_groups(rows);
+  ASSERT_EQ(b->groups.size(), 7u);
+  EXPECT_EQ(b->groups[0].n, 100u);
+  const stats::T1wayResult want = stats::t1way(groups, 0.1);
+  EXPECT_NEAR(b->omnibus.F, want.F, 1e-12 * want.F);
+  EXPECT_NEAR(b->omnibus.df2, want.df2, 1e-12 * want.df2);
+  EXPECT_LE(b->omnibus.df2, 245.78);  // the 10%-trimming bound for 7 x 100
+  EXPECT_TRUE(b->significant);
+  ASSERT_TRUE(b->posthoc_done);
+  ASSERT_EQ(b->posthoc.comparisons.size(), 21u);  // Holm across all 21 pairs
+  const auto lw = stats::lincon(groups, {0.1, 0.05, stats::Adjust::holm, stats::CritMethod::wrs2});
+  for (std::size_t i = 0; i < 21; ++i) {
+    const auto& c = b->posthoc.comparisons[i];
+    EXPECT_NEAR(c.p_adjusted, lw.comparisons[i].p_adjusted, 1e-14);
+    if (c.group1 == "MIW") {
+      // WS5 was built 0.3 below the others; the rest share MIW's distribution.
+      if (c.group2 == "WS5")
+        EXPECT_EQ(significance_mark(c.p_adjusted), "***");
+      else
+        EXPECT_EQ(significance_mark(c.p_adjusted), "n.s.") << c.group2;
+    }
+  }
+  // M and SD are the plain mean and SD of the 100 differences.
+  double m = 0;
+  for (double v : groups[0].values) m += v;
+  m /= 100;
+  EXPECT_NEAR(b->groups[0].mean, m, 1e-12);
+}
+
+TEST(Analyse, IdenticalConditionsAndSkips) {
+  const Analysis a = analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
+  const TestBlock* e6 = find(a.markers, "6", 0);
+  ASSERT_NE(e6, nullptr);
+  ASSERT_TRUE(e6->tested);
+  EXPECT_NEAR(
+      e6->baseline,
+      3.0 + 0.1 *
+                [] {
+                  double s = 0;
+                  for (int i = 0; i < 100; ++i) s += testing::wiggle(i);
+                  return s / 100;
+                }(),
+      1e-12);
+  // Seven identical conditions: F is 0 up to the rounding of the weighted grand mean.
+  EXPECT_LT(e6->omnibus.F, 1e-20);
+  EXPECT_NEAR(e6->omnibus.p_value, 1.0, 1e-12);
+  EXPECT_FALSE(e6->significant);
+  EXPECT_FALSE(e6->posthoc_done);
+  const TestBlock* e4p1 = find(a.markers, "4", 1);
+  ASSERT_NE(e4p1, nullptr);
+  EXPECT_FALSE(e4p1->tested);
+  EXPECT_NE(e4p1->skipped.find("WS3"), std::string::npos);
+  ASSERT_NE(find(a.markers, "4", 0), nullptr);
+  EXPECT_TRUE(find(a.markers, "4", 0)->tested);
+  // val_loss: exps 1, 2, 3 tested with post-hoc; exp 6 alone cannot be compared with 7.
+  ASSERT_EQ(a.val_loss.size(), 2u);
+  EXPECT_EQ(a.val_loss[0].experiment, "1,2,3");
+  EXPECT_TRUE(a.val_loss[0].posthoc_done);
+  for (const auto& c : a.val_loss[0].posthoc.comparisons)
+    EXPECT_EQ(significance_mark(c.p_adjusted), "***");
+  EXPECT_FALSE(a.val_loss[1].tested);
+  bool noted = false;
+  for (const auto& n : a.notes) noted |= n.find("exp 4 phase 1") != std::string::npos;
+  EXPECT_TRUE(noted);
+}
+
+TEST(Analyse, WritesTheTables) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("efference_report_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const Analysis a = analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
+  const auto files = write_tables(a, dir);
+  for (const char* f :
+       {"tests.csv", "groups.csv", "posthoc.csv", "summary.txt", "exp1_3_markers.tex",
+        "table3_exp4.tex", "table5_exp6_7.tex", "val_loss.tex"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "tables" / f)) << f;
+  EXPECT_FALSE(std::filesystem::exists(dir / "tables" / "table4_exp5.tex"));  // no exp 5 rows
+  const std::string t1 = read_file(dir / "tables" / "exp1_3_markers.tex");
+  EXPECT_NE(t1.find("\\toprule"), std::string::npos);
+  EXPECT_NE(t1.find("Model vs WS5 & ***"), std::string::npos) << t1;
+  EXPECT_NE(t1.find("Model vs WS0 & n.s."), std::string::npos) << t1;
+  EXPECT_NE(t1.find("tr = 0.1, alpha = 0.05"), std::string::npos);
+  const std::string t5 = read_file(dir / "tables" / "table5_exp6_7.tex");
+  EXPECT_NE(t5.find("Not shown: Exp.~6"), std::string::npos) << t5;
+  const std::string summary = read_file(dir / "tables" / "summary.txt");
+  EXPECT_NE(summary.find("Exp. 1, phase 0"), std::string::npos);
+  EXPECT_NE(summary.find("F(6, "), std::string::npos);
+  EXPECT_NE(summary.find("MIW vs WS5 p < 0.0001 ***"), std::string::npos) << summary;
+  const std::string posthoc = read_file(dir / "tables" / "posthoc.csv");
+  std::istringstream ss(posthoc);
+  std::string line;
+  int reported = 0, lines = 0;
+  std::getline(ss, line);
+  while (std::getline(ss, line)) {
+    ++lines;
+    reported += line.find(",1,21,") != std::string::npos;
+  }
+  EXPECT_EQ(lines, 21 + 21 + 3);  // exp 1, exp 4 phase 0, val_loss 1-3
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MetricsCsv, ErrorsNameTheLine) {
+  auto err = [](const std::string& text) {
+    try {
+      parse_metrics_csv(text, "m.csv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string h = "experiment,phase,run,epoch,condition,metric,value\n";
+  EXPECT_NE(err("exp,phase\n").find("m.csv:1: expected the header"), std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,raw,markers,2\n1,0,0,x,raw,markers,2\n").find("m.csv:3: epoch 'x'"),
+            std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,WSX,markers,2\n").find("condition 'WSX'"), std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,-,accuracy,2\n").find("metric 'accuracy'"), std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,-,markers,2\n").find("need a condition"), std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,-,val_loss,nan\n").find("not a finite number"), std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,-,val_loss,1\n1,0,0,0,-,val_loss,2\n").find("m.csv:3: duplicate"),
+            std::string::npos);
+  EXPECT_EQ(format_p(0.00001), "p < 0.0001");
+  EXPECT_EQ(format_p(0.009), "p = 0.009");
+  EXPECT_EQ(format_p(0.46), "p = 0.46");
+  EXPECT_EQ(format_p(1.0), "p = 1.0");
+  EXPECT_EQ(significance_mark(0.0009), "***");
+  EXPECT_EQ(significance_mark(0.05), "n.s.");
+}
+
+}  // namespace
+}  // namespace efference::report

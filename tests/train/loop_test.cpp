@@ -1,0 +1,171 @@
+// The training loop on a stand-in linear model: learning, partial batches, checkpoints and
+// bitwise resume. (The same properties with nn::Model are in trainer_test.cpp.)
+#include "train/loop.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "fake_model.hpp"
+#include "train/loader.hpp"
+
+namespace efference::train {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::learnable_set;
+using testing::LinearFlowModel;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("efference_train_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+double value(const std::vector<MetricRow>& rows, int phase, int epoch, const std::string& name) {
+  for (const auto& r : rows)
+    if (r.phase == phase && r.epoch == epoch && r.metric == name) return r.value;
+  ADD_FAILURE() << "no " << name;
+  return 0;
+}
+
+struct KillAt : std::runtime_error {
+  KillAt() : std::runtime_error("killed") {}
+};
+
+TEST(Loop, LearnsALearnableFlowFarBelowTheMeanPredictor) {
+  const TrainData data =
+      TrainData::from_sets({learnable_set(570, 1)}, learnable_set(100, 2), Scaling::Limits);
+  LinearFlowModel model(3);
+  LoopSpec spec;
+  spec.run_seed = 11;
+  spec.epochs = 6;
+  spec.quiet = true;
+  spec.adam.lr = 1e-2;  // the stand-in is linear and small; 108 steps at 1e-3 stay short
+  const LoopResult r = run_loop(spec, data.view(), model);
+  const double baseline = testing::mean_flow_loss(*data.view().phases[0], data.test());
+  const double first = value(r.metrics, 0, 0, "val_loss");
+  const double last = value(r.metrics, 0, 5, "val_loss");
+  std::printf("mean-flow loss %.6g, val_loss epoch 1 %.6g, epoch 6 %.6g\n", baseline, first, last);
+  for (int e = 1; e < 6; ++e)
+    EXPECT_LT(value(r.metrics, 0, e, "val_loss"), value(r.metrics, 0, e - 1, "val_loss")) << e;
+  EXPECT_LT(last, 0.2 * baseline);
+  // 570 = 17 full batches + one of 26, kept: 18 steps per epoch.
+  EXPECT_EQ(r.adam_steps, 6u * 18u);
+  EXPECT_EQ(r.metrics.size(), 6u * 9u);
+  EXPECT_DOUBLE_EQ(value(r.metrics, 0, 0, "miw_motor"), 0.5);
+  EXPECT_DOUBLE_EQ(value(r.metrics, 0, 0, "val_aux_motor"), 3 * value(r.metrics, 0, 0, "val_main"));
+}
+
+TEST(Loop, KillAndResumeEndsBitwiseIdentical) {
+  // Two phases on different data, two epochs each; the kill lands inside phase 1 epoch 0
+  // (after phase 0's checkpoints), so the resume crosses a phase boundary.
+  const TrainData data = TrainData::from_sets({learnable_set(100, 1), learnable_set(90, 5)},
+                                              learnable_set(40, 2), Scaling::Limits);
+  const auto dir = temp_dir("resume");
+  LoopSpec spec;
+  spec.run_seed = 5;
+  spec.epochs = 2;
+  spec.quiet = true;
+  spec.config_hash = "cafe";
+  auto hook = [](LoopEpoch& e) {
+    e.rows.push_back({0, e.phase, 0, e.epoch, "MIW", "markers", e.metrics.val_loss * 2});
+  };
+
+  spec.out_dir = dir / "straight";
+  LinearFlowModel a(3);
+  const LoopResult ra = run_loop(spec, data.view(), a, hook);
+
+  spec.out_dir = dir / "killed";
+  LinearFlowModel b(3);
+  EXPECT_THROW(run_loop(spec, data.view(), b,
+                        [&](LoopEpoch& e) {
+                          if (e.phase == 1) throw KillAt();
+                          hook(e);
+                        }),
+               KillAt);
+  spec.resume = true;
+  LinearFlowModel c(99);  // other init: everything must come from the checkpoint
+  const LoopResult rc = run_loop(spec, data.view(), c, hook);
+  EXPECT_EQ(rc.epochs_trained, 2);
+  EXPECT_EQ(rc.adam_steps, ra.adam_steps);
+
+  ASSERT_EQ(a.params().size(), c.params().size());
+  EXPECT_EQ(0, std::memcmp(a.params().data(), c.params().data(), a.params().size_bytes()));
+  EXPECT_EQ(read_file(dir / "straight" / kMetricsFile), read_file(dir / "killed" / kMetricsFile));
+  EXPECT_EQ(read_file(dir / "straight" / kCheckpointFile),
+            read_file(dir / "killed" / kCheckpointFile));
+  EXPECT_EQ(rc.metrics.size(), 4u * 10u);  // 9 trainer rows + 1 hook row per epoch
+
+  // Resuming a finished run trains nothing and returns the same rows.
+  LinearFlowModel d(3);
+  const LoopResult rd = run_loop(spec, data.view(), d, hook);
+  EXPECT_EQ(rd.epochs_trained, 0);
+  EXPECT_EQ(rd.metrics.size(), rc.metrics.size());
+  fs::remove_all(dir);
+}
+
+TEST(Loop, ResumeRefusesForeignOrDamagedCheckpoints) {
+  const TrainData data =
+      TrainData::from_sets({learnable_set(64, 1)}, learnable_set(20, 2), Scaling::Limits);
+  const auto dir = temp_dir("refuse");
+  LoopSpec spec;
+  spec.run_seed = 5;
+  spec.epochs = 3;
+  spec.quiet = true;
+  spec.config_hash = "aaaa";
+  spec.out_dir = dir;
+  {
+    LinearFlowModel m(3);
+    EXPECT_THROW(run_loop(spec, data.view(), m, [](LoopEpoch&) { throw KillAt(); }), KillAt);
+  }
+  // The hook threw before the first checkpoint: nothing to resume, a fresh start works.
+  {
+    LinearFlowModel m(3);
+    EXPECT_THROW(run_loop(spec, data.view(), m,
+                          [](LoopEpoch& e) {
+                            if (e.epoch == 2) throw KillAt();
+                          }),
+                 KillAt);
+  }
+  ASSERT_TRUE(fs::exists(dir / kCheckpointFile));
+  auto resume_error = [&](LoopSpec s) {
+    s.resume = true;
+    LinearFlowModel m(3);
+    try {
+      run_loop(s, data.view(), m);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  LoopSpec other = spec;
+  other.config_hash = "bbbb";
+  EXPECT_NE(resume_error(other).find("another configuration"), std::string::npos)
+      << resume_error(other);
+  other = spec;
+  other.run_seed = 6;
+  EXPECT_NE(resume_error(other).find("another seed"), std::string::npos);
+  other = spec;
+  other.epochs = 1;  // the checkpoint is after epoch 1 (0-based) of 3
+  EXPECT_NE(resume_error(other).find("outside"), std::string::npos) << resume_error(other);
+
+  const std::string bytes = read_file(dir / kCheckpointFile);
+  write_file_atomic(dir / kCheckpointFile, bytes.substr(0, bytes.size() / 2));
+  EXPECT_NE(resume_error(spec).find("truncated"), std::string::npos) << resume_error(spec);
+  std::string flipped = bytes;
+  flipped[100] ^= 1;
+  write_file_atomic(dir / kCheckpointFile, flipped);
+  EXPECT_NE(resume_error(spec).find("checksum"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace efference::train
