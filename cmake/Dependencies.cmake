@@ -19,3 +19,10 @@ add_library(efference_hdf5 INTERFACE)
 target_link_libraries(efference_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
 target_include_directories(efference_hdf5 SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(efference_hdf5 INTERFACE ${HDF5_C_DEFINITIONS})
+
+# The versions every output file records (runtime versions are added where a library
+# reports its own, e.g. HDF5).
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/efference_libs.hpp CONTENT
+"#pragma once
+#define EFFERENCE_BUILD_LIBRARIES \"eigen ${Eigen3_VERSION}, opencv ${OpenCV_VERSION}, ode ${ODE_VERSION}, apriltag ${APRILTAG_VERSION}, toml++ ${TOMLPP_VERSION}, boost ${Boost_VERSION}\"
+")

@@ -51,7 +51,8 @@ void Progress::update(std::uint64_t done) {
 void Progress::finish() {
   std::lock_guard lock(mu_);
   if (finished_) return;
-  print(done_, true);
+  // A batch log already has the 100% line when the last update reached the total.
+  if (tty_ || last_percent_ != 100) print(done_, true);
   finished_ = true;
 }
 

@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "efference_git.hpp"
+#include "efference_libs.hpp"
 
 namespace efference {
 namespace {
@@ -27,7 +28,7 @@ void register_library_version(const std::string& name, const std::string& versio
 
 std::string library_versions() {
   std::lock_guard lock(mu());
-  std::string out = "gcc " __VERSION__;
+  std::string out = "gcc " __VERSION__ "; " EFFERENCE_BUILD_LIBRARIES;
   for (const auto& [k, v] : libs()) out += "; " + k + " " + v;
   return out;
 }

@@ -189,6 +189,60 @@ void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int
       }
   }
 }
+// concat(a, b)[k .. k+lanes): the row shifted by k pixels (valignd), so a tap row is loaded
+// once and its three dx offsets are formed in registers.
+template <int K>
+inline Vec<float>::type shifted(const Vec<float>::type& a, const Vec<float>::type& b) {
+  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7, K + 8,
+                                 K + 9, K + 10, K + 11, K + 12, K + 13, K + 14, K + 15);
+}
+template <int K>
+inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::type& b) {
+  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7);
+}
+
+// wgrad_core for 2 output channels and all 9 taps, loading each of the three input rows
+// once per vector step (the next step's load supplies the shifted lanes).
+template <class T>
+void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  const std::size_t ps = plane_size(n);
+  const int P = pitch(n), q0 = interior_first(n);
+  const int L = round_up(interior_span(n), VL);
+  for (int ci = 0; ci < cin; ++ci) {
+    V acc[2][9];
+    for (int j = 0; j < 2; ++j)
+      for (int t = 0; t < 9; ++t) acc[j][t] = V{};
+    for (int s = 0; s < S; ++s) {
+      const T* x = in + (s * cin + ci) * ps + q0 - 1;  // dx = 0 column
+      const T* g = gout + (s * cout + co0) * ps + q0;
+      V cur[3];
+      for (int dy = 0; dy < 3; ++dy) cur[dy] = loadu<V>(x + (dy - 1) * P);
+      for (int q = 0; q < L; q += VL) {
+        const V g0 = loadu<V>(g + q), g1 = loadu<V>(g + ps + q);
+#pragma GCC unroll 3
+        for (int dy = 0; dy < 3; ++dy) {
+          const V nxt = loadu<V>(x + (dy - 1) * P + q + VL);
+          const V x0 = cur[dy], x1 = shifted<1>(cur[dy], nxt), x2 = shifted<2>(cur[dy], nxt);
+          acc[0][3 * dy] += g0 * x0;
+          acc[1][3 * dy] += g1 * x0;
+          acc[0][3 * dy + 1] += g0 * x1;
+          acc[1][3 * dy + 1] += g1 * x1;
+          acc[0][3 * dy + 2] += g0 * x2;
+          acc[1][3 * dy + 2] += g1 * x2;
+          cur[dy] = nxt;
+        }
+      }
+    }
+    for (int j = 0; j < 2; ++j)
+      for (int t = 0; t < 9; ++t) {
+        T sum = 0;
+        for (int l = 0; l < VL; ++l) sum += acc[j][t][l];
+        dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + t] += sum;
+      }
+  }
+}
 }  // namespace
 
 template <class T>
@@ -198,7 +252,7 @@ void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int co
   constexpr int VL = Vec<T>::lanes;
   const std::size_t ps = plane_size(n);
   int co0 = 0;
-  for (; co0 + 2 <= cout; co0 += 2) wgrad_core<T, 2>(gout, in, S, cin, cout, n, co0, dw);
+  for (; co0 + 2 <= cout; co0 += 2) wgrad_rows2<T>(gout, in, S, cin, cout, n, co0, dw);
   for (; co0 < cout; ++co0) wgrad_core<T, 1>(gout, in, S, cin, cout, n, co0, dw);
   const int q0 = interior_first(n), L = round_up(interior_span(n), VL);
   for (int co = 0; co < cout; ++co) {

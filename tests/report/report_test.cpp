@@ -169,7 +169,9 @@ TEST(MetricsCsv, ErrorsNameTheLine) {
   EXPECT_NE(err(h + "1,0,0,0,raw,markers,2\n1,0,0,x,raw,markers,2\n").find("m.csv:3: epoch 'x'"),
             std::string::npos);
   EXPECT_NE(err(h + "1,0,0,0,WSX,markers,2\n").find("condition 'WSX'"), std::string::npos);
-  EXPECT_NE(err(h + "1,0,0,0,-,accuracy,2\n").find("metric 'accuracy'"), std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,-,Val-Loss,2\n").find("metric 'Val-Loss'"), std::string::npos);
+  // The trainer's extra per-head metrics are read (and not tested by analyse).
+  EXPECT_EQ(err(h + "1,0,0,0,-,val_main,2\n1,0,0,0,-,miw_visual,0.3\n"), "");
   EXPECT_NE(err(h + "1,0,0,0,-,markers,2\n").find("need a condition"), std::string::npos);
   EXPECT_NE(err(h + "1,0,0,0,-,val_loss,nan\n").find("not a finite number"), std::string::npos);
   EXPECT_NE(err(h + "1,0,0,0,-,val_loss,1\n1,0,0,0,-,val_loss,2\n").find("m.csv:3: duplicate"),
