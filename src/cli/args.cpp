@@ -12,9 +12,8 @@ namespace efference::cli {
 ArgParser::ArgParser(std::string usage, std::string description)
     : usage_(std::move(usage)), description_(std::move(description)) {}
 
-void ArgParser::option(const std::string& name, const std::string& metavar,
-                       const std::string& help, std::optional<std::string> def,
-                       bool repeatable) {
+void ArgParser::option(const std::string& name, const std::string& metavar, const std::string& help,
+                       std::optional<std::string> def, bool repeatable) {
   opts_.push_back({name, Opt{metavar, help, std::move(def), false, repeatable}});
 }
 
@@ -30,7 +29,9 @@ std::string ArgParser::help() const {
   std::string s = "usage: " + usage_ + "\n\n" + description_ + "\n";
   if (!pos_.empty()) {
     s += "\narguments:\n";
-    for (const auto& p : pos_) s += "  " + p.name + std::string(p.name.size() < 22 ? 22 - p.name.size() : 1, ' ') + p.help + "\n";
+    for (const auto& p : pos_)
+      s += "  " + p.name + std::string(p.name.size() < 22 ? 22 - p.name.size() : 1, ' ') + p.help +
+           "\n";
   }
   s += "\noptions:\n";
   for (const auto& [name, o] : opts_) {
@@ -73,8 +74,7 @@ bool ArgParser::parse(const Args& args) {
         if (i + 1 >= args.size()) throw UsageError("--" + name + " needs a value " + opt->metavar);
         value = args[++i];
       }
-      if (!opt->repeatable && values_.count(name))
-        throw UsageError("--" + name + " given twice");
+      if (!opt->repeatable && values_.count(name)) throw UsageError("--" + name + " given twice");
       values_[name].push_back(value);
       continue;
     }
@@ -115,7 +115,8 @@ double ArgParser::get_double(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
   const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0') throw UsageError("--" + name + ": expected a number, got '" + v + "'");
+  if (v.empty() || *end != '\0')
+    throw UsageError("--" + name + ": expected a number, got '" + v + "'");
   return x;
 }
 

@@ -11,8 +11,8 @@ namespace efference::cli {
 using Args = std::vector<std::string>;
 
 struct Command {
-  std::string name;     // "generate", or "bench generate" for a two-word command
-  std::string summary;  // one line for `efference --help`
+  std::string name;                     // "generate", or "bench generate" for a two-word command
+  std::string summary;                  // one line for `efference --help`
   std::function<int(const Args&)> run;  // gets the arguments after the name
 };
 

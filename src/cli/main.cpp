@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
     for (const auto& c : efference::cli::commands())
       if (c.name.rfind(args[0] + " ", 0) == 0) known += "\n  efference " + c.name;
     if (!known.empty())
-      std::fprintf(stderr, "efference: '%s' needs a subcommand:%s\n", args[0].c_str(), known.c_str());
+      std::fprintf(stderr, "efference: '%s' needs a subcommand:%s\n", args[0].c_str(),
+                   known.c_str());
     else
       std::fprintf(stderr, "efference: unknown command '%s' (see efference --help)\n",
                    args[0].c_str());

@@ -44,8 +44,7 @@ std::string region(const toml::source_region& r, const std::string& fallback) {
 void apply_override(toml::table& root, const std::string& kv,
                     std::map<std::string, std::string>& origins) {
   const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw ConfigError("--set " + kv + ": expected key=value");
+  if (eq == std::string::npos || eq == 0) throw ConfigError("--set " + kv + ": expected key=value");
   const std::string key = kv.substr(0, eq);
   const std::string value = kv.substr(eq + 1);
   const std::string origin = "--set " + kv;
@@ -275,10 +274,11 @@ std::vector<Config> Config::table_array(std::string_view key) const {
   std::vector<Config> out;
   if (!n) return out;
   const toml::array* a = n->as_array();
-  if (!a || !a->is_array_of_tables()) fail(key, "expected an array of tables ([[" +
-                                                    full_key(key) + "]])");
+  if (!a || !a->is_array_of_tables())
+    fail(key, "expected an array of tables ([[" + full_key(key) + "]])");
   for (std::size_t i = 0; i < a->size(); ++i)
-    out.push_back(Config(shared_, (*a)[i].as_table(), full_key(key) + "[" + std::to_string(i) + "]"));
+    out.push_back(
+        Config(shared_, (*a)[i].as_table(), full_key(key) + "[" + std::to_string(i) + "]"));
   return out;
 }
 
@@ -296,7 +296,8 @@ void collect_unknown(const toml::table& t, const std::string& prefix,
                      const std::map<std::string, std::string>& origins,
                      std::vector<std::string>& errors) {
   for (const auto& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (!used.count(key)) {
       auto o = origins.find(key);
       errors.push_back((o != origins.end() ? o->second : region(v.source(), source)) +

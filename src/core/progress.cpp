@@ -74,9 +74,8 @@ void Progress::print(std::uint64_t done, bool final_line) {
   const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : -1.0;
   std::fprintf(stderr, "%s%s: %llu/%llu %s (%d%%), %.1f %s/s, elapsed %s, ETA %s%s",
                tty_ ? "\r" : "", label_.c_str(), static_cast<unsigned long long>(done),
-               static_cast<unsigned long long>(total_), unit_.c_str(), percent, rate,
-               unit_.c_str(), format_duration(el).c_str(),
-               final_line ? "0s" : format_duration(eta).c_str(),
+               static_cast<unsigned long long>(total_), unit_.c_str(), percent, rate, unit_.c_str(),
+               format_duration(el).c_str(), final_line ? "0s" : format_duration(eta).c_str(),
                tty_ && !final_line ? "\x1b[K" : "\n");
   std::fflush(stderr);
 }

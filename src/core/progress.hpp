@@ -10,8 +10,7 @@ namespace efference {
 class Progress {
  public:
   // total: units of work; unit: what is counted ("samples"); quiet: print nothing.
-  Progress(std::string label, std::uint64_t total, std::string unit = "items",
-           bool quiet = false);
+  Progress(std::string label, std::uint64_t total, std::string unit = "items", bool quiet = false);
   ~Progress();
   // Thread-safe; `done` is the absolute count so far.
   void update(std::uint64_t done);

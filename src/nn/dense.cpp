@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "nn/kernels.hpp"
+#include "nn/simd.hpp"
 
 // GCC 12 reports false -W(maybe-)uninitialized inside Eigen's AVX-512 packet code.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -24,21 +25,9 @@ using MMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
 // These loops stream the kernel once, vectorised over `out`; Eigen is kept for the
 // products whose output is the kernel-shaped dK.
 namespace {
-template <class T>
-struct Vec {
-  typedef T type __attribute__((vector_size(64)));
-  static constexpr int lanes = 64 / static_cast<int>(sizeof(T));
-};
-template <class V, class T>
-inline V loadu(const T* p) {
-  V v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-template <class V, class T>
-inline void storeu(T* p, const V& v) {
-  std::memcpy(p, &v, sizeof v);
-}
+using simd::loadu;
+using simd::storeu;
+using simd::Vec;
 constexpr int kRows = 8;
 
 // Y[s][o] = sum_i X[s][i] K[i][o] for s in [0, R), o in [o0, o0 + VL).

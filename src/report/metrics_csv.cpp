@@ -84,9 +84,10 @@ std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::strin
     r.metric = std::string(f[5]);
     // The trainer also records per-head losses and mean MIW (analysis/METRICS.md); analyse
     // tests only train_loss, val_loss and markers, but the other names must still be sane.
-    if (r.metric.empty() || r.metric.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") !=
-                                std::string::npos)
-      fail("metric '" + r.metric + "' is not a lower-case name such as train_loss, val_loss or markers");
+    if (r.metric.empty() ||
+        r.metric.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
+      fail("metric '" + r.metric +
+           "' is not a lower-case name such as train_loss, val_loss or markers");
     if ((r.metric == "markers") == (r.condition == "-"))
       fail(r.metric == "markers" ? "markers rows need a condition (raw, MIW, WSk)"
                                  : r.metric + " rows take the condition '-'");

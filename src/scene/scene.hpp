@@ -13,7 +13,7 @@ namespace efference::scene {
 inline constexpr std::uint16_t kIdNone = 0;
 inline constexpr std::uint16_t kIdTable = 1;
 inline constexpr std::uint16_t kIdFloor = 2;
-inline constexpr std::uint16_t kIdTorso = 3;       // robot body: static, never moves
+inline constexpr std::uint16_t kIdTorso = 3;        // robot body: static, never moves
 inline constexpr std::uint16_t kIdBoardFirst = 10;  // board k (tag id k) has id 10 + k
 inline constexpr int kNumBoards = 9;
 inline constexpr std::uint16_t kIdArmFirst = 100;  // arm/hand link j has id 100 + j

@@ -12,3 +12,7 @@ set_tests_properties(cli.unknown_option PROPERTIES LABELS unit WILL_FAIL TRUE)
 add_test(NAME cli.unknown_option_message COMMAND sh -c
   "out=$($<TARGET_FILE:efference> version --bogus 2>&1); rc=$?; echo \"$out\" | grep -q 'unknown option --bogus' && test $rc -eq 2")
 set_tests_properties(cli.unknown_option_message PROPERTIES LABELS unit)
+
+# Every tracked C++ file is formatted with the repository's .clang-format.
+add_test(NAME format.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/cmake/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(format.clang_format PROPERTIES LABELS unit)
