@@ -11,29 +11,17 @@
 #include "data/dataset.hpp"
 #include "generate/pipeline.hpp"
 #include "render/renderer.hpp"
+#include "temp_dir.hpp"
 
 namespace efference::generate {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag) {
-    path = fs::temp_directory_path() / ("efference-gen-" + tag + "-" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
+struct TempDir : efference::testing::TempDir {
+  explicit TempDir(const std::string& tag) : efference::testing::TempDir("efference-gen", tag) {}
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using efference::testing::slurp;
 
 Job small_job(const std::string& scenario, std::vector<std::string> overrides = {},
               std::int64_t samples = 60) {
