@@ -11,6 +11,8 @@
 #include "core/rng.hpp"
 #include "data/dataset.hpp"
 
+#include "common/scratch.hpp"
+
 namespace efference::data::testing {
 
 inline Samples make_samples(std::int64_t first, std::int64_t n, int w, int h,
@@ -70,24 +72,10 @@ inline DatasetInfo make_info(int w, int h) {
 }
 
 // A fresh directory under the build's temp area, removed by the destructor.
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& tag) {
-    path = std::filesystem::temp_directory_path() /
-           ("efference-" + tag + "-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
+struct TempDir : efference::testing::TempDir {
+  explicit TempDir(const std::string& tag) : efference::testing::TempDir("efference", tag) {}
 };
-
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using efference::testing::slurp;
 
 inline int count_entries(const std::filesystem::path& dir) {
   int n = 0;

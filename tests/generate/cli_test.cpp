@@ -10,7 +10,7 @@
 #include <iterator>
 #include <string>
 
-#include "temp_dir.hpp"
+#include "common/scratch.hpp"
 
 namespace {
 

@@ -6,12 +6,12 @@
 #include <fstream>
 #include <iterator>
 
+#include "common/scratch.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "data/dataset.hpp"
 #include "generate/pipeline.hpp"
 #include "render/renderer.hpp"
-#include "temp_dir.hpp"
 
 namespace efference::generate {
 namespace {

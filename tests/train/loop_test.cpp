@@ -12,6 +12,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "fake_model.hpp"
+#include "run_helpers.hpp"
 #include "train/loader.hpp"
 
 namespace efference::train {
@@ -21,20 +22,9 @@ namespace fs = std::filesystem;
 using testing::learnable_set;
 using testing::LinearFlowModel;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("efference_train_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return testing::temp_dir("efference_train", name); }
 
-double value(const std::vector<MetricRow>& rows, int phase, int epoch, const std::string& name) {
-  for (const auto& r : rows)
-    if (r.phase == phase && r.epoch == epoch && r.metric == name) return r.value;
-  ADD_FAILURE() << "no " << name;
-  return 0;
-}
+using testing::value;
 
 struct KillAt : std::runtime_error {
   KillAt() : std::runtime_error("killed") {}

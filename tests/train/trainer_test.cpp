@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "dataset_file.hpp"
 #include "fake_model.hpp"
+#include "run_helpers.hpp"
 #include "train/job.hpp"
 #include "train/loader.hpp"
 
@@ -25,20 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 using testing::learnable_set;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("efference_trainer_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return testing::temp_dir("efference_trainer", name); }
 
-double value(const std::vector<MetricRow>& rows, int phase, int epoch, const std::string& name) {
-  for (const auto& r : rows)
-    if (r.phase == phase && r.epoch == epoch && r.metric == name) return r.value;
-  ADD_FAILURE() << "no " << name;
-  return 0;
-}
+using testing::value;
 
 struct ThreadScope {
   explicit ThreadScope(int n) : saved(omp_get_max_threads()) { omp_set_num_threads(n); }

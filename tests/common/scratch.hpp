@@ -1,5 +1,6 @@
 #pragma once
-// A scratch directory removed with its contents at scope exit, and whole-file reads.
+// Shared by the test suites: a scratch directory removed with its contents at scope exit,
+// and whole-file reads.
 #include <unistd.h>
 
 #include <filesystem>
