@@ -10,7 +10,7 @@ constexpr double kRampHalfLength = 0.36;  // along the slope
 constexpr double kRampHalfWidth = 0.37;
 constexpr double kRampHalfThickness = 0.02;
 constexpr double kBoardPitch = 0.235;  // centre-to-centre on the ramp
-const Eigen::Vector2d kRampCentreXY(0.74, 0.36);
+const Eigen::Vector2d kRampCentreXY(0.70, 0.35);
 
 Ramp make_ramp() {
   const double s = kRampSlopeDeg * M_PI / 180.0;

@@ -145,7 +145,7 @@ WorldConfig load_world_config(const config::Config& cfg) {
   w.max_joint_speed_deg_s = cfg.get_double("world.max_joint_speed_deg_s", 60.0, 1.0, 1000.0);
   w.image_width = static_cast<int>(cfg.get_int("camera.width", 320, 160, 1920));
   w.image_height = static_cast<int>(cfg.get_int("camera.height", 240, 120, 1440));
-  w.fov_y_deg = cfg.get_double("camera.fov_y_deg", 52.0, 20.0, 90.0);
+  w.fov_y_deg = cfg.get_double("camera.fov_y_deg", 60.0, 20.0, 90.0);
   const double aspect = static_cast<double>(w.image_width) / w.image_height;
   if (std::abs(aspect / (4.0 / 3.0) - 1.0) > 0.01)
     throw ConfigError(cfg.source_name() + ": camera.width/camera.height must be 4:3 (the boards " +
@@ -198,6 +198,7 @@ struct World::Impl {
   void build();
   void tick();
   void servo();
+  void babble();
   void drop(Ball& b);
   void drop_ball();
   static void near_callback(void* data, dGeomID o1, dGeomID o2);
@@ -329,6 +330,7 @@ void World::Impl::build() {
     to_ode(T[j].linear(), R);
     dBodySetRotation(bodies[j], R);
   }
+  babble();  // the first target, in effect from step 0
 }
 
 void World::Impl::servo() {
@@ -388,19 +390,25 @@ void World::Impl::near_callback(void* data, dGeomID o1, dGeomID o2) {
   }
 }
 
+void World::Impl::babble() {
+  // Joints 0-3 and 7-15 babble; the wrist (4-6) is held as in the original.
+  for (int j = 0; j < kNumJoints; ++j)
+    target[j] =
+        (j >= 4 && j <= 6) ? kStart[j] : static_cast<float>(babble_rng.uniform(kMin[j], kMax[j]));
+}
+
 void World::Impl::tick() {
-  if (steps % babble_steps == 0) {
-    // Joints 0-3 and 7-15 babble; the wrist (4-6) is held as in the original.
-    for (int j = 0; j < kNumJoints; ++j)
-      target[j] =
-          (j >= 4 && j <= 6) ? kStart[j] : static_cast<float>(babble_rng.uniform(kMin[j], kMax[j]));
-  }
   if (ball_steps && steps % ball_steps == 0) drop_ball();
   servo();
   dSpaceCollide(space.get(), this, &near_callback);
   dWorldStep(world.get(), dt);
   dJointGroupEmpty(contacts.get());
   ++steps;
+  // The next target is set as soon as the step before it ends, so a sample taken at a
+  // babbling instant records the command that drives the motion from that frame on (the
+  // paper's M(t) is the command applied at time t). Setting it at the start of the next
+  // tick instead gave the same motion but recorded the old command on that frame.
+  if (steps % babble_steps == 0) babble();
   // A ball that rolled off the table (out of the camera's view, on the floor) comes back
   // from above at a new drop point; it is a recycled ball, not a scheduled drop.
   for (auto& b : balls) {

@@ -13,7 +13,7 @@
 //   [camera]
 //   width                  320    [160, 1920]  detection image
 //   height                 240    [120, 1440]  (width/height must be 4:3 within 1%)
-//   fov_y_deg              52     [20, 90]
+//   fov_y_deg              60     [20, 90]
 //
 // CONTRACT (written before the implementation; the world module implements it and may add
 // to it, but other modules code against exactly this).
@@ -49,7 +49,7 @@ struct WorldConfig {
   int image_width = 320;                // detection image ([camera] width/height)
   int image_height = 240;
   // ... implementation may add fields with defaults
-  double fov_y_deg = 52.0;  // [camera] fov_y_deg
+  double fov_y_deg = 60.0;  // [camera] fov_y_deg
 };
 
 // Reads the [world] and [camera] tables (keys documented in datasets/SCHEMA.md); scenario defaults

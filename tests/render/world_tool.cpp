@@ -2,6 +2,7 @@
 // hand-in-view and marker-occlusion shares over babbling frames, and times sim and render.
 //   world_tool preview DIR
 //   world_tool stats FRAMES [DS1|DS3]
+//   world_tool detect FRAMES [DS1|DS3]
 //   world_tool bench SAMPLES [DS1|DS3]
 #include <algorithm>
 #include <cstdio>
@@ -81,6 +82,28 @@ int main(int argc, char** argv) {
     }
     std::printf("frames %d hand-in-view %.3f some-marker-occluded %.3f\n", n, double(hand) / n,
                 double(occl) / n);
+    return 0;
+  }
+  if (mode == "detect") {
+    // Markers the detector finds per babbling frame, boards less than 80% visible, and
+    // frames with any part of the arm in view.
+    sim::World w(cfg, 11);
+    const int in_background = det.count(bg.gray.data(), bg.width, bg.height, bg.width);
+    double found = 0, covered = 0;
+    int arm = 0;
+    for (int i = 0; i < n; ++i) {
+      w.advance_to(0.2 * (i + 1));
+      r.render(w.scene(), cam, f);
+      found += det.count(f.gray.data(), f.width, f.height, f.width);
+      for (float v : render::marker_visible_fraction(f, bg)) covered += v < 0.8f;
+      bool a = false;
+      for (auto id : f.ids) a |= id >= scene::kIdArmFirst && id <= scene::kIdArmLast;
+      arm += a;
+    }
+    std::printf(
+        "background %d markers; per frame: %.3f detected, %.3f boards < 80%% visible; "
+        "arm in view %.3f\n",
+        in_background, found / n, covered / n, static_cast<double>(arm) / n);
     return 0;
   }
   if (mode == "occl") {

@@ -40,6 +40,7 @@ TEST(World, BabblingStaysWithinLimitsAndHoldsTheWrist) {
   sim::World w(cfg, 42);
   std::printf("seed 42\n");
   int changes = 0, steps_outside = 0;
+  double worst = 0;
   sim::JointVector last = w.command_deg();
   for (int i = 1; i <= 6000; ++i) {  // 60 s, every physics step
     w.advance_to(0.01 * i);
@@ -47,7 +48,9 @@ TEST(World, BabblingStaysWithinLimitsAndHoldsTheWrist) {
     bool outside = false;
     for (int j = 0; j < kNumJoints; ++j) {
       // ODE's stops sit 1.5 deg outside the limits; an impact on the table can push a
-      // joint a few degrees past its stop for a step or two.
+      // joint a few degrees past its stop for a step or two (4.3 deg at worst here).
+      worst = std::max(worst, static_cast<double>(std::max(sim::joint_min_deg()[j] - q[j],
+                                                           q[j] - sim::joint_max_deg()[j])));
       ASSERT_GE(q[j], sim::joint_min_deg()[j] - 5.0) << "joint " << j << " t " << w.time();
       ASSERT_LE(q[j], sim::joint_max_deg()[j] + 5.0) << "joint " << j << " t " << w.time();
       outside |= q[j] < sim::joint_min_deg()[j] - 1.6 || q[j] > sim::joint_max_deg()[j] + 1.6;
@@ -60,15 +63,18 @@ TEST(World, BabblingStaysWithinLimitsAndHoldsTheWrist) {
     EXPECT_EQ(cmd[6], 0.f);
     if (cmd != last) {
       ++changes;
-      // New targets come exactly at the babbling period.
-      EXPECT_NEAR(std::fmod(w.time() - 0.01, 6.0), 0.0, 1e-6) << "t " << w.time();
+      // New targets come exactly at the babbling period, and a sample taken at that instant
+      // already reads the new one: it is the command that drives the next steps.
+      const double r = std::fmod(w.time() + 1e-9, 6.0);
+      EXPECT_LT(r, 1e-6) << "t " << w.time();
     }
     last = cmd;
   }
   EXPECT_EQ(changes, 10);
-  std::printf("steps with a joint past its stop: %d of 6000\n", steps_outside);
-  EXPECT_LE(steps_outside, 120);  // measured 94 (1.6%), all during impacts on the table  // t = 0
-                                  // (seen from the start pose), 6, ..., 54
+  std::printf("steps with a joint past its stop: %d of 6000, worst %.2f deg past a limit\n",
+              steps_outside, worst);
+  // The first target is set when the world is built; the ten changes come at t = 6, ..., 60.
+  EXPECT_LE(steps_outside, 120);  // measured 94 (1.6%), all during impacts on the table
 }
 
 TEST(World, ServosTrackTargetsAtBoundedSpeed) {
