@@ -35,7 +35,7 @@ const std::array<scene::Pose, scene::kNumBoards>& board_poses();
 // frames (tests/render/world_tool) and 25,000-sample DS1 sets:
 //   first layout (boards at 0.74 m, look-at (0.70, 0.35, 0.56), fov 52): hand in view in 45%
 //     of the frames, the arm at the bottom edge, mean squared flow target 1.3e-5; the model's
-//     output died in every run;
+//     output stayed dead in 3 of 4 training runs;
 //   this layout (boards at 0.70 m): hand in view in 66%, 8.72 of 9 markers detected per
 //     frame, mean squared flow 3.1e-5;
 //   boards at 0.55-0.60 m cover more markers (8.4-8.6 detected) but the arm jams against the
