@@ -9,8 +9,11 @@ endif()
 efference_add_test(NAME test_train SOURCES ${TRAIN_TEST_SOURCES} LIBS ${TRAIN_TEST_LIBS}
                    LABELS unit)
 if(TARGET efference_nn AND TARGET efference_data)
-  # Generates a 600-sample DS1 with build/efference and trains 10 epochs on it.
+  # Generates the full DS1 with build/efference and trains 10 epochs on it, three times.
   efference_add_test(NAME test_train_slow SOURCES ds1_learning_test.cpp LIBS efference_train
                      LABELS slow)
   add_dependencies(test_train_slow efference)
+  # Not a test: prints the main output's pre-activation while training (VARIANTS.md).
+  add_executable(output_probe output_probe.cpp)
+  target_link_libraries(output_probe PRIVATE efference_train efference_hdf5)
 endif()
