@@ -43,6 +43,11 @@ int run_generate(const Args& args) {
                  p.get("out").c_str(), generate::scenario_name(job).c_str(),
                  static_cast<long long>(r.samples), r.wall_s,
                  static_cast<double>(r.samples) / r.wall_s, threads);
+  if (r.ode_messages > 0)
+    std::fprintf(stderr,
+                 "note: ODE reported %llu non-fatal solver messages (in those steps the LCP "
+                 "solver stopped early; the run stays deterministic). First: %s\n",
+                 static_cast<unsigned long long>(r.ode_messages), r.first_ode_message.c_str());
   return 0;
 }
 

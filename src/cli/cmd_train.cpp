@@ -41,16 +41,27 @@ int run_train(const Args& args) {
                                                        "\n# config hash " + job.config_hash + "\n" +
                                                        cfg.canonical());
   const auto results = train::run_job(job, opt);
-  if (!opt.quiet)
-    for (std::size_t r = 0; r < results.size(); ++r) {
-      const auto& rows = results[r].loop.metrics;
-      for (auto it = rows.rbegin(); it != rows.rend(); ++it)
-        if (it->metric == "val_loss") {
-          std::fprintf(stderr, "run %zu: final val_loss %.6g (%s)\n", r, it->value,
-                       train::run_dir(opt.out, job.experiment, static_cast<int>(r)).c_str());
-          break;
-        }
+  std::size_t dead = 0;
+  for (std::size_t r = 0; r < results.size(); ++r) {
+    const auto& rows = results[r].loop.metrics;
+    double val = 0, active = 1;
+    bool have_val = false, have_active = false;
+    for (auto it = rows.rbegin(); it != rows.rend() && !(have_val && have_active); ++it) {
+      if (it->metric == "val_loss" && !have_val) val = it->value, have_val = true;
+      if (it->metric == "main_active" && !have_active) active = it->value, have_active = true;
     }
+    dead += active <= 0;
+    if (!opt.quiet && have_val)
+      std::fprintf(stderr,
+                   "run %zu: final val_loss %.6g, output active on %.1f%% of pixels%s (%s)\n", r,
+                   val, 100 * active, active > 0 ? "" : ", dead",
+                   train::run_dir(opt.out, job.experiment, static_cast<int>(r)).c_str());
+  }
+  if (dead > 0)
+    std::fprintf(stderr,
+                 "note: %zu of %zu runs end with a dead output (predicts no flow anywhere; "
+                 "src/nn/VARIANTS.md, \"Learning on DS1\")\n",
+                 dead, results.size());
   return 0;
 }
 

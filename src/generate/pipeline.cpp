@@ -54,6 +54,8 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   const std::int64_t capacity = options.reorder_capacity > 0
                                     ? options.reorder_capacity
                                     : static_cast<std::int64_t>(threads) + 1;
+  sim::ensure_ode_thread();  // installs the message counter before any world steps
+  const sim::OdeMessages ode_before = sim::ode_messages();
   Progress progress("generate " + info.scenario, static_cast<std::uint64_t>(job.dataset.samples),
                     "samples", options.quiet);
 
@@ -115,6 +117,9 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   r.stages = total;
   r.samples = job.dataset.samples;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  const sim::OdeMessages ode_after = sim::ode_messages();
+  r.ode_messages = ode_after.count - ode_before.count;
+  if (r.ode_messages > 0) r.first_ode_message = ode_after.first;
   return r;
 }
 

@@ -2,7 +2,9 @@
 // The generation pipeline: episodes run on OpenMP threads, finished blocks are appended to
 // the dataset strictly in episode order through a bounded reorder buffer, so the file is
 // byte-identical for any thread count.
+#include <cstdint>
 #include <filesystem>
+#include <string>
 
 #include "generate/episode.hpp"
 #include "generate/job.hpp"
@@ -21,6 +23,8 @@ struct RunResult {
   StageTimes stages;  // per stage, summed over threads
   double wall_s = 0;
   std::int64_t samples = 0;
+  std::uint64_t ode_messages = 0;  // ODE's non-fatal solver messages during this run
+  std::string first_ode_message;
 };
 
 // Writes the dataset to `out` (temporary name, renamed when complete). The output directory

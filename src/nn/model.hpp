@@ -72,6 +72,9 @@ struct LossTerms {
   // holds the weights of the aux term: the dropout-off gate's with custom_fusion_pass, the
   // training pass's gate output otherwise (evaluate: the dropout-off gate's).
   double custom_se = 0;
+  // evaluate only: main-output pixels above zero, summed over the batch. A run whose final
+  // ReLU has died (src/nn/VARIANTS.md, "Learning on DS1") has none.
+  std::int64_t main_active = 0;
 };
 
 class Model {

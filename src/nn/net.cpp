@@ -193,6 +193,7 @@ struct Engine<T>::State {
   int cap = 0;
   // Batch-level per-sample values (B, 3) and (B): the coupling between shards.
   std::vector<T> wA, wc, se_aux, dwr, se_main, se_custom, raux, rc;
+  std::vector<int> active_main;  // evaluate: main-output pixels above zero, per sample
   std::array<T, 3> mean_rA{}, mean_rc{}, sum_dwr{};
   // Stop-gradient values of the last unfrozen step (gradient-check hook, freeze_detached).
   bool frozen = false;
@@ -213,6 +214,7 @@ struct Engine<T>::State {
       for (auto* v : {&wA, &wc, &se_aux, &dwr, &raux, &rc, &wr_c}) v->assign(3 * B, T(0));
       se_main.assign(B, T(0));
       se_custom.assign(B, T(0));
+      active_main.assign(B, 0);
     }
   }
 
@@ -357,6 +359,13 @@ struct Engine<T>::State {
         }
       se[s] = acc;
     }
+  }
+  static int pixels_above_zero(const DecActs<T>& d, int s) {
+    int n = 0;
+    const T* o = d.o + s * ps32;
+    for (int y = 0; y < kImage; ++y)
+      for (int x = 0; x < kImage; ++x) n += o[(y + 1) * 34 + x + 1] > T(0);
+    return n;
   }
   // Gradient of sum_s c_s * SE_s through the decoder -> dZ (S,256) (overwritten).
   void decode_backward(const T* P, T* G, const ParamLayout::Decoder& D, DecActs<T>& d,
@@ -692,6 +701,7 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
     State::squared_error(w.dec[0], Y, n, se);
     for (int s = 0; s < n; ++s) {
       S.se_main[f + s] = se[s];
+      S.active_main[f + s] = State::pixels_above_zero(w.dec[0], s);
       for (int k = 0; k < 3; ++k) S.wA[3 * (f + s) + k] = w.gate[1].w[3 * s + k];
     }
   }
@@ -705,6 +715,7 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
       aux += double(S.wA[3 * b + k]) * double(S.se_aux[3 * b + k]);
     }
     lt.main_se += double(S.se_main[b]);
+    lt.main_active += S.active_main[b];
     lt.total += double(S.se_main[b]) + S.opts.alpha * aux;
   }
   return lt;

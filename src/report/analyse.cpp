@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "report/report.hpp"
@@ -103,6 +104,20 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
     if (r.metric == "markers") markers[{r.experiment, r.phase}][r.condition].push_back(r.value);
     if (r.metric == "val_loss") val[r.experiment].push_back(r.value);
   }
+  // main_active per (experiment, phase, run): epoch -> value.
+  std::map<std::tuple<std::string, int, int>, std::map<int, double>> active;
+  for (const MetricRow& r : rows)
+    if (r.metric == "main_active") active[{r.experiment, r.phase, r.run}][r.epoch] = r.value;
+  for (const auto& [k, by_epoch] : active) {
+    if (by_epoch.rbegin()->second > 0) continue;
+    DeadRun d{std::get<0>(k), std::get<1>(k), std::get<2>(k), 0, static_cast<int>(by_epoch.size())};
+    for (const auto& [e, v] : by_epoch) d.dead_epochs += v <= 0;
+    a.dead_runs.push_back(d);
+  }
+  std::stable_sort(a.dead_runs.begin(), a.dead_runs.end(), [](const DeadRun& x, const DeadRun& y) {
+    if (x.experiment != y.experiment) return exp_less(x.experiment, y.experiment);
+    return std::pair(x.phase, x.run) < std::pair(y.phase, y.run);
+  });
   const std::vector<std::string> conds = {"MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"};
   for (const auto& [key, by_cond] : markers) {
     TestBlock b;

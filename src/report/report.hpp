@@ -54,11 +54,21 @@ struct TestBlock {
   stats::LinconResult posthoc;
 };
 
+// A run whose main output predicted no flow anywhere on the test set at the end of a phase
+// (`main_active` 0 in its last epoch): its output ReLU is dead, its losses are the zero
+// predictor's and its attenuation masks nothing (src/nn/VARIANTS.md, "Learning on DS1").
+struct DeadRun {
+  std::string experiment;
+  int phase = 0, run = 0;
+  int dead_epochs = 0, epochs = 0;  // epochs of the phase with main_active 0, of all
+};
+
 struct Analysis {
   AnalyseOptions options;
   std::vector<TestBlock> markers;   // per experiment and phase: MIW, WS0..WS5
   std::vector<TestBlock> val_loss;  // exps 1,2,3 and exps 6,7
   std::vector<std::string> notes;   // what was skipped and why
+  std::vector<DeadRun> dead_runs;   // only from files that carry main_active rows
 };
 
 Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt);

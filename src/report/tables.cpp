@@ -217,6 +217,14 @@ std::string summary_text(const Analysis& a) {
   };
   for (const auto& b : a.markers) block(b);
   for (const auto& b : a.val_loss) block(b);
+  if (!a.dead_runs.empty()) {
+    s += "\nRuns whose output predicts no flow at the end (main_active = 0; dead output ReLU, "
+         "losses = the zero predictor's, nothing attenuated):\n";
+    for (const auto& d : a.dead_runs)
+      s += "  exp " + d.experiment + " phase " + std::to_string(d.phase) + " run " +
+           std::to_string(d.run) + ": dead in " + std::to_string(d.dead_epochs) + " of " +
+           std::to_string(d.epochs) + " epochs\n";
+  }
   if (!a.notes.empty()) {
     s += "\nSkipped:\n";
     for (const auto& n : a.notes) s += "  " + n + "\n";

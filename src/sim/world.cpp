@@ -3,9 +3,13 @@
 #include <ode/ode.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "core/error.hpp"
@@ -164,9 +168,36 @@ const JointVector& joint_min_deg() { return kMin; }
 const JointVector& joint_max_deg() { return kMax; }
 const JointVector& start_pose_deg() { return kStart; }
 
+namespace {
+std::atomic<std::uint64_t> g_ode_messages{0};
+std::mutex g_first_mu;
+std::string g_first_message;
+
+// dMessage reports conditions after which ODE carries on. The one seen here is the LCP
+// solver's "s <= 0" on a degenerate contact set: it stops early and the constraints not yet
+// resolved get no force for that step. Printed per occurrence they bury the progress
+// output, so they are counted and summarised instead.
+void on_ode_message(int errnum, const char* msg, va_list ap) {
+  if (g_ode_messages.fetch_add(1) == 0) {
+    char buf[256];
+    std::vsnprintf(buf, sizeof buf, msg, ap);
+    std::lock_guard lock(g_first_mu);
+    g_first_message = "ODE message " + std::to_string(errnum) + ": " + buf;
+  }
+}
+}  // namespace
+
+OdeMessages ode_messages() {
+  std::lock_guard lock(g_first_mu);
+  return {g_ode_messages.load(), g_first_message};
+}
+
 void ensure_ode_thread() {
   static std::once_flag once;
-  std::call_once(once, [] { dInitODE2(0); });
+  std::call_once(once, [] {
+    dInitODE2(0);
+    dSetMessageHandler(&on_ode_message);
+  });
   thread_local bool allocated = false;
   if (!allocated) {
     dAllocateODEDataForThread(dAllocateMaskAll);

@@ -65,6 +65,13 @@ const JointVector& start_pose_deg();
 // steps a world; call this at the start of each OpenMP thread's work (idempotent).
 void ensure_ode_thread();
 
+// ODE's non-fatal messages since the process started (installed by ensure_ode_thread).
+struct OdeMessages {
+  std::uint64_t count = 0;
+  std::string first;  // the first one, formatted
+};
+OdeMessages ode_messages();
+
 class World {
  public:
   World(const WorldConfig& cfg, std::uint64_t episode_seed);

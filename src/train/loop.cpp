@@ -76,13 +76,14 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
                            BatchBuffer& buf, double train_sum, std::int64_t train_count) {
   double total = 0, main = 0;
   std::array<double, 3> aux{}, miw{};
-  std::int64_t count = 0;
+  std::int64_t count = 0, active = 0;
   // Fixed chunks in a fixed order: the double sums are the same every time.
   for (std::int64_t first = 0; first < test.count; first += spec.batch) {
     const int k = static_cast<int>(std::min<std::int64_t>(spec.batch, test.count - first));
     const nn::LossTerms t = model.evaluate(buf.range(test, first, k));
     total += t.total;
     main += t.main_se;
+    active += t.main_active;
     for (int i = 0; i < 3; ++i) aux[i] += t.aux_se[i], miw[i] += t.miw_sum[i];
     count += t.count;
   }
@@ -92,6 +93,7 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
   const double n = static_cast<double>(count);
   m.val_loss = total / (n * px);
   m.val_main = main / (n * px);
+  m.main_active = static_cast<double>(active) / (n * px);
   for (int i = 0; i < 3; ++i) m.val_aux[i] = aux[i] / (n * px), m.miw[i] = miw[i] / n;
   return m;
 }
@@ -100,15 +102,12 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
 
 std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
                                   const EpochMetrics& m) {
-  const std::pair<const char*, double> values[] = {{"train_loss", m.train_loss},
-                                                   {"val_loss", m.val_loss},
-                                                   {"val_main", m.val_main},
-                                                   {"val_aux_visual", m.val_aux[0]},
-                                                   {"val_aux_proprio", m.val_aux[1]},
-                                                   {"val_aux_motor", m.val_aux[2]},
-                                                   {"miw_visual", m.miw[0]},
-                                                   {"miw_proprio", m.miw[1]},
-                                                   {"miw_motor", m.miw[2]}};
+  const std::pair<const char*, double> values[] = {
+      {"train_loss", m.train_loss},      {"val_loss", m.val_loss},
+      {"val_main", m.val_main},          {"val_aux_visual", m.val_aux[0]},
+      {"val_aux_proprio", m.val_aux[1]}, {"val_aux_motor", m.val_aux[2]},
+      {"miw_visual", m.miw[0]},          {"miw_proprio", m.miw[1]},
+      {"miw_motor", m.miw[2]},           {"main_active", m.main_active}};
   std::vector<MetricRow> rows;
   for (const auto& [name, v] : values)
     rows.push_back({experiment, phase, run, epoch, "-", name, v});
@@ -175,9 +174,10 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
       if (!spec.quiet)
         std::fprintf(stderr,
                      "exp %d run %d phase %d epoch %d/%d: loss %.6g val_loss %.6g "
-                     "miw (%.3f %.3f %.3f)\n",
+                     "miw (%.3f %.3f %.3f) output active %.1f%%%s\n",
                      spec.experiment, spec.run, phase, epoch + 1, spec.epochs, m.train_loss,
-                     m.val_loss, m.miw[0], m.miw[1], m.miw[2]);
+                     m.val_loss, m.miw[0], m.miw[1], m.miw[2], 100 * m.main_active,
+                     m.main_active > 0 ? "" : " (dead: predicts no flow)");
     }
   }
   result.adam_steps = adam.steps();

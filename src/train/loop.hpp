@@ -52,9 +52,10 @@ struct DataView {
 };
 
 // Losses per sample per pixel (sums / (samples * 1024), as Keras reports them); MIW means
-// over the test set.
+// over the test set. main_active: share of the test set's main-output pixels above zero
+// (0 exactly when the output ReLU is dead).
 struct EpochMetrics {
-  double train_loss = 0, val_loss = 0, val_main = 0;
+  double train_loss = 0, val_loss = 0, val_main = 0, main_active = 0;
   std::array<double, 3> val_aux{}, miw{};  // visual, proprio, motor
 };
 

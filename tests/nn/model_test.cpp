@@ -163,6 +163,10 @@ TEST(Model, EvaluateAndPredict) {
     for (int i = 0; i < B * 1024; ++i) se += double(flow[i] - d.y[i]) * (flow[i] - d.y[i]);
     for (int b = 0; b < B; ++b) msum += miw[3 * b];
     EXPECT_NEAR(e.main_se, se, 1e-4 * se);
+    std::int64_t above = 0;
+    for (int i = 0; i < B * 1024; ++i) above += flow[i] > 0.0f;
+    EXPECT_EQ(e.main_active, above);
+    EXPECT_GT(above, 0);  // a fresh model's output is alive somewhere
     EXPECT_NEAR(e.miw_sum[0], msum, 1e-5);
     // total = main + 0.5 sum w_k aux_k with every w_k in (0.155, 0.577)
     const double aux = e.aux_se[0] + e.aux_se[1] + e.aux_se[2];

@@ -119,6 +119,34 @@ TEST(Analyse, IdenticalConditionsAndSkips) {
   EXPECT_TRUE(noted);
 }
 
+TEST(Analyse, NamesRunsWhoseOutputIsDeadAtTheEnd) {
+  std::string csv = "experiment,phase,run,epoch,condition,metric,value\n";
+  // run 0 alive throughout; run 1 dead in every epoch; run 2 alive, then dead in the last
+  // two; run 3 dead first, revived at the end (not listed). Exp 4 phase 1 run 0 dead.
+  const double act[4][3] = {{0.3, 0.2, 0.25}, {0, 0, 0}, {0.1, 0, 0}, {0, 0, 0.4}};
+  for (int r = 0; r < 4; ++r)
+    for (int e = 0; e < 3; ++e)
+      csv += "1,0," + std::to_string(r) + "," + std::to_string(e) + ",-,main_active," +
+             std::to_string(act[r][e]) + "\n";
+  csv += "4,1,0,0,-,main_active,0\n4,0,0,0,-,main_active,0.5\n";
+  const Analysis a = analyse(parse_metrics_csv(csv, "d.csv"), {0.1, 0.05});
+  ASSERT_EQ(a.dead_runs.size(), 3u);
+  EXPECT_EQ(a.dead_runs[0].experiment, "1");
+  EXPECT_EQ(a.dead_runs[0].run, 1);
+  EXPECT_EQ(a.dead_runs[0].dead_epochs, 3);
+  EXPECT_EQ(a.dead_runs[1].run, 2);
+  EXPECT_EQ(a.dead_runs[1].dead_epochs, 2);
+  EXPECT_EQ(a.dead_runs[1].epochs, 3);
+  EXPECT_EQ(a.dead_runs[2].experiment, "4");
+  EXPECT_EQ(a.dead_runs[2].phase, 1);
+  const std::string text = summary_text(a);
+  EXPECT_NE(text.find("exp 1 phase 0 run 1: dead in 3 of 3 epochs"), std::string::npos) << text;
+  EXPECT_EQ(text.find("run 3"), std::string::npos) << text;
+  // Files without main_active rows (older runs, other tools) list nothing.
+  EXPECT_TRUE(
+      analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05}).dead_runs.empty());
+}
+
 TEST(Analyse, WritesTheTables) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("efference_report_" + std::to_string(::getpid()));

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 constexpr int kSamples = 25000;
 
 struct Curve {
-  std::vector<double> val, main;
+  std::vector<double> val, main, active;
 };
 
 Curve train_once(const TrainData& data, const nn::ModelOptions& model, std::uint64_t seed) {
@@ -38,6 +38,7 @@ Curve train_once(const TrainData& data, const nn::ModelOptions& model, std::uint
   for (const auto& row : r.loop.metrics) {
     if (row.metric == "val_loss") c.val.push_back(row.value);
     if (row.metric == "val_main") c.main.push_back(row.value);
+    if (row.metric == "main_active") c.active.push_back(row.value);
   }
   return c;
 }
@@ -65,6 +66,7 @@ TEST(Ds1, ValidationLossFallsBelowTheMeanFlowPredictor) {
   std::printf("variant paper, seed 1 (reported, not asserted):\n");
   print("val_loss", paper.val);
   print("val_main", paper.main);
+  print("main_active", paper.active);
   std::printf("  final val_main / mean-flow loss: %.3f\n", paper.main.back() / baseline);
 
   double mean_final = 0;
@@ -73,6 +75,7 @@ TEST(Ds1, ValidationLossFallsBelowTheMeanFlowPredictor) {
     std::printf("variant as-coded, seed %llu:\n", static_cast<unsigned long long>(seed));
     print("val_loss", c.val);
     print("val_main", c.main);
+    print("main_active", c.active);
     std::printf("  final val_main / mean-flow loss: %.3f\n", c.main.back() / baseline);
     ASSERT_EQ(c.val.size(), 10u);
     // Falls over the epochs, not only at one of them: the last three below the first.
