@@ -1,5 +1,7 @@
 #include <cstdio>
+#include <optional>
 
+#include "attenuate/detect_job.hpp"
 #include "cli/args.hpp"
 #include "config/config.hpp"
 #include "core/atomic_file.hpp"
@@ -16,7 +18,10 @@ int run_train(const Args& args) {
               "src/train/job.hpp): --reps independently seeded runs, each writing\n"
               "DIR/exp<E>/run<RR>/{checkpoint.bin,metrics.csv} after every epoch, and\n"
               "DIR/metrics.csv (tidy rows of every run) at the end. --resume continues killed\n"
-              "runs from their checkpoints and ends with the same bytes as an uninterrupted run.");
+              "runs from their checkpoints and ends with the same bytes as an uninterrupted run.\n"
+              "With a [detect] table (src/attenuate/detect_job.hpp) every run attenuates\n"
+              "frame t+1 with its prediction and counts the markers on its test set after\n"
+              "every epoch (raw, MIW, WS0..WS5), as `markers` rows in the metrics.");
   p.positional("JOB.toml", "job file with a [train] table");
   p.option("out", "DIR", "output directory");
   p.option("reps", "N", "repetitions (runs 0..N-1)", "1");
@@ -34,13 +39,33 @@ int run_train(const Args& args) {
   opt.quiet = p.flag_set("quiet");
   const config::Config cfg = config::Config::load(p.get("JOB.toml"), p.all("set"));
   const train::TrainJob job = train::read_train_job(cfg);
+  const attenuate::DetectJob detect = attenuate::read_detect_job(cfg);
   cfg.finish();
 
   std::filesystem::create_directories(opt.out);
   write_file_atomic(opt.out / "train_config.toml", "# efference " + efference_version() +
                                                        "\n# config hash " + job.config_hash + "\n" +
                                                        cfg.canonical());
-  const auto results = train::run_job(job, opt);
+  // Loaded before training, so a dataset without detection images fails before any epoch.
+  std::optional<attenuate::DetectionImages> images;
+  std::optional<attenuate::EpochDetector> detector;
+  if (detect.enabled) {
+    images.emplace(attenuate::load_detection_images(job.test));
+    detector.emplace(*images, detect.conditions, detect.threshold);
+    if (!opt.quiet) {
+      long raw = 0;
+      for (int c : detector->raw_counts()) raw += c;
+      std::fprintf(stderr,
+                   "detect: %zu conditions after every epoch on %lld test images of %s "
+                   "(%dx%d); raw: %.3f markers per image\n",
+                   detect.conditions.size(), static_cast<long long>(images->count),
+                   job.test.c_str(), images->width, images->height,
+                   static_cast<double>(raw) / static_cast<double>(images->count));
+    }
+  }
+  const auto results = train::run_job(job, opt,
+                                      detector ? attenuate::detection_hook(*detector)
+                                               : std::function<void(int, train::EpochEnd&)>{});
   std::size_t dead = 0;
   for (std::size_t r = 0; r < results.size(); ++r) {
     const auto& rows = results[r].loop.metrics;

@@ -33,22 +33,26 @@ void check_finite(const std::filesystem::path& path, const char* field, const st
 
 }  // namespace
 
+std::pair<std::int64_t, std::int64_t> part_range(std::int64_t samples, std::int64_t episode_samples,
+                                                 Part part) {
+  // Episode boundaries follow from the fixed episode length, so the split needs no read.
+  std::vector<std::int32_t> episode;
+  if (episode_samples > 0) {
+    episode.resize(static_cast<std::size_t>(samples));
+    for (std::int64_t i = 0; i < samples; ++i)
+      episode[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i / episode_samples);
+  }
+  const std::int64_t cut = split_index(samples, episode);
+  return part == Part::Train ? std::pair{std::int64_t{0}, cut} : std::pair{cut, samples};
+}
+
 SampleSet load_part(const std::filesystem::path& path, Part part) {
   const data::DatasetInfo info = data::read_info(path);
   if (info.schema_version != data::kSchemaVersion)
     throw InputError(path.string() + ": schema version " + std::to_string(info.schema_version) +
                      ", this build reads " + std::to_string(data::kSchemaVersion));
   static_assert(data::kImage == nn::kImage && data::kJoints == nn::kJoints);
-  // Episode boundaries follow from the fixed episode length, so the split needs no read.
-  std::vector<std::int32_t> episode;
-  if (info.episode_samples > 0) {
-    episode.resize(static_cast<std::size_t>(info.samples));
-    for (std::int64_t i = 0; i < info.samples; ++i)
-      episode[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i / info.episode_samples);
-  }
-  const std::int64_t cut = split_index(info.samples, episode);
-  const std::int64_t begin = part == Part::Train ? 0 : cut;
-  const std::int64_t end = part == Part::Train ? cut : info.samples;
+  const auto [begin, end] = part_range(info.samples, info.episode_samples, part);
 
   SampleSet set;
   set.resize(end - begin);

@@ -1,7 +1,9 @@
 #pragma once
 // Reads the trainer's parts of dataset files (data/dataset.hpp) into scaled SampleSets.
+#include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "train/loop.hpp"
@@ -10,6 +12,11 @@
 namespace efference::train {
 
 enum class Part { Train, Test };  // first 95% / last 5% of a collection (split_index)
+
+// [begin, end) of a part in a collection of `samples` (episodes of `episode_samples`; 0 =
+// unknown, the cut is then not moved to an episode boundary).
+std::pair<std::int64_t, std::int64_t> part_range(std::int64_t samples, std::int64_t episode_samples,
+                                                 Part part);
 
 // Throws InputError naming the file for a schema version, shape or value (NaN/Inf) that is
 // not as expected. Joints and commands are left in degrees.

@@ -1,0 +1,32 @@
+#include "attenuate/conditions.hpp"
+
+#include "core/error.hpp"
+
+namespace efference::attenuate {
+
+const std::vector<std::array<float, 3>>& weight_sets() {
+  static const std::vector<std::array<float, 3>> ws = {{0.6f, 0.3f, 0.1f}, {0.5f, 0.3f, 0.2f},
+                                                       {0.3f, 0.4f, 0.3f}, {0.45f, 0.1f, 0.45f},
+                                                       {0.2f, 0.3f, 0.5f}, {0.1f, 0.3f, 0.6f}};
+  return ws;
+}
+
+Condition parse_condition(const std::string& name, const std::string& where) {
+  if (name == "raw") return {name, false, std::nullopt};
+  if (name == "MIW") return {name, true, std::nullopt};
+  const auto& ws = weight_sets();
+  if (name.size() == 3 && name.compare(0, 2, "WS") == 0 && name[2] >= '0' &&
+      name[2] < static_cast<char>('0' + ws.size()))
+    return {name, true, ws[static_cast<std::size_t>(name[2] - '0')]};
+  throw InputError(where + ": condition '" + name + "' is not raw, MIW or WS0..WS" +
+                   std::to_string(ws.size() - 1));
+}
+
+std::vector<Condition> paper_conditions() {
+  std::vector<Condition> c;
+  for (const char* n : {"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"})
+    c.push_back(parse_condition(n, "paper_conditions"));
+  return c;
+}
+
+}  // namespace efference::attenuate

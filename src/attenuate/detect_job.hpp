@@ -1,0 +1,32 @@
+#pragma once
+// The optional [detect] table of a training job: when present, every run attenuates and
+// counts markers on its test set after every epoch, and the counts go into metrics.csv as
+// `markers` rows (analysis/METRICS.md), one per condition.
+//
+//   [detect]
+//   conditions = ["raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"]   # the default
+//   threshold = 0.001          # binarisation of the resized prediction (the reference's)
+#include <functional>
+#include <vector>
+
+#include "attenuate/conditions.hpp"
+#include "attenuate/epoch_detector.hpp"
+#include "config/config.hpp"
+#include "train/trainer.hpp"
+
+namespace efference::attenuate {
+
+struct DetectJob {
+  bool enabled = false;  // the job has a [detect] table
+  std::vector<Condition> conditions;
+  float threshold = kReferenceThreshold;
+};
+
+// Marks the table's keys on `cfg` (the caller runs cfg.finish()). Errors name file and line.
+DetectJob read_detect_job(const config::Config& cfg);
+
+// The end-of-epoch hook for train::run_job: one `markers` row per condition. Thread-safe
+// (runs in parallel call it at once); `detector` must outlive the job.
+std::function<void(int rep, train::EpochEnd&)> detection_hook(const EpochDetector& detector);
+
+}  // namespace efference::attenuate

@@ -1,0 +1,32 @@
+#include "attenuate/detection_images.hpp"
+
+#include "core/error.hpp"
+#include "data/dataset.hpp"
+#include "train/loader.hpp"
+
+namespace efference::attenuate {
+
+DetectionImages load_detection_images(const std::filesystem::path& dataset) {
+  const data::DatasetInfo info = data::read_info(dataset);
+  if (info.schema_version != data::kSchemaVersion)
+    throw InputError(dataset.string() + ": schema version " + std::to_string(info.schema_version) +
+                     ", this build reads " + std::to_string(data::kSchemaVersion));
+  const auto [begin, end] =
+      train::part_range(info.samples, info.episode_samples, train::Part::Test);
+  const data::Samples s = data::read_samples(dataset, begin, end - begin, true);
+  const data::Background bg = data::read_background(dataset);
+  DetectionImages d;
+  d.width = info.hi_width;
+  d.height = info.hi_height;
+  d.count = s.count;
+  const std::size_t px = static_cast<std::size_t>(d.width) * d.height;
+  if (s.count != end - begin || s.image_hi.size() != px * static_cast<std::size_t>(s.count) ||
+      bg.image_hi.size() != px)
+    throw InputError(dataset.string() + ": /samples/image_hi or /background/image_hi is not " +
+                     std::to_string(d.height) + "x" + std::to_string(d.width) + " per image");
+  d.frames = s.image_hi;
+  d.background = bg.image_hi;
+  return d;
+}
+
+}  // namespace efference::attenuate

@@ -1,0 +1,53 @@
+// efference run JOB.toml --out DIR: an experiment job end to end (src/experiment/runner.hpp).
+#include <cstdio>
+
+#include "cli/args.hpp"
+#include "config/config.hpp"
+#include "core/error.hpp"
+#include "experiment/runner.hpp"
+
+namespace efference::cli {
+namespace {
+
+int run_run(const Args& args) {
+  ArgParser p("efference run JOB.toml --out DIR [options]",
+              "Runs an experiment job (jobs/exp1.toml .. exp7.toml; keys in\n"
+              "src/experiment/job.hpp): generates the datasets it names that are not in\n"
+              "--data yet, trains every run with attenuation and marker detection after\n"
+              "every epoch, writes DIR/metrics.csv and the paper's statistics under\n"
+              "DIR/analysis/tables/. --resume continues a killed job; the result is the same\n"
+              "bytes as an uninterrupted run.");
+  p.positional("JOB.toml", "experiment job file");
+  p.option("out", "DIR", "output directory");
+  p.option("data", "DIR", "where datasets are kept, as <name>-<config hash>.h5", "data");
+  p.option("samples", "N", "samples of every dataset (overrides the job and scenarios)");
+  p.option("reps", "N", "runs (overrides [run] reps)");
+  p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
+  p.flag("resume", "continue the runs from their checkpoints where present");
+  p.option("set", "KEY=VALUE", "override a key of the job file", std::nullopt, true);
+  p.flag("quiet", "no progress output");
+  if (!p.parse(args)) return 0;
+  if (!p.has("out")) throw UsageError("missing --out DIR (see --help)");
+  experiment::RunOptions o;
+  o.threads = apply_threads(p);
+  o.out = p.get("out");
+  o.resume = p.flag_set("resume");
+  o.quiet = p.flag_set("quiet");
+  if (p.has("reps")) o.reps = static_cast<int>(p.get_int("reps", 1, 10000));
+  std::optional<std::int64_t> samples;
+  if (p.has("samples")) samples = p.get_int("samples", 1, 100'000'000);
+  const config::Config cfg = config::Config::load(p.get("JOB.toml"), p.all("set"));
+  const experiment::ExperimentJob job =
+      experiment::read_experiment_job(cfg, p.get("data"), samples);
+  const experiment::RunSummary s = experiment::run_experiment(job, o);
+  if (!o.quiet)
+    std::fprintf(stderr, "run: %d datasets generated, %d reused; %d runs; %s, %s\n", s.generated,
+                 s.reused, s.reps, s.metrics.c_str(), s.tables.c_str());
+  return 0;
+}
+
+Registrar reg{{"run", "an experiment job end to end: datasets, training with detection, statistics",
+               run_run}};
+
+}  // namespace
+}  // namespace efference::cli

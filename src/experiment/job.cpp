@@ -1,0 +1,67 @@
+#include "experiment/job.hpp"
+
+#include <cstdio>
+#include <map>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+
+namespace efference::experiment {
+
+ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesystem::path& data_dir,
+                                  std::optional<std::int64_t> samples) {
+  ExperimentJob job;
+  job.reps = static_cast<int>(cfg.get_int("run.reps", 10, 1, 10000));
+  std::map<std::string, std::filesystem::path> files;
+  for (const config::Config& d : cfg.table_array("dataset")) {
+    DatasetSpec spec;
+    spec.name = d.require_string("name");
+    if (spec.name.empty() || spec.name.find_first_of("/,. \t") != std::string::npos)
+      throw ConfigError(d.where("name") + ": dataset name '" + spec.name +
+                        "' must be non-empty, without '/', ',', '.' or spaces");
+    if (files.count(spec.name))
+      throw ConfigError(d.where("name") + ": dataset '" + spec.name + "' is declared twice");
+    const std::string scenario = d.require_string("scenario");
+    if (!std::filesystem::exists(scenario))
+      throw ConfigError(d.where("scenario") + ": scenario file '" + scenario +
+                        "' not found (paths are taken relative to the working directory, " +
+                        std::filesystem::current_path().string() + ")");
+    std::vector<std::string> overrides = d.get_strings("set", {});
+    std::optional<std::int64_t> n = samples;
+    if (!n && d.has("samples")) n = d.get_int("samples", 25000, 1, 100'000'000);
+    if (n) overrides.push_back("dataset.samples=" + std::to_string(*n));
+    spec.job = generate::load_job(config::Config::load(scenario, overrides));
+    spec.file = data_dir / (spec.name + "-" + spec.job.hash + ".h5");
+    files[spec.name] = spec.file;
+    job.datasets.push_back(std::move(spec));
+  }
+  job.train = train::read_train_job(cfg);
+  const auto resolve = [&](std::filesystem::path& p, const std::string& key) {
+    auto it = files.find(p.string());
+    if (it != files.end()) {
+      p = it->second;
+    } else if (!std::filesystem::exists(p)) {
+      std::string names;
+      for (const auto& [k, v] : files) names += (names.empty() ? "" : ", ") + k;
+      throw ConfigError(cfg.where(key) + ": '" + p.string() + "' is neither a [[dataset]] name (" +
+                        (names.empty() ? "none" : names) + ") nor an existing file");
+    }
+  };
+  for (auto& phase : job.train.phases)
+    for (auto& f : phase) resolve(f, "train.phases");
+  resolve(job.train.test, "train.test");
+  job.detect = attenuate::read_detect_job(cfg);
+  cfg.finish();
+  job.canonical = cfg.canonical();
+  // --samples changes the data without changing the job file: the hash that checkpoints are
+  // checked against covers the datasets' configurations too.
+  std::string all = cfg.canonical();
+  for (const auto& d : job.datasets) all += "\n# dataset " + d.name + " " + d.job.hash;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(all)));
+  job.config_hash = buf;
+  job.train.config_hash = job.config_hash;
+  return job;
+}
+
+}  // namespace efference::experiment

@@ -1,0 +1,159 @@
+// Attenuation and detection on a small generated DS1: the test images are the trainer's test
+// part, raw counts are the detector's, the skip of unedited images changes no count (checked
+// against attenuating and detecting every image), the two extreme thresholds give the raw
+// and the background counts, and the result does not depend on the thread count.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include "attenuate/epoch_detector.hpp"
+#include "common/scratch.hpp"
+#include "config/config.hpp"
+#include "core/error.hpp"
+#include "data/dataset.hpp"
+#include "generate/pipeline.hpp"
+#include "markers/detector.hpp"
+#include "train/loader.hpp"
+#include "vision/attenuate.hpp"
+
+namespace efference::attenuate {
+namespace {
+
+namespace fs = std::filesystem;
+
+// 400 samples in episodes of 100: the test part is the last episode's last 20.
+struct SmallDs1 {
+  efference::testing::TempDir dir{"efference-attenuate", "ds1"};
+  fs::path file = dir.path / "ds1.h5";
+  SmallDs1() {
+    const std::string text =
+        "[dataset]\nsamples = 400\nepisode_samples = 100\nseed = 3\n[world]\nscenario = "
+        "\"DS1\"\n";
+    generate::RunOptions o;
+    o.threads = 2;
+    o.quiet = true;
+    generate::generate_dataset(generate::load_job(config::Config::parse(text, "small.toml")), file,
+                               o);
+  }
+};
+
+const SmallDs1& ds1() {
+  static const SmallDs1 d;
+  return d;
+}
+
+train::SampleSet scaled_test() {
+  train::SampleSet t = train::load_part(ds1().file, train::Part::Test);
+  train::scale_inputs(t, train::Scaling::Limits);
+  return t;
+}
+
+TEST(DetectionImages, AreTheTrainersTestPart) {
+  const DetectionImages d = load_detection_images(ds1().file);
+  const train::SampleSet t = train::load_part(ds1().file, train::Part::Test);
+  ASSERT_EQ(d.count, t.count);
+  EXPECT_EQ(d.count, 20);
+  const data::Samples tail = data::read_samples(ds1().file, 400 - d.count, d.count, true);
+  EXPECT_EQ(d.frames, tail.image_hi);
+  EXPECT_EQ(d.background, data::read_background(ds1().file).image_hi);
+}
+
+TEST(Conditions, ParseAndReject) {
+  EXPECT_FALSE(parse_condition("raw", "x").attenuated);
+  EXPECT_FALSE(parse_condition("MIW", "x").weights.has_value());
+  const Condition ws3 = parse_condition("WS3", "x");
+  ASSERT_TRUE(ws3.weights.has_value());
+  EXPECT_FLOAT_EQ((*ws3.weights)[1], 0.1f);
+  EXPECT_EQ(paper_conditions().size(), 8u);
+  try {
+    parse_condition("WS6", "job.toml:4");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("job.toml:4: condition 'WS6'"), std::string::npos);
+  }
+}
+
+TEST(EpochDetector, SkippingUneditedImagesChangesNoCount) {
+  const DetectionImages d = load_detection_images(ds1().file);
+  const train::SampleSet test = scaled_test();
+  nn::Model model(nn::ModelOptions::paper(), 7);  // a fresh output is alive on some pixels
+  const EpochDetector det(d, paper_conditions());
+  markers::MarkerDetector ref;
+  // Raw counts are the detector's.
+  long raw_sum = 0;
+  for (std::int64_t i = 0; i < d.count; ++i) {
+    const int c = ref.count(d.frame(i), d.width, d.height, d.width);
+    EXPECT_EQ(det.raw_counts()[static_cast<std::size_t>(i)], c) << i;
+    raw_sum += c;
+  }
+  EXPECT_GT(raw_sum, 0);
+  const EpochDetection got = det.measure(model, test);
+  ASSERT_EQ(got.mean_markers.size(), 8u);
+  EXPECT_DOUBLE_EQ(got.mean_markers[0], static_cast<double>(raw_sum) / d.count);
+  EXPECT_EQ(got.edited[0], 0);
+  // Every image attenuated and detected, no skipping.
+  train::BatchBuffer buf(static_cast<int>(d.count));
+  std::vector<float> pred(static_cast<std::size_t>(d.count) * 1024);
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(d.width) * d.height);
+  std::int64_t edited_any = 0;
+  for (std::size_t c = 1; c < 8; ++c) {
+    const Condition& cond = det.conditions()[c];
+    model.predict(buf.range(test, 0, static_cast<int>(d.count)), pred.data(), nullptr,
+                  cond.weights ? &*cond.weights : nullptr);
+    long sum = 0;
+    for (std::int64_t i = 0; i < d.count; ++i) {
+      vision::attenuate(d.frame(i), d.background.data(), d.width, d.height, pred.data() + i * 1024,
+                        kReferenceThreshold, img.data());
+      sum += ref.count(img.data(), d.width, d.height, d.width);
+    }
+    EXPECT_DOUBLE_EQ(got.mean_markers[c], static_cast<double>(sum) / d.count) << cond.name;
+    edited_any += got.edited[c];
+  }
+  EXPECT_GT(edited_any, 0);  // the comparison exercised attenuated images, not only skips
+}
+
+TEST(EpochDetector, ExtremeThresholdsGiveRawAndBackgroundCounts) {
+  const DetectionImages d = load_detection_images(ds1().file);
+  const train::SampleSet test = scaled_test();
+  nn::Model model(nn::ModelOptions::as_coded(), 2);
+  markers::MarkerDetector ref;
+  const int background = ref.count(d.background.data(), d.width, d.height, d.width);
+  EXPECT_EQ(background, markers::kNumMarkers);
+  // Nothing above 1e9: every attenuated condition is the raw count, nothing edited.
+  const EpochDetection none = EpochDetector(d, paper_conditions(), 1e9f).measure(model, test);
+  for (std::size_t c = 1; c < 8; ++c) {
+    EXPECT_DOUBLE_EQ(none.mean_markers[c], none.mean_markers[0]);
+    EXPECT_EQ(none.edited[c], 0);
+  }
+  // Everything above -1 (ReLU outputs are >= 0): every image becomes the background.
+  const EpochDetection all = EpochDetector(d, paper_conditions(), -1.f).measure(model, test);
+  for (std::size_t c = 1; c < 8; ++c) {
+    EXPECT_DOUBLE_EQ(all.mean_markers[c], background);
+    EXPECT_EQ(all.edited[c], d.count);
+  }
+}
+
+TEST(EpochDetector, SameCountsForOneAndTwoThreads) {
+  const DetectionImages d = load_detection_images(ds1().file);
+  const train::SampleSet test = scaled_test();
+  nn::Model model(nn::ModelOptions::paper(), 11);
+  const EpochDetector det(d, paper_conditions());
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const EpochDetection one = det.measure(model, test);
+  omp_set_num_threads(2);
+  const EpochDetection two = det.measure(model, test);
+  omp_set_num_threads(before);
+  EXPECT_EQ(one.mean_markers, two.mean_markers);
+  EXPECT_EQ(one.edited, two.edited);
+}
+
+TEST(EpochDetector, RejectsATestSetOfAnotherSize) {
+  const DetectionImages d = load_detection_images(ds1().file);
+  train::SampleSet test = scaled_test();
+  test.resize(test.count - 1);
+  nn::Model model(nn::ModelOptions::paper(), 1);
+  EXPECT_THROW(EpochDetector(d, paper_conditions()).measure(model, test), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace efference::attenuate

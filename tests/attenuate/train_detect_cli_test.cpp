@@ -1,0 +1,115 @@
+// `efference train` with a [detect] table, run as a user would (EFFERENCE_BINARY): markers
+// rows for every condition, run and epoch; the same metrics for 1 and 2 threads and after a
+// resume of finished runs; bad conditions named with file and line.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "common/scratch.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using efference::testing::slurp;
+
+struct Result {
+  int code;
+  std::string err;
+};
+
+Result efference(const std::string& args, const fs::path& dir) {
+  const fs::path e = dir / "stderr.txt";
+  const std::string cmd =
+      std::string(EFFERENCE_BINARY) + " " + args + " > /dev/null 2> " + e.string();
+  const int rc = std::system(cmd.c_str());
+  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(e)};
+  fs::remove(e);
+  return r;
+}
+
+struct Fixture {
+  efference::testing::TempDir dir{"efference-detect-cli", "train"};
+  fs::path data = dir.path / "ds1.h5";
+  fs::path job = dir.path / "job.toml";
+  Fixture() {
+    const Result g =
+        efference("generate " + std::string(EFFERENCE_SOURCE_DIR) + "/datasets/ds1.toml --out " +
+                      data.string() + " --samples 400 --set dataset.episode_samples=100 --quiet",
+                  dir.path);
+    EXPECT_EQ(g.code, 0) << g.err;
+    std::ofstream(job) << "[train]\nexperiment = 1\nphases = [\"" << data.string()
+                       << "\"]\ntest = \"" << data.string()
+                       << "\"\nepochs = 2\n\n[detect]\nthreshold = 0.001\n";
+  }
+};
+
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+// condition -> values of the `markers` rows, in file order.
+std::map<std::string, std::vector<std::string>> markers(const std::string& csv) {
+  std::map<std::string, std::vector<std::string>> out;
+  std::istringstream in(csv);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    if (f.size() == 7 && f[5] == "markers") out[f[4]].push_back(f[6]);
+  }
+  return out;
+}
+
+TEST(TrainDetect, MarkersRowsForEveryConditionRunAndEpoch) {
+  const Fixture& fx = fixture();
+  const fs::path out = fx.dir.path / "a";
+  const Result r = efference(
+      "train " + fx.job.string() + " --out " + out.string() + " --reps 2 --threads 2", fx.dir.path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("detect: 8 conditions after every epoch on 20 test images"),
+            std::string::npos)
+      << r.err;
+  const std::string csv = slurp(out / "metrics.csv");
+  const auto m = markers(csv);
+  ASSERT_EQ(m.size(), 8u) << csv;
+  for (const auto& [cond, values] : m) EXPECT_EQ(values.size(), 4u) << cond;  // 2 runs x 2
+  // The raw count depends on the test images only.
+  for (const auto& v : m.at("raw")) EXPECT_EQ(v, m.at("raw").front());
+  EXPECT_GT(std::stod(m.at("raw").front()), 0.0);
+
+  // One thread: the same bytes. Resuming the finished runs: the same bytes again.
+  const fs::path one = fx.dir.path / "b";
+  ASSERT_EQ(efference("train " + fx.job.string() + " --out " + one.string() +
+                          " --reps 2 --threads 1 --quiet",
+                      fx.dir.path)
+                .code,
+            0);
+  EXPECT_EQ(slurp(one / "metrics.csv"), csv);
+  ASSERT_EQ(efference("train " + fx.job.string() + " --out " + one.string() +
+                          " --reps 2 --threads 2 --resume --quiet",
+                      fx.dir.path)
+                .code,
+            0);
+  EXPECT_EQ(slurp(one / "metrics.csv"), csv);
+}
+
+TEST(TrainDetect, BadConditionNamesFileAndLine) {
+  const Fixture& fx = fixture();
+  const fs::path job = fx.dir.path / "bad.toml";
+  std::ofstream(job) << slurp(fx.job) << "conditions = [\"raw\", \"WS9\"]\n";
+  const fs::path out = fx.dir.path / "bad";
+  const Result r = efference("train " + job.string() + " --out " + out.string(), fx.dir.path);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(job.string() + ":"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("condition 'WS9'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "metrics.csv"));
+}
+
+}  // namespace

@@ -1,0 +1,98 @@
+// `efference run` as a user runs it (EFFERENCE_BINARY), on a job of 400 samples: datasets
+// generated once and reused, markers rows for every condition, the analysis written, the
+// same bytes for 1 and 2 threads and after a resume, bad names reported with file and line.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "common/scratch.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using efference::testing::slurp;
+
+struct Result {
+  int code;
+  std::string err;
+};
+
+Result efference(const std::string& args, const fs::path& dir) {
+  const fs::path e = dir / "stderr.txt";
+  const std::string cmd =
+      std::string(EFFERENCE_BINARY) + " " + args + " > /dev/null 2> " + e.string();
+  const int rc = std::system(cmd.c_str());
+  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(e)};
+  fs::remove(e);
+  return r;
+}
+
+std::string job_text(const std::string& phases) {
+  return "[run]\nreps = 2\n\n[[dataset]]\nname = \"ds1\"\nscenario = \"" +
+         std::string(EFFERENCE_SOURCE_DIR) +
+         "/datasets/ds1.toml\"\nsamples = 400\nset = [\"dataset.episode_samples=100\"]\n\n"
+         "[train]\nexperiment = 1\nphases = " +
+         phases + "\ntest = \"ds1\"\nepochs = 2\n\n[detect]\n";
+}
+
+int count_lines_with(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
+  efference::testing::TempDir dir("efference-run", "job");
+  const fs::path job = dir.path / "job.toml", data = dir.path / "data";
+  std::ofstream(job) << job_text("[\"ds1\"]");
+  const std::string common = "run " + job.string() + " --data " + data.string();
+
+  const Result a =
+      efference(common + " --out " + (dir.path / "a").string() + " --threads 2", dir.path);
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(a.err.find("run: 1 datasets generated, 0 reused; 2 runs"), std::string::npos) << a.err;
+  const std::string csv = slurp(dir.path / "a" / "metrics.csv");
+  // 8 conditions x 2 runs x 2 epochs of markers rows.
+  EXPECT_EQ(count_lines_with(csv, ",markers,"), 32) << csv;
+  EXPECT_EQ(count_lines_with(csv, ",raw,markers,"), 4);
+  EXPECT_TRUE(fs::exists(dir.path / "a" / "analysis" / "tables" / "summary.txt"));
+  EXPECT_TRUE(fs::exists(dir.path / "a" / "job.toml"));
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(data)) ++files;
+  EXPECT_EQ(files, 1);  // one dataset, no temporary left
+
+  // One thread, the dataset reused: the same metrics. A resume of the finished runs: again.
+  const Result b =
+      efference(common + " --out " + (dir.path / "b").string() + " --threads 1", dir.path);
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.err.find("run: 0 datasets generated, 1 reused"), std::string::npos) << b.err;
+  EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
+  const Result c =
+      efference(common + " --out " + (dir.path / "b").string() + " --resume", dir.path);
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
+
+  // Other data under the same --out: the checkpoints are refused, not silently reused.
+  const Result d = efference(
+      common + " --out " + (dir.path / "b").string() + " --resume --samples 300", dir.path);
+  EXPECT_NE(d.code, 0);
+  EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
+}
+
+TEST(Run, UnknownDatasetNameNamesFileAndLine) {
+  efference::testing::TempDir dir("efference-run", "bad");
+  const fs::path job = dir.path / "job.toml";
+  std::ofstream(job) << job_text("[\"ds1\", \"ds9\"]");
+  const Result r = efference("run " + job.string() + " --data " + (dir.path / "data").string() +
+                                 " --out " + (dir.path / "o").string(),
+                             dir.path);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(job.string() + ":12"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'ds9' is neither a [[dataset]] name (ds1)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path / "data"));  // nothing generated before the error
+}
+
+}  // namespace
