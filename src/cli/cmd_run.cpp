@@ -22,6 +22,13 @@ int run_run(const Args& args) {
   p.option("data", "DIR", "where datasets are kept, as <name>-<config hash>.h5", "data");
   p.option("samples", "N", "samples of every dataset (overrides the job and scenarios)");
   p.option("reps", "N", "runs (overrides [run] reps)");
+  p.option("runs", "A:B",
+           "train only runs A..B-1 (one array task's slice); the merge and the "
+           "statistics are then left to --stage analyse");
+  p.option("stage", "S",
+           "all, or one stage: generate (datasets only), train (datasets must "
+           "exist), analyse (merge the finished runs, statistics)",
+           "all");
   p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
   p.flag("resume", "continue the runs from their checkpoints where present");
   p.option("set", "KEY=VALUE", "override a key of the job file", std::nullopt, true);
@@ -33,6 +40,8 @@ int run_run(const Args& args) {
   o.out = p.get("out");
   o.resume = p.flag_set("resume");
   o.quiet = p.flag_set("quiet");
+  o.stage = experiment::parse_stage(p.get("stage"));
+  if (p.has("runs")) o.runs = p.get("runs");
   if (p.has("reps")) o.reps = static_cast<int>(p.get_int("reps", 1, 10000));
   std::optional<std::int64_t> samples;
   if (p.has("samples")) samples = p.get_int("samples", 1, 100'000'000);
@@ -41,8 +50,10 @@ int run_run(const Args& args) {
       experiment::read_experiment_job(cfg, p.get("data"), samples);
   const experiment::RunSummary s = experiment::run_experiment(job, o);
   if (!o.quiet)
-    std::fprintf(stderr, "run: %d datasets generated, %d reused; %d runs; %s, %s\n", s.generated,
-                 s.reused, s.reps, s.metrics.c_str(), s.tables.c_str());
+    std::fprintf(stderr, "run: %d datasets generated, %d reused; %d of %d runs trained; %s\n",
+                 s.generated, s.reused, s.trained, s.reps,
+                 s.analysed ? (s.metrics.string() + ", " + s.tables.string()).c_str()
+                            : "not analysed (--stage analyse merges and analyses)");
   return 0;
 }
 

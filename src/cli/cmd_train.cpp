@@ -1,5 +1,6 @@
 #include <cstdio>
 #include <optional>
+#include <tuple>
 
 #include "attenuate/detect_job.hpp"
 #include "cli/args.hpp"
@@ -25,6 +26,10 @@ int run_train(const Args& args) {
   p.positional("JOB.toml", "job file with a [train] table");
   p.option("out", "DIR", "output directory");
   p.option("reps", "N", "repetitions (runs 0..N-1)", "1");
+  p.option("runs", "A:B",
+           "train only runs A..B-1 of the --reps (a slice, e.g. one SLURM array "
+           "task); DIR/metrics.csv is then written by --merge");
+  p.flag("merge", "train nothing: merge the finished runs' metrics into DIR/metrics.csv");
   p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
   p.flag("resume", "continue from the runs' checkpoints where present");
   p.option("set", "KEY=VALUE", "override a key of the job file", std::nullopt, true);
@@ -34,6 +39,8 @@ int run_train(const Args& args) {
   train::JobOptions opt;
   opt.threads = apply_threads(p);
   opt.reps = static_cast<int>(p.get_int("reps", 1, 10000));
+  if (p.has("runs"))
+    std::tie(opt.first_rep, opt.last_rep) = train::parse_run_slice(p.get("runs"), opt.reps);
   opt.out = p.get("out");
   opt.resume = p.flag_set("resume");
   opt.quiet = p.flag_set("quiet");
@@ -46,6 +53,14 @@ int run_train(const Args& args) {
   write_file_atomic(opt.out / "train_config.toml", "# efference " + efference_version() +
                                                        "\n# config hash " + job.config_hash + "\n" +
                                                        cfg.canonical());
+  if (p.flag_set("merge")) {
+    const auto rows = train::collect_metrics(job, opt.out, opt.reps);
+    train::write_metrics_csv(opt.out / train::kMetricsFile, rows);
+    if (!opt.quiet)
+      std::fprintf(stderr, "merged %d runs into %s\n", opt.reps,
+                   (opt.out / train::kMetricsFile).c_str());
+    return 0;
+  }
   // Loaded before training, so a dataset without detection images fails before any epoch.
   std::optional<attenuate::DetectionImages> images;
   std::optional<attenuate::EpochDetector> detector;
@@ -67,8 +82,9 @@ int run_train(const Args& args) {
                                       detector ? attenuate::detection_hook(*detector)
                                                : std::function<void(int, train::EpochEnd&)>{});
   std::size_t dead = 0;
-  for (std::size_t r = 0; r < results.size(); ++r) {
-    const auto& rows = results[r].loop.metrics;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& rows = results[i].loop.metrics;
+    const std::size_t r = i + static_cast<std::size_t>(opt.first_rep);
     double val = 0, active = 1;
     bool have_val = false, have_active = false;
     for (auto it = rows.rbegin(); it != rows.rend() && !(have_val && have_active); ++it) {

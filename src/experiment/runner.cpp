@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <optional>
+#include <tuple>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -16,6 +17,10 @@ namespace {
 
 // Generates the dataset unless its file exists with the same configuration.
 bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
+  if (!std::filesystem::exists(d.file) && o.stage == Stage::Train)
+    // Array tasks must not generate: they would all write the same file at once.
+    throw InputError(d.file.string() + ": dataset '" + d.name +
+                     "' is missing; run --stage generate first");
   if (std::filesystem::exists(d.file)) {
     const data::DatasetInfo info = data::read_info(d.file);
     if (info.config_hash != d.job.hash)
@@ -26,6 +31,13 @@ bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
     if (!o.quiet)
       std::fprintf(stderr, "dataset %s: reusing %s (%lld samples)\n", d.name.c_str(),
                    d.file.c_str(), static_cast<long long>(info.samples));
+    // The hash covers the configuration, not the code: a file from another build holds the
+    // same scenario, but not necessarily the same bytes (contacts are chaotic).
+    if (info.efference_version != efference_version())
+      std::fprintf(stderr,
+                   "warning: %s was written by %s, this is %s; delete it to regenerate the "
+                   "data with this build\n",
+                   d.file.c_str(), info.efference_version.c_str(), efference_version().c_str());
     return false;
   }
   std::filesystem::create_directories(d.file.parent_path().empty() ? "." : d.file.parent_path());
@@ -41,9 +53,32 @@ bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
 
 }  // namespace
 
+Stage parse_stage(const std::string& s) {
+  if (s == "all") return Stage::All;
+  if (s == "generate") return Stage::Generate;
+  if (s == "train") return Stage::Train;
+  if (s == "analyse") return Stage::Analyse;
+  throw UsageError("--stage: expected all, generate, train or analyse, got '" + s + "'");
+}
+
 RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   RunSummary s;
+  s.reps = o.reps > 0 ? o.reps : job.reps;
+  s.metrics = o.out / train::kMetricsFile;
+  s.tables = o.out / "analysis" / "tables";
+  const auto analyse = [&] {
+    const report::Analysis a = report::analyse(report::read_metrics_csv(s.metrics), {});
+    report::write_tables(a, o.out / "analysis");
+    if (!o.quiet) std::fputs(report::summary_text(a).c_str(), stderr);
+    s.analysed = true;
+  };
+  if (o.stage == Stage::Analyse) {
+    train::write_metrics_csv(s.metrics, train::collect_metrics(job.train, o.out, s.reps));
+    analyse();
+    return s;
+  }
   for (const DatasetSpec& d : job.datasets) (ensure_dataset(d, o) ? s.generated : s.reused)++;
+  if (o.stage == Stage::Generate) return s;
 
   std::filesystem::create_directories(o.out);
   write_file_atomic(o.out / "job.toml", "# efference " + efference_version() + "\n# config hash " +
@@ -64,21 +99,19 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
     }
   }
   train::JobOptions t;
-  t.reps = o.reps > 0 ? o.reps : job.reps;
+  t.reps = s.reps;
+  if (!o.runs.empty()) std::tie(t.first_rep, t.last_rep) = train::parse_run_slice(o.runs, t.reps);
   t.threads = o.threads;
   t.out = o.out;
   t.resume = o.resume;
   t.quiet = o.quiet;
-  s.reps = t.reps;
-  train::run_job(job.train, t,
-                 detector ? attenuate::detection_hook(*detector)
-                          : std::function<void(int, train::EpochEnd&)>{});
-
-  s.metrics = o.out / train::kMetricsFile;
-  const report::Analysis a = report::analyse(report::read_metrics_csv(s.metrics), {});
-  report::write_tables(a, o.out / "analysis");
-  s.tables = o.out / "analysis" / "tables";
-  if (!o.quiet) std::fputs(report::summary_text(a).c_str(), stderr);
+  s.trained =
+      static_cast<int>(train::run_job(job.train, t,
+                                      detector ? attenuate::detection_hook(*detector)
+                                               : std::function<void(int, train::EpochEnd&)>{})
+                           .size());
+  // A slice leaves the merge and the statistics to --stage analyse.
+  if (o.stage == Stage::All && s.trained == s.reps) analyse();
   return s;
 }
 

@@ -8,21 +8,30 @@
 // Everything is written to temporary names and renamed; a killed job is continued with
 // --resume and ends with the same bytes as an uninterrupted one.
 #include <filesystem>
+#include <string>
 
 #include "experiment/job.hpp"
 
 namespace efference::experiment {
 
+// A cluster runs the stages apart: generate once, train slices of the runs (array tasks),
+// analyse when every run has finished. The result is the same bytes as Stage::All.
+enum class Stage { All, Generate, Train, Analyse };
+Stage parse_stage(const std::string& s);  // "all" | "generate" | "train" | "analyse"
+
 struct RunOptions {
   std::filesystem::path out;
   int threads = 1;
-  int reps = 0;  // 0: the job's [run] reps
+  int reps = 0;      // 0: the job's [run] reps
+  std::string runs;  // "A:B": train runs A..B-1 only (train::parse_run_slice); empty: all
+  Stage stage = Stage::All;
   bool resume = false, quiet = false;
 };
 
 struct RunSummary {
   int generated = 0, reused = 0;  // datasets
-  int reps = 0;
+  int reps = 0, trained = 0;      // runs of the job, runs trained by this call
+  bool analysed = false;
   std::filesystem::path metrics, tables;
 };
 

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "core/version.hpp"
+#include "train/checkpoint.hpp"
 
 namespace efference::train {
 
@@ -104,15 +105,22 @@ RunSpec run_spec(const TrainJob& job, int rep, const std::filesystem::path& out)
 std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
                                const std::function<void(int, EpochEnd&)>& on_epoch) {
   if (opts.reps < 1) throw UsageError("--reps must be at least 1");
+  const int first = opts.first_rep, last = opts.last_rep < 0 ? opts.reps : opts.last_rep;
+  if (first < 0 || first >= last || last > opts.reps)
+    throw UsageError("runs " + std::to_string(first) + ".." + std::to_string(last - 1) +
+                     " are not a slice of runs 0.." + std::to_string(opts.reps - 1));
+  const int count = last - first;
+  const bool whole = first == 0 && last == opts.reps;
   // One copy of the data serves every run: it does not depend on the run seed.
   const TrainData data = TrainData::load(job.phases, job.test, job.scaling);
   std::uint64_t total = 0;
   for (const auto& p : data.view().phases)
     total += static_cast<std::uint64_t>(p->count) * static_cast<std::uint64_t>(job.epochs);
-  Progress progress("train exp " + std::to_string(job.experiment), total * opts.reps, "samples",
-                    opts.quiet);
+  Progress progress("train exp " + std::to_string(job.experiment),
+                    total * static_cast<std::uint64_t>(count), "samples", opts.quiet);
 
-  std::vector<RunResult> results(static_cast<std::size_t>(opts.reps));
+  // results[i] is run first + i.
+  std::vector<RunResult> results(static_cast<std::size_t>(count));
   std::vector<std::exception_ptr> errors(results.size());
   auto one = [&](int rep) {
     try {
@@ -121,33 +129,74 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
       spec.quiet = opts.quiet;
       std::function<void(EpochEnd&)> hook;
       if (on_epoch) hook = [&](EpochEnd& e) { on_epoch(rep, e); };
-      results[static_cast<std::size_t>(rep)] = train_run(spec, data, hook, &progress);
+      results[static_cast<std::size_t>(rep - first)] = train_run(spec, data, hook, &progress);
     } catch (...) {
-      errors[static_cast<std::size_t>(rep)] = std::current_exception();
+      errors[static_cast<std::size_t>(rep - first)] = std::current_exception();
     }
   };
   const int threads = std::max(1, opts.threads);
-  if (opts.reps >= threads && threads > 1) {
+  if (count >= threads && threads > 1) {
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-    for (int rep = 0; rep < opts.reps; ++rep) {
+    for (int rep = first; rep < last; ++rep) {
       omp_set_num_threads(1);  // the model's parallel regions inside this run: one thread
       one(rep);
     }
   } else {
     omp_set_num_threads(threads);
-    for (int rep = 0; rep < opts.reps; ++rep) one(rep);
+    for (int rep = first; rep < last; ++rep) one(rep);
   }
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   progress.finish();
 
-  if (!opts.out.empty()) {
+  if (!opts.out.empty() && whole) {
     std::vector<MetricRow> all;
     for (const auto& r : results)
       all.insert(all.end(), r.loop.metrics.begin(), r.loop.metrics.end());
     write_metrics_csv(opts.out / kMetricsFile, all);
   }
   return results;
+}
+
+std::vector<MetricRow> collect_metrics(const TrainJob& job, const std::filesystem::path& out,
+                                       int reps) {
+  const int last_phase = static_cast<int>(job.phases.size()) - 1;
+  std::vector<MetricRow> all;
+  for (int rep = 0; rep < reps; ++rep) {
+    const auto path = run_dir(out, job.experiment, rep) / kCheckpointFile;
+    if (!std::filesystem::exists(path))
+      throw InputError(path.string() + ": missing: run " + std::to_string(rep) +
+                       " has not finished an epoch (train it, e.g. --runs " + std::to_string(rep) +
+                       ")");
+    const Checkpoint c = read_checkpoint(path);
+    if (c.config_hash != job.config_hash)
+      throw InputError(path.string() + ": written for another configuration (config hash " +
+                       c.config_hash + ", this job " + job.config_hash + ")");
+    if (c.phase != last_phase || c.epoch != job.epochs - 1)
+      throw InputError(path.string() + ": run " + std::to_string(rep) + " stopped after phase " +
+                       std::to_string(c.phase) + " epoch " + std::to_string(c.epoch + 1) + " of " +
+                       std::to_string(job.epochs) + "; continue it with --resume");
+    all.insert(all.end(), c.metrics.begin(), c.metrics.end());
+  }
+  return all;
+}
+
+std::pair<int, int> parse_run_slice(const std::string& text, int reps) {
+  const auto bad = [&](const std::string& why) {
+    return UsageError("--runs '" + text + "': " + why + " (expected A:B for runs A..B-1, or A; " +
+                      "the job has runs 0.." + std::to_string(reps - 1) + ")");
+  };
+  const auto num = [&](const std::string& t) {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 6)
+      throw bad("not a run number");
+    return std::stoi(t);
+  };
+  const auto colon = text.find(':');
+  const int a = num(text.substr(0, colon));
+  const int b = colon == std::string::npos ? a + 1 : num(text.substr(colon + 1));
+  if (a >= b) throw bad("empty slice");
+  if (b > reps) throw bad("beyond the last run");
+  return {a, b};
 }
 
 }  // namespace efference::train

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/config.hpp"
@@ -51,6 +52,10 @@ RunSpec run_spec(const TrainJob& job, int rep, const std::filesystem::path& out)
 
 struct JobOptions {
   int reps = 1;
+  // Runs first_rep..last_rep-1 only (a slice, e.g. one SLURM array task); last_rep -1 = reps.
+  // A slice writes its runs' directories but not OUT/metrics.csv: collect_metrics() merges
+  // the finished runs afterwards, into the same bytes a whole job writes.
+  int first_rep = 0, last_rep = -1;
   int threads = 1;  // cores to use
   std::filesystem::path out;
   bool resume = false, quiet = false;
@@ -63,5 +68,14 @@ struct JobOptions {
 // thread-safe when runs go in parallel.
 std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
                                const std::function<void(int rep, EpochEnd&)>& on_epoch = {});
+
+// Every row of runs 0..reps-1 from their checkpoints, in rep order: what run_job writes to
+// OUT/metrics.csv. Throws InputError naming the run whose checkpoint is missing, belongs to
+// another configuration, or has not finished its last epoch.
+std::vector<MetricRow> collect_metrics(const TrainJob& job, const std::filesystem::path& out,
+                                       int reps);
+
+// "A:B" (runs A..B-1) or "A" (run A alone), checked against reps; for --runs.
+std::pair<int, int> parse_run_slice(const std::string& text, int reps);
 
 }  // namespace efference::train

@@ -100,6 +100,22 @@ TEST(TrainDetect, MarkersRowsForEveryConditionRunAndEpoch) {
   EXPECT_EQ(slurp(one / "metrics.csv"), csv);
 }
 
+TEST(TrainDetect, SlicesMergeToTheBytesOfOneCall) {
+  const Fixture& fx = fixture();
+  const fs::path whole = fx.dir.path / "whole", sliced = fx.dir.path / "sliced";
+  const std::string job = "train " + fx.job.string() + " --reps 2 --quiet --out ";
+  ASSERT_EQ(efference(job + whole.string(), fx.dir.path).code, 0);
+  ASSERT_EQ(efference(job + sliced.string() + " --runs 1", fx.dir.path).code, 0);
+  EXPECT_FALSE(fs::exists(sliced / "metrics.csv"));
+  const Result early = efference(job + sliced.string() + " --merge", fx.dir.path);
+  EXPECT_EQ(early.code, 2);
+  EXPECT_NE(early.err.find("run00/checkpoint.bin: missing"), std::string::npos) << early.err;
+  ASSERT_EQ(efference(job + sliced.string() + " --runs 0:1", fx.dir.path).code, 0);
+  ASSERT_EQ(efference(job + sliced.string() + " --merge", fx.dir.path).code, 0);
+  EXPECT_EQ(slurp(sliced / "metrics.csv"), slurp(whole / "metrics.csv"));
+  EXPECT_EQ(efference(job + sliced.string() + " --runs 2:1", fx.dir.path).code, 2);
+}
+
 TEST(TrainDetect, BadConditionNamesFileAndLine) {
   const Fixture& fx = fixture();
   const fs::path job = fx.dir.path / "bad.toml";

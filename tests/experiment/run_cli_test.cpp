@@ -53,7 +53,9 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
   const Result a =
       efference(common + " --out " + (dir.path / "a").string() + " --threads 2", dir.path);
   ASSERT_EQ(a.code, 0) << a.err;
-  EXPECT_NE(a.err.find("run: 1 datasets generated, 0 reused; 2 runs"), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("run: 1 datasets generated, 0 reused; 2 of 2 runs trained"),
+            std::string::npos)
+      << a.err;
   const std::string csv = slurp(dir.path / "a" / "metrics.csv");
   // 8 conditions x 2 runs x 2 epochs of markers rows.
   EXPECT_EQ(count_lines_with(csv, ",markers,"), 32) << csv;
@@ -80,6 +82,41 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
       common + " --out " + (dir.path / "b").string() + " --resume --samples 300", dir.path);
   EXPECT_NE(d.code, 0);
   EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
+}
+
+TEST(Run, StagesAndSlicesMergeToTheBytesOfOneRun) {
+  // What a SLURM array does: generate once, train the runs as separate tasks in any order,
+  // then merge and analyse; against the whole job in one call.
+  efference::testing::TempDir dir("efference-run", "slices");
+  const fs::path job = dir.path / "job.toml", data = dir.path / "data";
+  std::ofstream(job) << job_text("[\"ds1\"]");
+  const std::string common = "run " + job.string() + " --data " + data.string();
+  const std::string whole = (dir.path / "whole").string(), sliced = (dir.path / "sliced").string();
+
+  // A train task before the dataset exists is refused rather than generating it at once
+  // with the other tasks.
+  const Result early = efference(common + " --out " + sliced + " --stage train --runs 0", dir.path);
+  EXPECT_EQ(early.code, 2) << early.err;
+  EXPECT_NE(early.err.find("run --stage generate first"), std::string::npos) << early.err;
+
+  ASSERT_EQ(efference(common + " --out " + whole, dir.path).code, 0);
+  ASSERT_EQ(efference(common + " --out " + sliced + " --stage generate", dir.path).code, 0);
+  const Result t1 = efference(common + " --out " + sliced + " --stage train --runs 1:2", dir.path);
+  ASSERT_EQ(t1.code, 0) << t1.err;
+  EXPECT_NE(t1.err.find("1 of 2 runs trained; not analysed"), std::string::npos) << t1.err;
+  EXPECT_FALSE(fs::exists(fs::path(sliced) / "metrics.csv"));
+  // Analysing before every run has finished names the missing run.
+  const Result partial = efference(common + " --out " + sliced + " --stage analyse", dir.path);
+  EXPECT_EQ(partial.code, 2) << partial.err;
+  EXPECT_NE(partial.err.find("run00/checkpoint.bin: missing"), std::string::npos) << partial.err;
+  ASSERT_EQ(
+      efference(common + " --out " + sliced + " --stage train --runs 0 --threads 1", dir.path).code,
+      0);
+  ASSERT_EQ(efference(common + " --out " + sliced + " --stage analyse", dir.path).code, 0);
+  EXPECT_EQ(slurp(fs::path(sliced) / "metrics.csv"), slurp(fs::path(whole) / "metrics.csv"));
+  EXPECT_EQ(slurp(fs::path(sliced) / "analysis" / "tables" / "summary.txt"),
+            slurp(fs::path(whole) / "analysis" / "tables" / "summary.txt"));
+  EXPECT_EQ(efference(common + " --out " + sliced + " --stage train --runs 1:3", dir.path).code, 2);
 }
 
 TEST(Run, UnknownDatasetNameNamesFileAndLine) {

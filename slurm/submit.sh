@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Submits one experiment job to SLURM as three chained steps, each `efference run` with a
+# --stage: generate the datasets (one task), train the runs (a job array, one run per
+# task, --resume so a requeued or resubmitted task continues from its checkpoint), then merge
+# and analyse (one task). The merged OUT/metrics.csv is the same bytes as a local
+# `efference run JOB --out OUT` with the same binary.
+#
+#   slurm/submit.sh JOB.toml OUT [options]
+#     --data DIR        datasets folder, shared by the nodes (default data)
+#     --reps N          runs (default: the job's [run] reps)
+#     --cpus C          cores per task (default 1)
+#     --partition P     SLURM partition (default: the cluster's default)
+#     --bin PATH        efference binary (default build/efference); build it with
+#                       `cmake --preset portable` when the nodes' CPUs differ
+#     --set KEY=VALUE   passed to every step (repeatable)
+#     --samples N       passed to every step
+# Prints the three job ids. Logs: OUT/slurm/<step>-<job>[_<task>].log.
+set -euo pipefail
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-0}"; }
+[ $# -ge 2 ] || usage 2
+job=$1 out=$2
+shift 2
+data=data reps="" cpus=1 partition="" bin=build/efference
+extra=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    --data) data=$2; shift 2 ;;
+    --reps) reps=$2; shift 2 ;;
+    --cpus) cpus=$2; shift 2 ;;
+    --partition) partition=$2; shift 2 ;;
+    --bin) bin=$2; shift 2 ;;
+    --set|--samples) extra+=("$1" "$2"); shift 2 ;;
+    -h|--help) usage 0 ;;
+    *) echo "submit.sh: unknown option $1" >&2; usage 2 ;;
+  esac
+done
+[ -f "$job" ] || { echo "submit.sh: $job: no such job file" >&2; exit 2; }
+[ -x "$bin" ] || { echo "submit.sh: $bin: not an executable (build first, or --bin)" >&2; exit 2; }
+bin=$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")
+if [ -z "$reps" ]; then
+  reps=$(sed -n 's/^[[:space:]]*reps[[:space:]]*=[[:space:]]*\([0-9][0-9]*\).*/\1/p' "$job" | head -n 1)
+  reps=${reps:-10}
+fi
+mkdir -p "$out/slurm"
+common=("$job" --out "$out" --data "$data" --threads "$cpus" --reps "$reps" "${extra[@]}")
+quoted=$(printf '%q ' "$bin" run "${common[@]}")
+sb=(sbatch --parsable --cpus-per-task="$cpus" --chdir="$PWD")
+[ -n "$partition" ] && sb+=(--partition="$partition")
+
+gen=$("${sb[@]}" --job-name=eff-generate --output="$out/slurm/generate-%j.log" \
+  --wrap="$quoted --stage generate")
+train=$("${sb[@]}" --job-name=eff-train --dependency=afterok:"$gen" --array=0-$((reps - 1)) \
+  --output="$out/slurm/train-%A_%a.log" \
+  --wrap="$quoted --stage train --resume --runs \$SLURM_ARRAY_TASK_ID")
+analyse=$("${sb[@]}" --job-name=eff-analyse --dependency=afterok:"$train" \
+  --output="$out/slurm/analyse-%j.log" --wrap="$quoted --stage analyse")
+echo "generate $gen"
+echo "train $train (array 0-$((reps - 1)))"
+echo "analyse $analyse"

@@ -1,0 +1,7 @@
+# slurm/submit.sh on a real single-node cluster against a local run (needs root, slurm-wlm
+# and munge, which scripts/install-deps.sh installs; skipped otherwise).
+add_test(NAME slurm.array_matches_local
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/array_matches_local.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:efference>)
+set_tests_properties(slurm.array_matches_local PROPERTIES LABELS "unit;slurm" SKIP_RETURN_CODE 77
+                     TIMEOUT 300)
