@@ -17,7 +17,8 @@ Registrar analyse_cmd{
            "Per experiment and phase: marker counts minus the mean raw baseline, compared\n"
            "across MIW and WS0..WS5 (t1way; where significant lincon with Holm across all\n"
            "pairs); validation loss across exps 1-3 and 6 vs 7. Writes DIR/tables/\n"
-           "(tests.csv, groups.csv, posthoc.csv, *.tex, summary.txt). Format of the input:\n"
+           "(tests.csv, groups.csv, posthoc.csv, *.tex, summary.txt) and DIR/figures/ (per-epoch\n"
+           "PNG plots of losses, markers, weights). Format of the input:\n"
            "analysis/METRICS.md.");
        p.positional("METRICS.csv",
                     "tidy metrics: experiment,phase,run,epoch,condition,metric,value");
@@ -36,8 +37,10 @@ Registrar analyse_cmd{
        const auto rows = report::read_metrics_csv(p.get("METRICS.csv"));
        const report::Analysis a = report::analyse(rows, o);
        const auto files = report::write_tables(a, p.get("out"));
+       const auto figures = report::write_figures(rows, p.get("out"));
        std::fputs(report::summary_text(a).c_str(), stdout);
-       std::printf("\nwrote %zu files under %s/tables\n", files.size(), p.get("out").c_str());
+       std::printf("\nwrote %zu files under %s/tables and %zu under %s/figures\n", files.size(),
+                   p.get("out").c_str(), figures.size(), p.get("out").c_str());
        return 0;
      }}};
 

@@ -67,8 +67,10 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   s.metrics = o.out / train::kMetricsFile;
   s.tables = o.out / "analysis" / "tables";
   const auto analyse = [&] {
-    const report::Analysis a = report::analyse(report::read_metrics_csv(s.metrics), {});
+    const auto rows = report::read_metrics_csv(s.metrics);
+    const report::Analysis a = report::analyse(rows, {});
     report::write_tables(a, o.out / "analysis");
+    report::write_figures(rows, o.out / "analysis");
     if (!o.quiet) std::fputs(report::summary_text(a).c_str(), stderr);
     s.analysed = true;
   };
