@@ -21,8 +21,9 @@ void ArgParser::flag(const std::string& name, const std::string& help) {
   opts_.push_back({name, Opt{"", help, std::nullopt, true, false}});
 }
 
-void ArgParser::positional(const std::string& name, const std::string& help, bool required) {
-  pos_.push_back({name, help, required});
+void ArgParser::positional(const std::string& name, const std::string& help, bool required,
+                           bool variadic) {
+  pos_.push_back({name, help, required, variadic});
 }
 
 std::string ArgParser::help() const {
@@ -78,7 +79,13 @@ bool ArgParser::parse(const Args& args) {
       values_[name].push_back(value);
       continue;
     }
-    if (npos >= pos_.size()) throw UsageError("unexpected argument '" + a + "' (see --help)");
+    if (npos >= pos_.size()) {
+      if (!pos_.empty() && pos_.back().variadic) {
+        values_[pos_.back().name].push_back(a);
+        continue;
+      }
+      throw UsageError("unexpected argument '" + a + "' (see --help)");
+    }
     values_[pos_[npos++].name].push_back(a);
   }
   for (std::size_t k = npos; k < pos_.size(); ++k)

@@ -18,8 +18,9 @@ class ArgParser {
               std::optional<std::string> def = std::nullopt, bool repeatable = false);
   // --name (boolean).
   void flag(const std::string& name, const std::string& help);
-  // A positional argument.
-  void positional(const std::string& name, const std::string& help, bool required = true);
+  // A positional argument. A variadic one (the last) also takes every further argument.
+  void positional(const std::string& name, const std::string& help, bool required = true,
+                  bool variadic = false);
   // Returns false if --help was printed (the caller returns 0).
   bool parse(const Args& args);
 
@@ -39,7 +40,7 @@ class ArgParser {
   };
   struct Pos {
     std::string name, help;
-    bool required;
+    bool required, variadic;
   };
   std::string usage_, description_;
   std::vector<std::pair<std::string, Opt>> opts_;

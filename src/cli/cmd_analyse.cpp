@@ -1,6 +1,8 @@
 // efference analyse METRICS.csv --out DIR: the paper's statistics and tables.
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "cli/args.hpp"
 #include "core/error.hpp"
@@ -13,7 +15,7 @@ Registrar analyse_cmd{
     {"analyse", "the paper's Welch tests, Holm post-hoc comparisons and tables from metrics.csv",
      [](const Args& args) {
        ArgParser p(
-           "efference analyse METRICS.csv --out DIR [options]",
+           "efference analyse METRICS.csv [MORE.csv ...] --out DIR [options]",
            "Per experiment and phase: marker counts minus the mean raw baseline, compared\n"
            "across MIW and WS0..WS5 (t1way; where significant lincon with Holm across all\n"
            "pairs); validation loss across exps 1-3 and 6 vs 7. Writes DIR/tables/\n"
@@ -21,7 +23,9 @@ Registrar analyse_cmd{
            "PNG plots of losses, markers, weights). Format of the input:\n"
            "analysis/METRICS.md.");
        p.positional("METRICS.csv",
-                    "tidy metrics: experiment,phase,run,epoch,condition,metric,value");
+                    "tidy metrics: experiment,phase,run,epoch,condition,metric,value; more files "
+                    "are analysed together (e.g. out/exp*/metrics.csv)",
+                    true, true);
        p.option("out", "DIR", "output directory (tables/ is created inside)");
        p.option("tr", "TR", "trimming level (the paper's df imply 0.1)", "0.1");
        p.option("alpha", "A", "significance level", "0.05");
@@ -34,7 +38,9 @@ Registrar analyse_cmd{
        o.alpha = p.get_double("alpha");
        if (!(o.alpha > 0 && o.alpha < 1))
          throw UsageError("--alpha must be in (0, 1), got " + p.get("alpha"));
-       const auto rows = report::read_metrics_csv(p.get("METRICS.csv"));
+       std::vector<std::filesystem::path> files_in;
+       for (const auto& f : p.all("METRICS.csv")) files_in.emplace_back(f);
+       const auto rows = report::read_metrics_csvs(files_in);
        const report::Analysis a = report::analyse(rows, o);
        const auto files = report::write_tables(a, p.get("out"));
        const auto figures = report::write_figures(rows, p.get("out"));

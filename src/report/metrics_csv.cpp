@@ -1,6 +1,7 @@
 // The tidy metrics file (analysis/METRICS.md): experiment,phase,run,epoch,condition,metric,value.
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <set>
 #include <string>
 #include <tuple>
@@ -108,6 +109,25 @@ std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::strin
 
 std::vector<MetricRow> read_metrics_csv(const std::filesystem::path& path) {
   return parse_metrics_csv(read_file(path), path.string());
+}
+
+std::vector<MetricRow> read_metrics_csvs(const std::vector<std::filesystem::path>& paths) {
+  std::vector<MetricRow> all;
+  std::map<std::tuple<std::string, int, int, int, std::string, std::string>, std::size_t> seen;
+  for (std::size_t f = 0; f < paths.size(); ++f) {
+    for (MetricRow& r : read_metrics_csv(paths[f])) {
+      const auto [it, fresh] =
+          seen.emplace(std::tuple{r.experiment, r.phase, r.run, r.epoch, r.condition, r.metric}, f);
+      if (!fresh)
+        throw InputError(paths[f].string() + ": exp " + r.experiment + " phase " +
+                         std::to_string(r.phase) + " run " + std::to_string(r.run) + " epoch " +
+                         std::to_string(r.epoch) + " " + r.condition + " " + r.metric +
+                         " is also in " + paths[it->second].string() +
+                         " (the same experiment given twice?)");
+      all.push_back(std::move(r));
+    }
+  }
+  return all;
 }
 
 }  // namespace efference::report

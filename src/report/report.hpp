@@ -23,6 +23,9 @@ struct MetricRow {
 // non-integer phase/run/epoch, non-finite value, duplicate key).
 std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::string& name);
 std::vector<MetricRow> read_metrics_csv(const std::filesystem::path& path);
+// Several files analysed together (e.g. every experiment's OUT/metrics.csv), rows in file
+// order. Throws InputError naming both files when one key appears in two of them.
+std::vector<MetricRow> read_metrics_csvs(const std::vector<std::filesystem::path>& paths);
 
 struct AnalyseOptions {
   double tr = 0.1;  // the paper's df2 values imply 10% trimming

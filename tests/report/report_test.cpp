@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/scratch.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "report/report.hpp"
@@ -145,6 +146,28 @@ TEST(Analyse, NamesRunsWhoseOutputIsDeadAtTheEnd) {
   // Files without main_active rows (older runs, other tools) list nothing.
   EXPECT_TRUE(
       analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05}).dead_runs.empty());
+}
+
+TEST(MetricsCsv, SeveralFilesTogetherAndTheSameRowInTwo) {
+  efference::testing::TempDir dir("efference-report", "files");
+  const std::string h = "experiment,phase,run,epoch,condition,metric,value\n";
+  const auto a = dir.path / "a.csv", b = dir.path / "b.csv", c = dir.path / "c.csv";
+  std::ofstream(a) << h << "1,0,0,0,-,val_loss,1\n";
+  std::ofstream(b) << h << "2,0,0,0,-,val_loss,2\n1,0,0,1,-,val_loss,3\n";
+  std::ofstream(c) << h << "1,0,0,0,-,val_loss,4\n";
+  const auto rows = read_metrics_csvs({a, b});
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].experiment, "2");
+  try {
+    read_metrics_csvs({a, b, c});
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(
+        m.find(c.string() + ": exp 1 phase 0 run 0 epoch 0 - val_loss is also in " + a.string()),
+        std::string::npos)
+        << m;
+  }
 }
 
 TEST(Analyse, WritesTheTables) {
