@@ -1,5 +1,6 @@
 #include "attenuate/detect_job.hpp"
 
+#include <cstdio>
 #include <set>
 
 #include "core/error.hpp"
@@ -35,6 +36,29 @@ std::function<void(int, train::EpochEnd&)> detection_hook(const EpochDetector& d
       e.rows.push_back({e.spec.experiment, e.phase, e.spec.run, e.epoch,
                         detector.conditions()[c].name, "markers", d.mean_markers[c]});
   };
+}
+
+JobDetection::JobDetection(const DetectJob& job, const std::filesystem::path& test)
+    : test_(test),
+      images_(load_detection_images(test)),
+      detector_(images_, job.conditions, job.threshold) {}
+
+std::string JobDetection::describe() const {
+  long raw = 0;
+  for (int c : detector_.raw_counts()) raw += c;
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "%zu conditions after every epoch on %lld test images of %s (%dx%d); raw: %.3f "
+                "markers per image",
+                detector_.conditions().size(), static_cast<long long>(images_.count), test_.c_str(),
+                images_.width, images_.height,
+                static_cast<double>(raw) / static_cast<double>(images_.count));
+  return b;
+}
+
+std::unique_ptr<JobDetection> make_job_detection(const DetectJob& job,
+                                                 const std::filesystem::path& test) {
+  return job.enabled ? std::make_unique<JobDetection>(job, test) : nullptr;
 }
 
 }  // namespace efference::attenuate

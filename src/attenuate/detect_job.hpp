@@ -6,7 +6,10 @@
 //   [detect]
 //   conditions = ["raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"]   # the default
 //   threshold = 0.001          # binarisation of the resized prediction (the reference's)
+#include <filesystem>
 #include <functional>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "attenuate/conditions.hpp"
@@ -28,5 +31,28 @@ DetectJob read_detect_job(const config::Config& cfg);
 // The end-of-epoch hook for train::run_job: one `markers` row per condition. Thread-safe
 // (runs in parallel call it at once); `detector` must outlive the job.
 std::function<void(int rep, train::EpochEnd&)> detection_hook(const EpochDetector& detector);
+
+// What a job with a [detect] table runs: the test images, loaded once and shared by every
+// run, and the detector holding their raw counts. Made before training, so a dataset
+// without detection images fails before any epoch. Not movable (the detector refers to the
+// images).
+class JobDetection {
+ public:
+  JobDetection(const DetectJob& job, const std::filesystem::path& test);
+  JobDetection(const JobDetection&) = delete;
+  JobDetection& operator=(const JobDetection&) = delete;
+  std::function<void(int rep, train::EpochEnd&)> hook() const { return detection_hook(detector_); }
+  // "8 conditions after every epoch on N test images of FILE (WxH); raw: X markers per image"
+  std::string describe() const;
+
+ private:
+  std::filesystem::path test_;
+  DetectionImages images_;
+  EpochDetector detector_;
+};
+
+// Null when the job has no [detect] table: train::run_job then gets an empty hook.
+std::unique_ptr<JobDetection> make_job_detection(const DetectJob& job,
+                                                 const std::filesystem::path& test);
 
 }  // namespace efference::attenuate

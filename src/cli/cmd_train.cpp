@@ -1,5 +1,4 @@
 #include <cstdio>
-#include <optional>
 #include <tuple>
 
 #include "attenuate/detect_job.hpp"
@@ -61,26 +60,10 @@ int run_train(const Args& args) {
                    (opt.out / train::kMetricsFile).c_str());
     return 0;
   }
-  // Loaded before training, so a dataset without detection images fails before any epoch.
-  std::optional<attenuate::DetectionImages> images;
-  std::optional<attenuate::EpochDetector> detector;
-  if (detect.enabled) {
-    images.emplace(attenuate::load_detection_images(job.test));
-    detector.emplace(*images, detect.conditions, detect.threshold);
-    if (!opt.quiet) {
-      long raw = 0;
-      for (int c : detector->raw_counts()) raw += c;
-      std::fprintf(stderr,
-                   "detect: %zu conditions after every epoch on %lld test images of %s "
-                   "(%dx%d); raw: %.3f markers per image\n",
-                   detect.conditions.size(), static_cast<long long>(images->count),
-                   job.test.c_str(), images->width, images->height,
-                   static_cast<double>(raw) / static_cast<double>(images->count));
-    }
-  }
-  const auto results = train::run_job(job, opt,
-                                      detector ? attenuate::detection_hook(*detector)
-                                               : std::function<void(int, train::EpochEnd&)>{});
+  const auto detection = attenuate::make_job_detection(detect, job.test);
+  if (detection && !opt.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
+  const auto results = train::run_job(
+      job, opt, detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{});
   std::size_t dead = 0;
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& rows = results[i].loop.metrics;

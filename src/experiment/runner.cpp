@@ -1,7 +1,6 @@
 #include "experiment/runner.hpp"
 
 #include <cstdio>
-#include <optional>
 #include <tuple>
 
 #include "core/atomic_file.hpp"
@@ -85,21 +84,8 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   std::filesystem::create_directories(o.out);
   write_file_atomic(o.out / "job.toml", "# efference " + efference_version() + "\n# config hash " +
                                             job.config_hash + "\n" + job.canonical);
-  std::optional<attenuate::DetectionImages> images;
-  std::optional<attenuate::EpochDetector> detector;
-  if (job.detect.enabled) {
-    images.emplace(attenuate::load_detection_images(job.train.test));
-    detector.emplace(*images, job.detect.conditions, job.detect.threshold);
-    if (!o.quiet) {
-      long raw = 0;
-      for (int c : detector->raw_counts()) raw += c;
-      std::fprintf(stderr,
-                   "detect: %zu conditions after every epoch on %lld test images; raw: %.3f "
-                   "markers per image\n",
-                   job.detect.conditions.size(), static_cast<long long>(images->count),
-                   static_cast<double>(raw) / static_cast<double>(images->count));
-    }
-  }
+  const auto detection = attenuate::make_job_detection(job.detect, job.train.test);
+  if (detection && !o.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
   train::JobOptions t;
   t.reps = s.reps;
   if (!o.runs.empty()) std::tie(t.first_rep, t.last_rep) = train::parse_run_slice(o.runs, t.reps);
@@ -107,11 +93,10 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   t.out = o.out;
   t.resume = o.resume;
   t.quiet = o.quiet;
-  s.trained =
-      static_cast<int>(train::run_job(job.train, t,
-                                      detector ? attenuate::detection_hook(*detector)
-                                               : std::function<void(int, train::EpochEnd&)>{})
-                           .size());
+  s.trained = static_cast<int>(
+      train::run_job(job.train, t,
+                     detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{})
+          .size());
   // A slice leaves the merge and the statistics to --stage analyse.
   if (o.stage == Stage::All && s.trained == s.reps) analyse();
   return s;

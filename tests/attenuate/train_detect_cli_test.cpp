@@ -2,7 +2,6 @@
 // rows for every condition, run and epoch; the same metrics for 1 and 2 threads and after a
 // resume of finished runs; bad conditions named with file and line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -10,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/run_cli.hpp"
 #include "common/scratch.hpp"
 
 namespace {
@@ -17,20 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 using efference::testing::slurp;
 
-struct Result {
-  int code;
-  std::string err;
-};
-
-Result efference(const std::string& args, const fs::path& dir) {
-  const fs::path e = dir / "stderr.txt";
-  const std::string cmd =
-      std::string(EFFERENCE_BINARY) + " " + args + " > /dev/null 2> " + e.string();
-  const int rc = std::system(cmd.c_str());
-  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(e)};
-  fs::remove(e);
-  return r;
-}
+using Result = efference::testing::CliResult;
+using efference::testing::run_cli;
 
 struct Fixture {
   efference::testing::TempDir dir{"efference-detect-cli", "train"};
@@ -38,9 +26,9 @@ struct Fixture {
   fs::path job = dir.path / "job.toml";
   Fixture() {
     const Result g =
-        efference("generate " + std::string(EFFERENCE_SOURCE_DIR) + "/datasets/ds1.toml --out " +
-                      data.string() + " --samples 400 --set dataset.episode_samples=100 --quiet",
-                  dir.path);
+        run_cli("generate " + std::string(EFFERENCE_SOURCE_DIR) + "/datasets/ds1.toml --out " +
+                    data.string() + " --samples 400 --set dataset.episode_samples=100 --quiet",
+                dir.path);
     EXPECT_EQ(g.code, 0) << g.err;
     std::ofstream(job) << "[train]\nexperiment = 1\nphases = [\"" << data.string()
                        << "\"]\ntest = \"" << data.string()
@@ -70,7 +58,7 @@ std::map<std::string, std::vector<std::string>> markers(const std::string& csv) 
 TEST(TrainDetect, MarkersRowsForEveryConditionRunAndEpoch) {
   const Fixture& fx = fixture();
   const fs::path out = fx.dir.path / "a";
-  const Result r = efference(
+  const Result r = run_cli(
       "train " + fx.job.string() + " --out " + out.string() + " --reps 2 --threads 2", fx.dir.path);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("detect: 8 conditions after every epoch on 20 test images"),
@@ -86,15 +74,15 @@ TEST(TrainDetect, MarkersRowsForEveryConditionRunAndEpoch) {
 
   // One thread: the same bytes. Resuming the finished runs: the same bytes again.
   const fs::path one = fx.dir.path / "b";
-  ASSERT_EQ(efference("train " + fx.job.string() + " --out " + one.string() +
-                          " --reps 2 --threads 1 --quiet",
-                      fx.dir.path)
+  ASSERT_EQ(run_cli("train " + fx.job.string() + " --out " + one.string() +
+                        " --reps 2 --threads 1 --quiet",
+                    fx.dir.path)
                 .code,
             0);
   EXPECT_EQ(slurp(one / "metrics.csv"), csv);
-  ASSERT_EQ(efference("train " + fx.job.string() + " --out " + one.string() +
-                          " --reps 2 --threads 2 --resume --quiet",
-                      fx.dir.path)
+  ASSERT_EQ(run_cli("train " + fx.job.string() + " --out " + one.string() +
+                        " --reps 2 --threads 2 --resume --quiet",
+                    fx.dir.path)
                 .code,
             0);
   EXPECT_EQ(slurp(one / "metrics.csv"), csv);
@@ -104,16 +92,16 @@ TEST(TrainDetect, SlicesMergeToTheBytesOfOneCall) {
   const Fixture& fx = fixture();
   const fs::path whole = fx.dir.path / "whole", sliced = fx.dir.path / "sliced";
   const std::string job = "train " + fx.job.string() + " --reps 2 --quiet --out ";
-  ASSERT_EQ(efference(job + whole.string(), fx.dir.path).code, 0);
-  ASSERT_EQ(efference(job + sliced.string() + " --runs 1", fx.dir.path).code, 0);
+  ASSERT_EQ(run_cli(job + whole.string(), fx.dir.path).code, 0);
+  ASSERT_EQ(run_cli(job + sliced.string() + " --runs 1", fx.dir.path).code, 0);
   EXPECT_FALSE(fs::exists(sliced / "metrics.csv"));
-  const Result early = efference(job + sliced.string() + " --merge", fx.dir.path);
+  const Result early = run_cli(job + sliced.string() + " --merge", fx.dir.path);
   EXPECT_EQ(early.code, 2);
   EXPECT_NE(early.err.find("run00/checkpoint.bin: missing"), std::string::npos) << early.err;
-  ASSERT_EQ(efference(job + sliced.string() + " --runs 0:1", fx.dir.path).code, 0);
-  ASSERT_EQ(efference(job + sliced.string() + " --merge", fx.dir.path).code, 0);
+  ASSERT_EQ(run_cli(job + sliced.string() + " --runs 0:1", fx.dir.path).code, 0);
+  ASSERT_EQ(run_cli(job + sliced.string() + " --merge", fx.dir.path).code, 0);
   EXPECT_EQ(slurp(sliced / "metrics.csv"), slurp(whole / "metrics.csv"));
-  EXPECT_EQ(efference(job + sliced.string() + " --runs 2:1", fx.dir.path).code, 2);
+  EXPECT_EQ(run_cli(job + sliced.string() + " --runs 2:1", fx.dir.path).code, 2);
 }
 
 TEST(TrainDetect, BadConditionNamesFileAndLine) {
@@ -121,7 +109,7 @@ TEST(TrainDetect, BadConditionNamesFileAndLine) {
   const fs::path job = fx.dir.path / "bad.toml";
   std::ofstream(job) << slurp(fx.job) << "conditions = [\"raw\", \"WS9\"]\n";
   const fs::path out = fx.dir.path / "bad";
-  const Result r = efference("train " + job.string() + " --out " + out.string(), fx.dir.path);
+  const Result r = run_cli("train " + job.string() + " --out " + out.string(), fx.dir.path);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find(job.string() + ":"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("condition 'WS9'"), std::string::npos) << r.err;

@@ -2,12 +2,12 @@
 // generated once and reused, markers rows for every condition, the analysis written, the
 // same bytes for 1 and 2 threads and after a resume, bad names reported with file and line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <string>
 
+#include "common/run_cli.hpp"
 #include "common/scratch.hpp"
 
 namespace {
@@ -15,20 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 using efference::testing::slurp;
 
-struct Result {
-  int code;
-  std::string err;
-};
-
-Result efference(const std::string& args, const fs::path& dir) {
-  const fs::path e = dir / "stderr.txt";
-  const std::string cmd =
-      std::string(EFFERENCE_BINARY) + " " + args + " > /dev/null 2> " + e.string();
-  const int rc = std::system(cmd.c_str());
-  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(e)};
-  fs::remove(e);
-  return r;
-}
+using Result = efference::testing::CliResult;
+using efference::testing::run_cli;
 
 std::string job_text(const std::string& phases) {
   return "[run]\nreps = 2\n\n[[dataset]]\nname = \"ds1\"\nscenario = \"" +
@@ -51,7 +39,7 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
   const std::string common = "run " + job.string() + " --data " + data.string();
 
   const Result a =
-      efference(common + " --out " + (dir.path / "a").string() + " --threads 2", dir.path);
+      run_cli(common + " --out " + (dir.path / "a").string() + " --threads 2", dir.path);
   ASSERT_EQ(a.code, 0) << a.err;
   EXPECT_NE(a.err.find("run: 1 datasets generated, 0 reused; 2 of 2 runs trained"),
             std::string::npos)
@@ -68,18 +56,17 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
 
   // One thread, the dataset reused: the same metrics. A resume of the finished runs: again.
   const Result b =
-      efference(common + " --out " + (dir.path / "b").string() + " --threads 1", dir.path);
+      run_cli(common + " --out " + (dir.path / "b").string() + " --threads 1", dir.path);
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_NE(b.err.find("run: 0 datasets generated, 1 reused"), std::string::npos) << b.err;
   EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
-  const Result c =
-      efference(common + " --out " + (dir.path / "b").string() + " --resume", dir.path);
+  const Result c = run_cli(common + " --out " + (dir.path / "b").string() + " --resume", dir.path);
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
 
   // Other data under the same --out: the checkpoints are refused, not silently reused.
-  const Result d = efference(
-      common + " --out " + (dir.path / "b").string() + " --resume --samples 300", dir.path);
+  const Result d =
+      run_cli(common + " --out " + (dir.path / "b").string() + " --resume --samples 300", dir.path);
   EXPECT_NE(d.code, 0);
   EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
 }
@@ -95,37 +82,37 @@ TEST(Run, StagesAndSlicesMergeToTheBytesOfOneRun) {
 
   // A train task before the dataset exists is refused rather than generating it at once
   // with the other tasks.
-  const Result early = efference(common + " --out " + sliced + " --stage train --runs 0", dir.path);
+  const Result early = run_cli(common + " --out " + sliced + " --stage train --runs 0", dir.path);
   EXPECT_EQ(early.code, 2) << early.err;
   EXPECT_NE(early.err.find("run --stage generate first"), std::string::npos) << early.err;
 
-  ASSERT_EQ(efference(common + " --out " + whole, dir.path).code, 0);
-  ASSERT_EQ(efference(common + " --out " + sliced + " --stage generate", dir.path).code, 0);
-  const Result t1 = efference(common + " --out " + sliced + " --stage train --runs 1:2", dir.path);
+  ASSERT_EQ(run_cli(common + " --out " + whole, dir.path).code, 0);
+  ASSERT_EQ(run_cli(common + " --out " + sliced + " --stage generate", dir.path).code, 0);
+  const Result t1 = run_cli(common + " --out " + sliced + " --stage train --runs 1:2", dir.path);
   ASSERT_EQ(t1.code, 0) << t1.err;
   EXPECT_NE(t1.err.find("1 of 2 runs trained; not analysed"), std::string::npos) << t1.err;
   EXPECT_FALSE(fs::exists(fs::path(sliced) / "metrics.csv"));
   // Analysing before every run has finished names the missing run.
-  const Result partial = efference(common + " --out " + sliced + " --stage analyse", dir.path);
+  const Result partial = run_cli(common + " --out " + sliced + " --stage analyse", dir.path);
   EXPECT_EQ(partial.code, 2) << partial.err;
   EXPECT_NE(partial.err.find("run00/checkpoint.bin: missing"), std::string::npos) << partial.err;
   ASSERT_EQ(
-      efference(common + " --out " + sliced + " --stage train --runs 0 --threads 1", dir.path).code,
+      run_cli(common + " --out " + sliced + " --stage train --runs 0 --threads 1", dir.path).code,
       0);
-  ASSERT_EQ(efference(common + " --out " + sliced + " --stage analyse", dir.path).code, 0);
+  ASSERT_EQ(run_cli(common + " --out " + sliced + " --stage analyse", dir.path).code, 0);
   EXPECT_EQ(slurp(fs::path(sliced) / "metrics.csv"), slurp(fs::path(whole) / "metrics.csv"));
   EXPECT_EQ(slurp(fs::path(sliced) / "analysis" / "tables" / "summary.txt"),
             slurp(fs::path(whole) / "analysis" / "tables" / "summary.txt"));
-  EXPECT_EQ(efference(common + " --out " + sliced + " --stage train --runs 1:3", dir.path).code, 2);
+  EXPECT_EQ(run_cli(common + " --out " + sliced + " --stage train --runs 1:3", dir.path).code, 2);
 }
 
 TEST(Run, UnknownDatasetNameNamesFileAndLine) {
   efference::testing::TempDir dir("efference-run", "bad");
   const fs::path job = dir.path / "job.toml";
   std::ofstream(job) << job_text("[\"ds1\", \"ds9\"]");
-  const Result r = efference("run " + job.string() + " --data " + (dir.path / "data").string() +
-                                 " --out " + (dir.path / "o").string(),
-                             dir.path);
+  const Result r = run_cli("run " + job.string() + " --data " + (dir.path / "data").string() +
+                               " --out " + (dir.path / "o").string(),
+                           dir.path);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find(job.string() + ":12"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("'ds9' is neither a [[dataset]] name (ds1)"), std::string::npos) << r.err;
