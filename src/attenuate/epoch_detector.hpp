@@ -23,7 +23,7 @@
 
 namespace efference::attenuate {
 
-inline constexpr float kReferenceThreshold = 0.001f;  // the reference's binarisation
+inline constexpr float kReferenceThreshold = nn::kMaskThreshold;  // the reference's
 
 struct EpochDetection {
   std::vector<double> mean_markers;  // per condition: markers per image, test-set mean

@@ -29,27 +29,36 @@ MarkerDetector::~MarkerDetector() {
   tag36h11_destroy(tf_);
 }
 
-std::vector<Detection> MarkerDetector::detect(const std::uint8_t* gray, int w, int h, int stride) {
+std::vector<Detection> MarkerDetector::detect_unfiltered(const std::uint8_t* gray, int w, int h,
+                                                         int stride) {
   if (!gray || w < 1 || h < 1 || stride < w)
     throw InputError("MarkerDetector::detect: bad image " + std::to_string(w) + "x" +
                      std::to_string(h) + " stride " + std::to_string(stride));
   // libapriltag only reads the image; its struct has no const member.
   image_u8_t im{w, h, stride, const_cast<std::uint8_t*>(gray)};
   zarray_t* dets = apriltag_detector_detect(td_, &im);
-  std::vector<Detection> best;
+  std::vector<Detection> all;
   for (int i = 0; i < zarray_size(dets); ++i) {
     apriltag_detection_t* d = nullptr;
     zarray_get(dets, i, &d);
-    if (d->id < 0 || d->id >= kNumMarkers || d->decision_margin < kMinDecisionMargin) continue;
+    if (d->decision_margin < kMinDecisionMargin) continue;
+    all.push_back(Detection{d->id, d->decision_margin, d->hamming, {d->c[0], d->c[1]}});
+  }
+  apriltag_detections_destroy(dets);
+  return all;
+}
+
+std::vector<Detection> MarkerDetector::detect(const std::uint8_t* gray, int w, int h, int stride) {
+  std::vector<Detection> best;
+  for (const Detection& det : detect_unfiltered(gray, w, h, stride)) {
+    if (det.id < 0 || det.id >= kNumMarkers) continue;
     auto it =
-        std::find_if(best.begin(), best.end(), [&](const Detection& b) { return b.id == d->id; });
-    Detection det{d->id, d->decision_margin, d->hamming, {d->c[0], d->c[1]}};
+        std::find_if(best.begin(), best.end(), [&](const Detection& b) { return b.id == det.id; });
     if (it == best.end())
       best.push_back(det);
     else if (det.decision_margin > it->decision_margin)
       *it = det;
   }
-  apriltag_detections_destroy(dets);
   std::sort(best.begin(), best.end(),
             [](const Detection& a, const Detection& b) { return a.id < b.id; });
   return best;

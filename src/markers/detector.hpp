@@ -41,6 +41,10 @@ class MarkerDetector {
   // All accepted detections of ids 0..8 (at most one per id: the one with the highest
   // decision margin), sorted by id. gray: h rows of `stride` bytes, w <= stride.
   std::vector<Detection> detect(const std::uint8_t* gray, int w, int h, int stride);
+  // Every decoded quad with decision_margin >= kMinDecisionMargin, of any id of the family and
+  // duplicates included, in the library's order: what detect() filters (for counting false
+  // detections).
+  std::vector<Detection> detect_unfiltered(const std::uint8_t* gray, int w, int h, int stride);
   // Distinct ids 0..8 detected, ascending.
   std::vector<int> detect_ids(const std::uint8_t* gray, int w, int h, int stride);
   // Number of distinct ids 0..8 detected.

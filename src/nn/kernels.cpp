@@ -114,10 +114,11 @@ void unpack_planes(const T* src, int count, int n, T* dst) {
 }
 
 template <class T>
-void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out) {
+void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
+                     bool relu) {
   const std::size_t ps = plane_size(n);
   for (int s = 0; s < S; ++s)
-    conv_dispatch(in + s * cin * ps, cin, cout, n, w, b, out + s * cout * ps, true);
+    conv_dispatch(in + s * cin * ps, cin, cout, n, w, b, out + s * cout * ps, relu);
 }
 
 template <class T>
@@ -255,6 +256,16 @@ void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int co
 template <class T>
 void relu_dropout_backward(T* g, const T* y, std::size_t count, T scale) {
   for (std::size_t i = 0; i < count; ++i) g[i] = y[i] > T(0) ? g[i] * scale : T(0);
+}
+
+template <class T>
+void leaky_relu_forward(T* y, std::size_t count, T slope) {
+  for (std::size_t i = 0; i < count; ++i) y[i] = y[i] > T(0) ? y[i] : slope * y[i];
+}
+
+template <class T>
+void leaky_relu_backward(T* g, const T* y, std::size_t count, T slope) {
+  for (std::size_t i = 0; i < count; ++i) g[i] = y[i] > T(0) ? g[i] : slope * g[i];
 }
 
 std::uint32_t dropout_threshold(double p) {
@@ -459,28 +470,30 @@ void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
   for (int i = 0; i < 3 * B; ++i) dw[i] = (T(1) - beta) * dout[i];
 }
 
-#define EFFERENCE_NN_INSTANTIATE(T)                                                           \
-  template void zero_border<T>(T*, int, int);                                                 \
-  template void pack_planes<T>(const T*, int, int, T*);                                       \
-  template void unpack_planes<T>(const T*, int, int, T*);                                     \
-  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*);     \
-  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);     \
-  template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*);  \
-  template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                       \
-  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T); \
-  template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);   \
-  template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                    \
-  template void maxpool2_forward<T>(const T*, int, int, int, T*);                             \
-  template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);                  \
-  template void upsample2_forward<T>(const T*, int, int, int, T*);                            \
-  template void upsample2_backward<T>(const T*, int, int, int, T*);                           \
-  template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                            \
-  template void softmax_sigmoid_backward<T>(const T*, const T*, const T*, int, T*);           \
-  template T reg_target<T>(T);                                                                \
-  template T reg_target_deriv<T>(T);                                                          \
-  template void regulariser_ascoded_forward<T>(const T*, int, T, T*);                         \
-  template void regulariser_ascoded_backward<T>(const T*, const T*, int, T, T*);              \
-  template void regulariser_paper_forward<T>(const T*, const T*, int, T, T*);                 \
+#define EFFERENCE_NN_INSTANTIATE(T)                                                             \
+  template void zero_border<T>(T*, int, int);                                                   \
+  template void pack_planes<T>(const T*, int, int, T*);                                         \
+  template void unpack_planes<T>(const T*, int, int, T*);                                       \
+  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*, bool); \
+  template void leaky_relu_forward<T>(T*, std::size_t, T);                                      \
+  template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                           \
+  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);       \
+  template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*);    \
+  template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                         \
+  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);   \
+  template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);     \
+  template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                      \
+  template void maxpool2_forward<T>(const T*, int, int, int, T*);                               \
+  template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);                    \
+  template void upsample2_forward<T>(const T*, int, int, int, T*);                              \
+  template void upsample2_backward<T>(const T*, int, int, int, T*);                             \
+  template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                              \
+  template void softmax_sigmoid_backward<T>(const T*, const T*, const T*, int, T*);             \
+  template T reg_target<T>(T);                                                                  \
+  template T reg_target_deriv<T>(T);                                                            \
+  template void regulariser_ascoded_forward<T>(const T*, int, T, T*);                           \
+  template void regulariser_ascoded_backward<T>(const T*, const T*, int, T, T*);                \
+  template void regulariser_paper_forward<T>(const T*, const T*, int, T, T*);                   \
   template void regulariser_paper_backward<T>(const T*, int, T, T*);
 
 EFFERENCE_NN_INSTANTIATE(float)

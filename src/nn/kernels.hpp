@@ -30,9 +30,11 @@ void pack_planes(const T* src, int count, int n, T* dst);
 template <class T>
 void unpack_planes(const T* src, int count, int n, T* dst);
 
-// in (S, cin planes n), w (cout, cin, 3, 3), b (cout) -> out (S, cout planes n) = relu(conv)
+// in (S, cin planes n), w (cout, cin, 3, 3), b (cout) -> out (S, cout planes n) = relu(conv),
+// or conv alone with relu = false
 template <class T>
-void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out);
+void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
+                     bool relu = true);
 // gout (S, cout planes n, zero borders), w -> gin (S, cin planes n). wt: cin*cout*9 scratch.
 template <class T>
 void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
@@ -47,6 +49,14 @@ void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int co
 // g <- (y > 0) ? g * scale : 0.  Also re-zeroes borders, since y is zero there.
 template <class T>
 void relu_dropout_backward(T* g, const T* y, std::size_t count, T scale);
+
+// Leaky ReLU in place, y <- y > 0 ? y : slope * y (zero borders stay zero), and its backward
+// from the output: with slope > 0, y > 0 exactly where the input was, so
+// g <- y > 0 ? g : slope * g.
+template <class T>
+void leaky_relu_forward(T* y, std::size_t count, T slope);
+template <class T>
+void leaky_relu_backward(T* g, const T* y, std::size_t count, T slope);
 
 // Inverted dropout on the interior of planes (S, C, n) or on rows (S, len) (n = 0 means rows
 // of `len` = C). Sample s uses key keys[s]; element e of the sample (logical index

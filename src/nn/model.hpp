@@ -17,6 +17,8 @@ namespace efference::nn {
 inline constexpr int kImage = 32;   // network image side
 inline constexpr int kJoints = 16;  // proprioception and motor command width
 inline constexpr int kFeature = 256;
+// The reference's binarisation of a flow magnitude: attenuation masks pixels above it.
+inline constexpr float kMaskThreshold = 0.001f;
 
 // Variants (src/nn/VARIANTS.md has the full account; tests/nn checks each):
 //  aux_decoder   Shared: the aux heads reuse the main decoder's layers (paper);
@@ -38,12 +40,19 @@ inline constexpr int kFeature = 256;
 //              of shared/bench/torch_reference.py).
 enum class AuxDecoder { Shared, Separate };
 enum class Regulariser { Paper, AsCoded, None };
+// The decoders' last activation in training. Relu is the paper's and the code's: it dies in
+// the first steps of most runs (src/nn/VARIANTS.md, "Learning on DS1"). Leaky keeps a
+// gradient of output_slope below zero in training; evaluation, prediction and attenuation
+// always see relu's output, max(0, conv), so a static pixel predicted below zero is 0.
+enum class OutputActivation { Relu, Leaky };
 
 struct ModelOptions {
   AuxDecoder aux_decoder = AuxDecoder::Shared;
   Regulariser regulariser = Regulariser::Paper;
   bool aux_weight_gradient = true;  // w in the alpha-weighted aux term receives gradient
   bool custom_fusion_pass = false;  // the authors' extra pass (as-coded)
+  OutputActivation output = OutputActivation::Relu;
+  double output_slope = 0.01;  // Leaky: the slope below zero, in training only
   double alpha = 0.5;
   double beta = 0.05;
   double dropout = 0.4;
@@ -75,6 +84,8 @@ struct LossTerms {
   // evaluate only: main-output pixels above zero, summed over the batch. A run whose final
   // ReLU has died (src/nn/VARIANTS.md, "Learning on DS1") has none.
   std::int64_t main_active = 0;
+  // evaluate only: pixels above kMaskThreshold in the main output, in the target, in both.
+  std::int64_t main_masked = 0, flow_masked = 0, both_masked = 0;
 };
 
 class Model {

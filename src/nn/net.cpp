@@ -193,7 +193,9 @@ struct Engine<T>::State {
   int cap = 0;
   // Batch-level per-sample values (B, 3) and (B): the coupling between shards.
   std::vector<T> wA, wc, se_aux, dwr, se_main, se_custom, raux, rc;
-  std::vector<int> active_main;  // evaluate: main-output pixels above zero, per sample
+  // evaluate, per sample: main-output pixels above zero; above kMaskThreshold; target pixels
+  // above it; both.
+  std::vector<int> active_main, masked_main, masked_flow, masked_both;
   std::array<T, 3> mean_rA{}, mean_rc{}, sum_dwr{};
   // Stop-gradient values of the last unfrozen step (gradient-check hook, freeze_detached).
   bool frozen = false;
@@ -215,6 +217,9 @@ struct Engine<T>::State {
       se_main.assign(B, T(0));
       se_custom.assign(B, T(0));
       active_main.assign(B, 0);
+      masked_main.assign(B, 0);
+      masked_flow.assign(B, 0);
+      masked_both.assign(B, 0);
     }
   }
 
@@ -340,12 +345,16 @@ struct Engine<T>::State {
   }
 
   // z (S,256) in d.z -> d.o (S,1 plane 32)
-  void decode(const T* P, const ParamLayout::Decoder& D, DecActs<T>& d, int S) const {
+  // In training the last activation is opts.output; otherwise relu.
+  void decode(const T* P, const ParamLayout::Decoder& D, DecActs<T>& d, int S,
+              bool train = false) const {
     dense_forward(d.z, 256, S, 256, 256, P + D.fc.w, P + D.fc.b, d.h, 256, true);
     pack_planes(d.h, S, 16, d.hp);
     conv3x3_forward(d.hp, S, 1, 8, 16, P + D.c1.w, P + D.c1.b, d.d1);
     upsample2_forward(d.d1, S, 8, 16, d.u);
-    conv3x3_forward(d.u, S, 8, 1, 32, P + D.c2.w, P + D.c2.b, d.o);
+    const bool leaky = train && opts.output == OutputActivation::Leaky;
+    conv3x3_forward(d.u, S, 8, 1, 32, P + D.c2.w, P + D.c2.b, d.o, !leaky);
+    if (leaky) leaky_relu_forward(d.o, static_cast<std::size_t>(S) * ps32, T(opts.output_slope));
   }
   // Per-sample squared error of d.o against flow (S, 1024).
   static void squared_error(const DecActs<T>& d, const T* flow, int S, T* se) {
@@ -367,6 +376,20 @@ struct Engine<T>::State {
       for (int x = 0; x < kImage; ++x) n += o[(y + 1) * 34 + x + 1] > T(0);
     return n;
   }
+  // Pixels of sample s above the attenuation threshold in the output, in the target, in both.
+  static std::array<int, 3> pixels_masked(const DecActs<T>& d, const T* flow, int s) {
+    std::array<int, 3> n{};
+    const T* o = d.o + s * ps32;
+    const T thr = T(kMaskThreshold);
+    for (int y = 0; y < kImage; ++y)
+      for (int x = 0; x < kImage; ++x) {
+        const bool a = o[(y + 1) * 34 + x + 1] > thr, b = flow[s * kPix + y * kImage + x] > thr;
+        n[0] += a;
+        n[1] += b;
+        n[2] += a && b;
+      }
+    return n;
+  }
   // Gradient of sum_s c_s * SE_s through the decoder -> dZ (S,256) (overwritten).
   void decode_backward(const T* P, T* G, const ParamLayout::Decoder& D, DecActs<T>& d,
                        ShardWork<T>& w, int S, const T* flow, const T* c, int cstride,
@@ -382,7 +405,10 @@ struct Engine<T>::State {
           go[s * ps32 + q] = k * (d.o[s * ps32 + q] - flow[s * kPix + y * kImage + x]);
         }
     }
-    relu_dropout_backward(go, d.o, S * ps32, T(1));
+    if (opts.output == OutputActivation::Leaky)
+      leaky_relu_backward(go, d.o, static_cast<std::size_t>(S) * ps32, T(opts.output_slope));
+    else
+      relu_dropout_backward(go, d.o, S * ps32, T(1));
     conv3x3_backward_weights(go, d.u, S, 8, 1, 32, G + D.c2.w, G + D.c2.b);
     conv3x3_backward_data(go, S, 8, 1, 32, P + D.c2.w, w.gB, w.wt);
     upsample2_backward(w.gB, S, 8, 16, w.gA);
@@ -511,7 +537,7 @@ LossTerms Engine<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_
       DecActs<T>& d = w.dec[1 + k];
       for (int s = 0; s < n; ++s)
         std::copy(ea.F + s * 768 + k * 256, ea.F + s * 768 + (k + 1) * 256, d.z + s * 256);
-      S.decode(P, S.L.dec[1 + k], d, n);
+      S.decode(P, S.L.dec[1 + k], d, n, true);
       State::squared_error(d, Y, n, se);
       for (int s = 0; s < n; ++s) S.se_aux[3 * (f + s) + k] = se[s];
       // d(alpha * w_k * SE_k) / d out: coefficient alpha * w_k per sample
@@ -566,7 +592,7 @@ LossTerms Engine<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_
     }
     DecActs<T>& d = w.dec[0];
     State::fuse(w.enc[1].F, wr, 3, n, d.z);
-    S.decode(P, S.L.dec[0], d, n);
+    S.decode(P, S.L.dec[0], d, n, true);
     State::squared_error(d, Y, n, se);
     for (int s = 0; s < n; ++s) S.se_main[f + s] = se[s];
     S.decode_backward(P, G, S.L.dec[0], d, w, n, Y, one, 1, w.dZ);
@@ -580,7 +606,7 @@ LossTerms Engine<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_
         }
       DecActs<T>& dc = w.dec[4];
       State::fuse(w.enc[0].F, wr, 3, n, dc.z);
-      S.decode(P, S.L.dec[0], dc, n);
+      S.decode(P, S.L.dec[0], dc, n, true);
       State::squared_error(dc, Y, n, se);
       for (int s = 0; s < n; ++s) S.se_custom[f + s] = se[s];
       S.decode_backward(P, G, S.L.dec[0], dc, w, n, Y, one, 1, w.dZ);
@@ -702,6 +728,10 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
     for (int s = 0; s < n; ++s) {
       S.se_main[f + s] = se[s];
       S.active_main[f + s] = State::pixels_above_zero(w.dec[0], s);
+      const auto m = State::pixels_masked(w.dec[0], Y, s);
+      S.masked_main[f + s] = m[0];
+      S.masked_flow[f + s] = m[1];
+      S.masked_both[f + s] = m[2];
       for (int k = 0; k < 3; ++k) S.wA[3 * (f + s) + k] = w.gate[1].w[3 * s + k];
     }
   }
@@ -716,6 +746,9 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
     }
     lt.main_se += double(S.se_main[b]);
     lt.main_active += S.active_main[b];
+    lt.main_masked += S.masked_main[b];
+    lt.flow_masked += S.masked_flow[b];
+    lt.both_masked += S.masked_both[b];
     lt.total += double(S.se_main[b]) + S.opts.alpha * aux;
   }
   return lt;

@@ -1,59 +1,91 @@
 #include "sim/layout.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace efference::sim::layout {
 namespace {
 
-constexpr double kRampSlopeDeg = 25.0;    // surface rises away from the robot
-constexpr double kRampHalfLength = 0.36;  // along the slope
-constexpr double kRampHalfWidth = 0.37;
-constexpr double kRampHalfThickness = 0.02;
-constexpr double kBoardPitch = 0.235;  // centre-to-centre on the ramp
-const Eigen::Vector2d kRampCentreXY(0.70, 0.35);
+using Eigen::Vector3d;
+constexpr double kDeg = M_PI / 180.0;
 
-Ramp make_ramp() {
-  const double s = kRampSlopeDeg * M_PI / 180.0;
-  const Eigen::Vector3d centre(
-      kRampCentreXY.x(), kRampCentreXY.y(),
-      kTableTop + kRampHalfLength * std::sin(s) + kRampHalfThickness * std::cos(s));
-  Eigen::Vector2d toward = (kRampCentreXY - kEye.head<2>()).normalized();
-  const Eigen::Vector3d fwd(toward.x(), toward.y(), 0.0);
-  const Eigen::Vector3d x = fwd.cross(Eigen::Vector3d::UnitZ());  // right, seen from the eye
-  const Eigen::Vector3d y = std::cos(s) * fwd + std::sin(s) * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d z = x.cross(y);
-  Ramp r;
-  r.pose.R.col(0) = x;
-  r.pose.R.col(1) = y;
-  r.pose.R.col(2) = z;
-  r.pose.p = centre;
-  r.half_extents = Eigen::Vector3d(kRampHalfWidth, kRampHalfLength, kRampHalfThickness);
-  return r;
+// Tilt of every board from facing the eye toward standing upright (deg): the original's
+// boards stood upright under a camera pitched 25 deg down, so each was seen at a slant.
+constexpr double kBoardTiltDeg = 15.0;
+
+// Measured with tests/render/world_tool (detect): black squares 33-48 px wide, the nearer
+// right-hand column largest; the bottom row low enough over the floor to stay clear of it.
+constexpr std::array<BoardSpot, scene::kNumBoards> kSpots = {{
+    {60, 190, 1.03, 15},
+    {158, 194, 1.02, 15},
+    {262, 192, 0.96, 15},  // bottom row
+    {58, 108, 1.22, 15},
+    {155, 108, 1.12, 15},
+    {260, 110, 1.02, 15},  // middle row
+    {62, 40, 1.30, 15},
+    {157, 38, 1.20, 15},
+    {258, 42, 1.08, 5},  // top row
+}};
+
+Vector3d heading() {
+  return Vector3d(std::cos(kHeadYawDeg * kDeg), std::sin(kHeadYawDeg * kDeg), 0.0);
 }
 
 }  // namespace
 
-const Ramp& ramp() {
-  static const Ramp r = make_ramp();
-  return r;
+scene::Pose camera_pose() {
+  const double yaw = kHeadYawDeg * kDeg, pitch = kHeadPitchDeg * kDeg;
+  const Vector3d z(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                   std::sin(pitch));
+  const Vector3d x = z.cross(Vector3d::UnitZ()).normalized();
+  scene::Pose p;
+  p.R.col(0) = x;
+  p.R.col(1) = z.cross(x);
+  p.R.col(2) = z;
+  p.p = kEye;
+  return p;
 }
+
+const std::array<BoardSpot, scene::kNumBoards>& board_spots() { return kSpots; }
 
 const std::array<scene::Pose, scene::kNumBoards>& board_poses() {
   static const std::array<scene::Pose, scene::kNumBoards> poses = [] {
     std::array<scene::Pose, scene::kNumBoards> out;
-    const Ramp& r = ramp();
-    const Eigen::Vector3d x = r.pose.R.col(0), y = r.pose.R.col(1), z = r.pose.R.col(2);
-    for (int i = 0; i < 3; ++i)      // i = 0: top row (far up the slope)
-      for (int j = 0; j < 3; ++j) {  // j = 0: left column
-        scene::Pose& p = out[3 * i + j];
-        p.R = r.pose.R;
-        // The board's front face lies on top of the ramp surface plus the board thickness.
-        p.p = r.pose.p + (r.half_extents.z() + kBoardThickness) * z + (j - 1) * kBoardPitch * x +
-              (1 - i) * kBoardPitch * y;
-      }
+    const scene::Pose cam = camera_pose();
+    const double f = 0.5 * kNominalHeight / std::tan(0.5 * kFovYDeg * kDeg);
+    for (int k = 0; k < scene::kNumBoards; ++k) {
+      const BoardSpot& s = kSpots[k];
+      const Vector3d ray_cam((s.u - 0.5 * kNominalWidth) / f, (s.v - 0.5 * kNominalHeight) / f,
+                             1.0);
+      const Vector3d centre = cam.p + cam.R * (s.depth * ray_cam);
+      // Facing the eye, then tilted toward upright about the board's horizontal axis and
+      // turned about the vertical.
+      Vector3d n = (cam.p - centre).normalized();
+      const Vector3d across = Vector3d::UnitZ().cross(n).normalized();
+      n = Eigen::AngleAxisd(-kBoardTiltDeg * kDeg, across) * n;
+      n = Eigen::AngleAxisd(s.turn_deg * kDeg, Vector3d::UnitZ()) * n;
+      const Vector3d x = Vector3d::UnitZ().cross(n).normalized();
+      scene::Pose& p = out[k];
+      p.R.col(0) = x;
+      p.R.col(1) = n.cross(x);
+      p.R.col(2) = n;
+      p.p = centre;
+    }
     return out;
   }();
   return poses;
+}
+
+Eigen::Vector2d from_heading(double along, double across) {
+  const Vector3d h = heading();
+  const Eigen::Vector2d left(-h.y(), h.x());
+  return kEye.head<2>() + along * h.head<2>() + across * left;
+}
+
+Eigen::Vector2d to_heading(const Eigen::Vector2d& xy) {
+  const Vector3d h = heading();
+  const Eigen::Vector2d d = xy - kEye.head<2>();
+  return {d.dot(h.head<2>()), d.dot(Eigen::Vector2d(-h.y(), h.x()))};
 }
 
 }  // namespace efference::sim::layout

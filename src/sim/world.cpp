@@ -32,7 +32,7 @@ constexpr double kStopMarginDeg = 1.5;
 // Collision classes: the arm does not collide with itself or the torso (adjacent links
 // overlap at the joints by design); balls collide with everything.
 enum : unsigned long {
-  kCatStatic = 1,  // table, ramp, boards, floor
+  kCatStatic = 1,  // boards, floor
   kCatTorso = 2,
   kCatArm = 4,
   kCatBall = 8,
@@ -87,25 +87,16 @@ struct Ball {
   float gray;
 };
 
-const Vector3d kTableCentre(0.5 * (layout::kTableX0 + layout::kTableX1),
-                            0.5 * (layout::kTableY0 + layout::kTableY1), 0.5 * layout::kTableTop);
-const Vector3d kTableHalf(0.5 * (layout::kTableX1 - layout::kTableX0),
-                          0.5 * (layout::kTableY1 - layout::kTableY0), 0.5 * layout::kTableTop);
 const Vector3d kTorsoCentre(-0.07, 0.0, 0.54);
 const Vector3d kTorsoHalf(0.07, 0.095, 0.2);
-constexpr float kTableGray = 0.55f, kFloorGray = 0.30f, kTorsoGray = 0.75f, kRampGray = 0.45f,
-                kArmGray = 0.85f, kHandGray = 0.70f;
+constexpr float kFloorGray = 0.30f, kTorsoGray = 0.75f, kArmGray = 0.85f, kHandGray = 0.70f;
 
 void add_static_scene(scene::Scene& s) {
   scene::Box floor{{}, Vector3d(4, 4, 0.05), kFloorGray, scene::kIdFloor};
   floor.pose.p = Vector3d(0, 0, -0.05);
-  scene::Box table{{}, kTableHalf, kTableGray, scene::kIdTable};
-  table.pose.p = kTableCentre;
   scene::Box torso{{}, kTorsoHalf, kTorsoGray, scene::kIdTorso};
   torso.pose.p = kTorsoCentre;
-  const auto& ramp = layout::ramp();
-  scene::Box rampbox{ramp.pose, ramp.half_extents, kRampGray, scene::kIdTable};
-  s.boxes.insert(s.boxes.end(), {floor, table, torso, rampbox});
+  s.boxes.insert(s.boxes.end(), {floor, torso});
   const auto& bp = layout::board_poses();
   for (int k = 0; k < scene::kNumBoards; ++k)
     s.boards.push_back(scene::MarkerBoard{bp[k], layout::kBoardSize, layout::kTagFraction, k,
@@ -149,7 +140,7 @@ WorldConfig load_world_config(const config::Config& cfg) {
   w.max_joint_speed_deg_s = cfg.get_double("world.max_joint_speed_deg_s", 60.0, 1.0, 1000.0);
   w.image_width = static_cast<int>(cfg.get_int("camera.width", 320, 160, 1920));
   w.image_height = static_cast<int>(cfg.get_int("camera.height", 240, 120, 1440));
-  w.fov_y_deg = cfg.get_double("camera.fov_y_deg", 60.0, 20.0, 90.0);
+  w.fov_y_deg = cfg.get_double("camera.fov_y_deg", layout::kFovYDeg, 20.0, 90.0);
   const double aspect = static_cast<double>(w.image_width) / w.image_height;
   if (std::abs(aspect / (4.0 / 3.0) - 1.0) > 0.01)
     throw ConfigError(cfg.source_name() + ": camera.width/camera.height must be 4:3 (the boards " +
@@ -293,10 +284,7 @@ void World::Impl::build() {
   dGeomID floor = dCreatePlane(space.get(), 0, 0, 1, 0);
   dGeomSetCategoryBits(floor, kCatStatic);
   dGeomSetCollideBits(floor, kCatArm | kCatBall);
-  static_box(kTableCentre, Matrix3d::Identity(), kTableHalf, kCatStatic, kCatArm | kCatBall);
   static_box(kTorsoCentre, Matrix3d::Identity(), kTorsoHalf, kCatTorso, kCatBall);
-  const auto& ramp = layout::ramp();
-  static_box(ramp.pose.p, ramp.pose.R, ramp.half_extents, kCatStatic, kCatArm | kCatBall);
   for (const auto& bp : layout::board_poses())
     static_box(
         bp.p - 0.5 * layout::kBoardThickness * bp.R.col(2), bp.R,
@@ -375,10 +363,11 @@ void World::Impl::servo() {
 }
 
 void World::Impl::drop(Ball& b) {
-  const double x = ball_rng.uniform(layout::kDropX0, layout::kDropX1);
-  const double y = ball_rng.uniform(layout::kDropY0, layout::kDropY1);
+  const double along = ball_rng.uniform(layout::kDropAlong0, layout::kDropAlong1);
+  const double across = ball_rng.uniform(layout::kDropAcross0, layout::kDropAcross1);
+  const Eigen::Vector2d xy = layout::from_heading(along, across);
   b.gray = static_cast<float>(ball_rng.uniform(0.1, 1.0));
-  dBodySetPosition(b.body, x, y, layout::kTableTop + cfg.ball_drop_height_m);
+  dBodySetPosition(b.body, xy.x(), xy.y(), cfg.ball_drop_height_m);
   dBodySetLinearVel(b.body, 0, 0, 0);
   dBodySetAngularVel(b.body, 0, 0, 0);
   dBodySetRotation(b.body, std::array<dReal, 12>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}.data());
@@ -414,7 +403,7 @@ void World::Impl::near_callback(void* data, dGeomID o1, dGeomID o2) {
     c[i].surface.mode = dContactSoftCFM | dContactApprox1 | (ball ? dContactBounce : 0);
     c[i].surface.mu = 0.6;
     c[i].surface.soft_cfm = 1e-5;
-    c[i].surface.bounce = 0.3;
+    c[i].surface.bounce = 0.6;
     c[i].surface.bounce_vel = 0.2;
     dJointID j = dJointCreateContact(self->world.get(), self->contacts.get(), &c[i]);
     dJointAttach(j, b1, b2);
@@ -440,11 +429,13 @@ void World::Impl::tick() {
   // paper's M(t) is the command applied at time t). Setting it at the start of the next
   // tick instead gave the same motion but recorded the old command on that frame.
   if (steps % babble_steps == 0) babble();
-  // A ball that rolled off the table (out of the camera's view, on the floor) comes back
-  // from above at a new drop point; it is a recycled ball, not a scheduled drop.
+  // A ball that rolled away over the floor (out of the camera's view) comes back from above
+  // at a new drop point; it is a recycled ball, not a scheduled drop.
   for (auto& b : balls) {
     const dReal* p = dBodyGetPosition(b.body);
-    if (p[2] < layout::kTableTop - 0.1 || std::abs(p[0]) > 3 || std::abs(p[1]) > 3) {
+    const Eigen::Vector2d h = layout::to_heading(Eigen::Vector2d(p[0], p[1]));
+    if (p[2] < -0.1 || h.x() < layout::kKeepAlong0 || h.x() > layout::kKeepAlong1 ||
+        std::abs(h.y()) > layout::kKeepAcross) {
       drop(b);
       ++recycled;
     }
@@ -525,13 +516,7 @@ scene::Scene World::scene() const {
 
 scene::Camera World::camera(const WorldConfig& cfg) {
   scene::Camera c;
-  const Vector3d z = (layout::kLookAt - layout::kEye).normalized();
-  const Vector3d x = z.cross(Vector3d::UnitZ()).normalized();
-  const Vector3d y = z.cross(x);
-  c.pose.R.col(0) = x;
-  c.pose.R.col(1) = y;
-  c.pose.R.col(2) = z;
-  c.pose.p = layout::kEye;
+  c.pose = layout::camera_pose();
   c.fov_y_deg = cfg.fov_y_deg;
   return c;
 }

@@ -8,12 +8,12 @@
 //   max_balls              DS1 0, DS2 10, DS3 30  [0, 100]; at the cap the oldest ball
 //                                                 is re-dropped instead of a new one
 //   ball_radius_m          0.03   [0.005, 0.1]
-//   ball_drop_height_m     1.0    [0.1, 3]     above the table top
+//   ball_drop_height_m     1.0    [0.1, 3]     above the floor
 //   max_joint_speed_deg_s  60     [1, 1000]    servo speed bound (joint units)
 //   [camera]
 //   width                  320    [160, 1920]  detection image
 //   height                 240    [120, 1440]  (width/height must be 4:3 within 1%)
-//   fov_y_deg              60     [20, 90]
+//   fov_y_deg              50     [20, 90]     the original's simulator camera
 //
 // CONTRACT (written before the implementation; the world module implements it and may add
 // to it, but other modules code against exactly this).
@@ -49,7 +49,7 @@ struct WorldConfig {
   int image_width = 320;                // detection image ([camera] width/height)
   int image_height = 240;
   // ... implementation may add fields with defaults
-  double fov_y_deg = 60.0;  // [camera] fov_y_deg
+  double fov_y_deg = 50.0;  // [camera] fov_y_deg (the boards are placed for 50)
 };
 
 // Reads the [world] and [camera] tables (keys documented in datasets/SCHEMA.md); scenario defaults
@@ -94,11 +94,11 @@ class World {
   std::uint64_t steps() const;  // dWorldStep calls so far
   // Scheduled drops happen at t = 0, ball_period_s, 2 ball_period_s, ... (balls_dropped()
   // counts them, including re-drops of the oldest ball at the max_balls cap). A ball that
-  // rolls off the table is dropped again at once from a new point: balls_recycled().
+  // rolls away out of view is dropped again at once from a new point: balls_recycled().
   int balls_recycled() const;
 
   scene::Scene scene() const;                                    // everything, current poses
-  static scene::Scene background_scene(const WorldConfig& cfg);  // table, torso, boards only
+  static scene::Scene background_scene(const WorldConfig& cfg);  // floor, torso, boards only
   static scene::Camera camera(const WorldConfig& cfg);           // fixed head camera
 
  private:

@@ -72,6 +72,11 @@ TrainJob read_train_job(const config::Config& cfg) {
     job.model.aux_weight_gradient = t.get_bool("aux_weight_gradient", true);
   if (t.has("custom_fusion_pass"))
     job.model.custom_fusion_pass = t.get_bool("custom_fusion_pass", false);
+  // The remedy for the dying output (src/nn/VARIANTS.md, "The dying output and its remedy").
+  job.model.output = t.get_string("output", "relu", {"relu", "leaky"}) == "leaky"
+                         ? nn::OutputActivation::Leaky
+                         : nn::OutputActivation::Relu;
+  job.model.output_slope = t.get_double("output_slope", 0.01, 1e-6, 1.0);
   job.scaling = parse_scaling(t.get_string(
       "scaling", job.variant == "paper" ? "limits" : "as-coded", {"limits", "as-coded"}));
   return job;

@@ -14,6 +14,9 @@
 //   regulariser = "paper"          # "paper" | "as-coded" | "none"
 //   aux_weight_gradient = true
 //   custom_fusion_pass = false
+//   output = "relu"                # "relu" | "leaky": the decoders' last activation in
+//                                  # training (prediction always clips at 0)
+//   output_slope = 0.01            # leaky: slope below zero, (0, 1]
 //   scaling = "limits"             # "limits" | "as-coded" (default follows variant)
 //
 // Paths are taken relative to the working directory.

@@ -76,7 +76,7 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
                            BatchBuffer& buf, double train_sum, std::int64_t train_count) {
   double total = 0, main = 0;
   std::array<double, 3> aux{}, miw{};
-  std::int64_t count = 0, active = 0;
+  std::int64_t count = 0, active = 0, masked = 0, flow_masked = 0, both = 0;
   // Fixed chunks in a fixed order: the double sums are the same every time.
   for (std::int64_t first = 0; first < test.count; first += spec.batch) {
     const int k = static_cast<int>(std::min<std::int64_t>(spec.batch, test.count - first));
@@ -84,6 +84,9 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
     total += t.total;
     main += t.main_se;
     active += t.main_active;
+    masked += t.main_masked;
+    flow_masked += t.flow_masked;
+    both += t.both_masked;
     for (int i = 0; i < 3; ++i) aux[i] += t.aux_se[i], miw[i] += t.miw_sum[i];
     count += t.count;
   }
@@ -94,6 +97,9 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
   m.val_loss = total / (n * px);
   m.val_main = main / (n * px);
   m.main_active = static_cast<double>(active) / (n * px);
+  m.main_masked = static_cast<double>(masked) / (n * px);
+  const std::int64_t uni = masked + flow_masked - both;
+  m.flow_iou = uni > 0 ? static_cast<double>(both) / static_cast<double>(uni) : 0.0;
   for (int i = 0; i < 3; ++i) m.val_aux[i] = aux[i] / (n * px), m.miw[i] = miw[i] / n;
   return m;
 }
@@ -107,7 +113,8 @@ std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
       {"val_main", m.val_main},          {"val_aux_visual", m.val_aux[0]},
       {"val_aux_proprio", m.val_aux[1]}, {"val_aux_motor", m.val_aux[2]},
       {"miw_visual", m.miw[0]},          {"miw_proprio", m.miw[1]},
-      {"miw_motor", m.miw[2]},           {"main_active", m.main_active}};
+      {"miw_motor", m.miw[2]},           {"main_active", m.main_active},
+      {"main_masked", m.main_masked},    {"flow_iou", m.flow_iou}};
   std::vector<MetricRow> rows;
   for (const auto& [name, v] : values)
     rows.push_back({experiment, phase, run, epoch, "-", name, v});

@@ -56,6 +56,9 @@ struct DataView {
 // (0 exactly when the output ReLU is dead).
 struct EpochMetrics {
   double train_loss = 0, val_loss = 0, val_main = 0, main_active = 0;
+  // Share of the test set's main-output pixels above the attenuation threshold, and the IoU
+  // of that mask with the target's (0 when both are empty).
+  double main_masked = 0, flow_iou = 0;
   std::array<double, 3> val_aux{}, miw{};  // visual, proprio, motor
 };
 

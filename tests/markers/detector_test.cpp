@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "markers/detector.hpp"
 #include "render/renderer.hpp"
+#include "sim/layout.hpp"
 #include "sim/world.hpp"
 
 using namespace efference;
@@ -37,9 +38,9 @@ TEST(MarkerDetector, FindsAllNineInTheBackground) {
   }
 }
 
-TEST(MarkerDetector, DetectionImageHasTwoPixelsPerTagCell) {
-  // At the default 320x240 (at 160x120 the far row is foreshortened to ~1.3 px per cell
-  // vertically: detect on 320x240 or larger).
+TEST(MarkerDetector, DetectionImageHasThreePixelsPerTagCell) {
+  // At the default 320x240 the farthest board has about 4 px per tag cell; at 160x120 it
+  // would have 2, where quads start to be missed: detect on 320x240 or larger.
   sim::WorldConfig cfg;
   const auto bg = background(cfg);
   for (int k = 0; k < scene::kNumBoards; ++k) {
@@ -48,9 +49,10 @@ TEST(MarkerDetector, DetectionImageHasTwoPixelsPerTagCell) {
       for (int x = 0; x < bg.width; ++x)
         if (scene::board_of(bg.ids[y * bg.width + x]) == k)
           x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-    // The tag spans 0.8 of the board and 10 cells.
-    const double cells_x = 0.8 * (x1 - x0 + 1) / 10, cells_y = 0.8 * (y1 - y0 + 1) / 10;
-    EXPECT_GE(std::min(cells_x, cells_y), 2.0) << "board " << k;
+    // The tag spans kTagFraction of the board and 10 cells.
+    const double f = sim::layout::kTagFraction;
+    const double cells_x = f * (x1 - x0 + 1) / 10, cells_y = f * (y1 - y0 + 1) / 10;
+    EXPECT_GE(std::min(cells_x, cells_y), 3.0) << "board " << k;
   }
 }
 

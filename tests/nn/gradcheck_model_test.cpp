@@ -96,6 +96,19 @@ TEST(GradcheckModel, SharedAsCodedNoAuxWeightGradient) {
 TEST(GradcheckModel, CustomPassWithAuxWeightGradientNoRegulariser) {
   check_model(mixed(AuxDecoder::Shared, Regulariser::None, true, true), 3);
 }
+// The remedy for the dying output: leaky in training (a large slope, so the check sees it).
+TEST(GradcheckModel, AsCodedLeakyOutput) {
+  ModelOptions o = ModelOptions::as_coded();
+  o.output = OutputActivation::Leaky;
+  o.output_slope = 0.2;
+  check_model(o, 3);
+}
+TEST(GradcheckModel, PaperLeakyOutput) {
+  ModelOptions o = ModelOptions::paper();
+  o.output = OutputActivation::Leaky;
+  o.output_slope = 0.2;
+  check_model(o, 3);
+}
 TEST(GradcheckModel, CustomPassPaperRegulariserSeparate) {
   check_model(mixed(AuxDecoder::Separate, Regulariser::Paper, false, true), 2);
 }

@@ -125,10 +125,18 @@ TEST(Model, DropoutSeedChangesMasksAndSamplesAreIndependentOfBatchSplit) {
   EXPECT_EQ(a.total, a2.total);
 }
 
+ModelOptions leaky(ModelOptions o) {
+  o.output = OutputActivation::Leaky;
+  o.output_slope = 0.1;
+  return o;
+}
+
 TEST(Model, EvaluateAndPredict) {
   const int B = 13;
   Data d(B);
-  for (const ModelOptions& o : {ModelOptions::paper(), ModelOptions::as_coded()}) {
+  // A leaky output is leaky in training only: evaluate and predict clip at zero.
+  for (const ModelOptions& o :
+       {ModelOptions::paper(), ModelOptions::as_coded(), leaky(ModelOptions::as_coded())}) {
     Model m(o, 11);
     std::vector<float> flow(B * 1024), miw(B * 3), flow2(B * 1024), flow1(1024), miw1(3);
     m.predict(d.batch(B), flow.data(), miw.data());
@@ -167,6 +175,15 @@ TEST(Model, EvaluateAndPredict) {
     for (int i = 0; i < B * 1024; ++i) above += flow[i] > 0.0f;
     EXPECT_EQ(e.main_active, above);
     EXPECT_GT(above, 0);  // a fresh model's output is alive somewhere
+    std::int64_t masked = 0, target = 0, both = 0;
+    for (int i = 0; i < B * 1024; ++i) {
+      masked += flow[i] > kMaskThreshold;
+      target += d.y[i] > kMaskThreshold;
+      both += flow[i] > kMaskThreshold && d.y[i] > kMaskThreshold;
+    }
+    EXPECT_EQ(e.main_masked, masked);
+    EXPECT_EQ(e.flow_masked, target);
+    EXPECT_EQ(e.both_masked, both);
     EXPECT_NEAR(e.miw_sum[0], msum, 1e-5);
     // total = main + 0.5 sum w_k aux_k with every w_k in (0.155, 0.577)
     const double aux = e.aux_se[0] + e.aux_se[1] + e.aux_se[2];

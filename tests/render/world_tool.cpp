@@ -64,6 +64,89 @@ int main(int argc, char** argv) {
     save(dir + "/background_160.png", f);
     return 0;
   }
+  if (mode == "boards") {
+    // boards: each board's centre pixel, black-square width (px), depth and lowest edge (m).
+    const auto in = render::intrinsics(cam, cfg.image_width, cfg.image_height);
+    const auto dets = det.detect(bg.gray.data(), bg.width, bg.height, bg.width);
+    for (const auto& b : sim::World::background_scene(cfg).boards) {
+      const Eigen::Matrix3d Rt = cam.pose.R.transpose();
+      auto px = [&](const Eigen::Vector3d& w) {
+        const Eigen::Vector3d c = Rt * (w - cam.pose.p);
+        return Eigen::Vector2d(in.cx + in.f * c.x() / c.z(), in.cy + in.f * c.y() / c.z());
+      };
+      const double h = 0.4 * b.size;  // black square half side
+      const Eigen::Vector3d x = b.pose.R.col(0), y = b.pose.R.col(1);
+      const double wpx = (px(b.pose.p + h * x) - px(b.pose.p - h * x)).norm();
+      const double low =
+          b.pose.p.z() - 0.5 * b.size * std::abs(y.z()) - 0.5 * b.size * std::abs(x.z());
+      const auto c = px(b.pose.p);
+      double margin = -1;
+      for (const auto& d : dets)
+        if (d.id == b.tag_id) margin = d.decision_margin;
+      std::printf(
+          "board %d at (%.0f, %.0f) black %.1f px, depth %.2f m, lowest %.3f m, margin %.0f\n",
+          b.tag_id, c.x(), c.y(), wpx, (Rt * (b.pose.p - cam.pose.p)).z(), low, margin);
+    }
+    return 0;
+  }
+  if (mode == "handpos") {
+    // handpos N: the palm centre (world, metres) at each of N babbling frames.
+    const int n = std::atoi(argv[2]);
+    sim::World w(cfg, 11);
+    for (int i = 0; i < n; ++i) {
+      w.advance_to(0.2 * (i + 1));
+      const auto s = w.scene();
+      for (const auto& b : s.boxes)
+        if (b.id == scene::kIdArmFirst + 6)
+          std::printf("%.4f %.4f %.4f\n", b.pose.p.x(), b.pose.p.y(), b.pose.p.z());
+    }
+    return 0;
+  }
+  if (mode == "aim") {
+    // aim N LX LY LZ FOV: hand-in-view share and arm coverage over N babbling frames for a
+    // camera at the eye looking at (LX, LY, LZ), and where the start pose's hand appears.
+    const int n = std::atoi(argv[2]);
+    const Eigen::Vector3d look(std::atof(argv[4]), std::atof(argv[5]), std::atof(argv[6]));
+    scene::Camera c = cam;
+    const Eigen::Vector3d z = (look - c.pose.p).normalized();
+    const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+    c.pose.R.col(0) = x;
+    c.pose.R.col(1) = z.cross(x);
+    c.pose.R.col(2) = z;
+    c.fov_y_deg = std::atof(argv[7]);
+    sim::World w(cfg, 11);
+    auto stats = [&](double& hand, double& arm_px, double& cu, double& cv) {
+      r.render(w.scene(), c, f);
+      long a = 0, hn = 0;
+      double su = 0, sv = 0;
+      for (int i = 0; i < f.width * f.height; ++i) {
+        const auto id = f.ids[i];
+        if (id >= scene::kIdArmFirst && id <= scene::kIdArmLast) ++a;
+        if (id >= scene::kIdArmFirst + 6 && id <= scene::kIdArmLast) {
+          ++hn;
+          su += i % f.width;
+          sv += i / f.width;
+        }
+      }
+      hand = hn > 0;
+      arm_px = double(a) / (f.width * f.height);
+      cu = hn ? su / hn : -1;
+      cv = hn ? sv / hn : -1;
+    };
+    double h, ap, cu, cv;
+    stats(h, ap, cu, cv);
+    std::printf("start: hand %s at (%.0f, %.0f), arm covers %.3f\n", h ? "in view" : "out", cu, cv,
+                ap);
+    double hs = 0, as = 0;
+    for (int i = 0; i < n; ++i) {
+      w.advance_to(0.2 * (i + 1));
+      stats(h, ap, cu, cv);
+      hs += h;
+      as += ap;
+    }
+    std::printf("babbling: hand in view %.3f, arm covers %.3f of the image\n", hs / n, as / n);
+    return 0;
+  }
   const int n = std::atoi(argv[2]);
   if (mode == "stats") {
     sim::World w(cfg, 11);

@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "render/renderer.hpp"
 #include "sim/arm.hpp"
+#include "sim/layout.hpp"
 #include "sim/world.hpp"
 
 using namespace efference;
@@ -47,8 +48,8 @@ TEST(World, BabblingStaysWithinLimitsAndHoldsTheWrist) {
     const auto q = w.joints_deg(), cmd = w.command_deg();
     bool outside = false;
     for (int j = 0; j < kNumJoints; ++j) {
-      // ODE's stops sit 1.5 deg outside the limits; an impact on the table can push a
-      // joint a few degrees past its stop for a step or two (4.3 deg at worst here).
+      // ODE's stops sit 1.5 deg outside the limits; an impact (on the session-3 table: 4.3
+      // deg at worst) can push a joint a few degrees past its stop for a step or two.
       worst = std::max(worst, static_cast<double>(std::max(sim::joint_min_deg()[j] - q[j],
                                                            q[j] - sim::joint_max_deg()[j])));
       ASSERT_GE(q[j], sim::joint_min_deg()[j] - 5.0) << "joint " << j << " t " << w.time();
@@ -74,7 +75,9 @@ TEST(World, BabblingStaysWithinLimitsAndHoldsTheWrist) {
   std::printf("steps with a joint past its stop: %d of 6000, worst %.2f deg past a limit\n",
               steps_outside, worst);
   // The first target is set when the world is built; the ten changes come at t = 6, ..., 60.
-  EXPECT_LE(steps_outside, 120);  // measured 94 (1.6%), all during impacts on the table
+  // Measured 0: nothing in the authors' scene is within the arm's reach (94 steps, all
+  // impacts, on the session-3 table).
+  EXPECT_LE(steps_outside, 120);
 }
 
 TEST(World, ServosTrackTargetsAtBoundedSpeed) {
@@ -137,7 +140,7 @@ TEST(World, BallsFollowTheScenarioSchedule) {
     EXPECT_EQ(w.balls_alive(), 30);
     const auto s = w.scene();
     ASSERT_EQ(s.spheres.size(), 30u);
-    // Balls stay in the scene: on the table, ramp or floor, none fell through.
+    // Balls stay in the scene: on the floor or the arm, none fell through.
     for (const auto& b : s.spheres) EXPECT_GT(b.center.z(), 0.0);
     // They are seen: a fresh drop appears in the camera's view while it falls.
     render::Renderer r(320, 240);
@@ -147,6 +150,52 @@ TEST(World, BallsFollowTheScenarioSchedule) {
     for (auto id : f.ids) ball_px += scene::source_of(id) == scene::Source::Ball;
     EXPECT_GT(ball_px, 200);
   }
+}
+
+// The picture of the authors' left camera (shared/reference/authors-scene.md): the nine
+// boards on a 3x3 grid over the whole image, the nearer right-hand column larger, all above
+// the floor, and the babbling hand in view most of the time.
+TEST(Layout, TheAuthorsPicture) {
+  const sim::WorldConfig cfg;
+  const scene::Camera cam = sim::World::camera(cfg);
+  const auto in = render::intrinsics(cam, cfg.image_width, cfg.image_height);
+  const Eigen::Matrix3d Rt = cam.pose.R.transpose();
+  auto pixel = [&](const Eigen::Vector3d& w) {
+    const Eigen::Vector3d c = Rt * (w - cam.pose.p);
+    return Eigen::Vector2d(in.cx + in.f * c.x() / c.z(), in.cy + in.f * c.y() / c.z());
+  };
+  const auto& boards = sim::layout::board_poses();
+  const double cols[3] = {60, 155, 260}, rows[3] = {190, 105, 40};  // ids 0-2 bottom row
+  std::array<double, 9> width{};
+  for (int k = 0; k < scene::kNumBoards; ++k) {
+    const auto c = pixel(boards[k].p);
+    EXPECT_NEAR(c.x(), cols[k % 3], 12) << "board " << k;
+    EXPECT_NEAR(c.y(), rows[k / 3], 12) << "board " << k;
+    const double h = 0.5 * sim::layout::kBoardSize;
+    const Eigen::Vector3d x = boards[k].p + h * boards[k].R.col(0);
+    width[k] = (pixel(x) - pixel(boards[k].p - h * boards[k].R.col(0))).norm();
+    for (int sx = -1; sx <= 1; sx += 2)
+      for (int sy = -1; sy <= 1; sy += 2) {
+        const Eigen::Vector3d corner =
+            boards[k].p + h * (sx * boards[k].R.col(0) + sy * boards[k].R.col(1));
+        EXPECT_GT(corner.z(), 0.02) << "board " << k << " reaches the floor";
+      }
+  }
+  for (int r = 0; r < 3; ++r) EXPECT_GT(width[3 * r + 2], width[3 * r]) << "row " << r;
+
+  sim::World w(cfg, 11);
+  render::Renderer ren(cfg.image_width, cfg.image_height);
+  render::Frame f;
+  int hand = 0;
+  const int frames = 300;
+  for (int i = 0; i < frames; ++i) {
+    w.advance_to(0.2 * (i + 1));
+    ren.render(w.scene(), cam, f);
+    bool h = false;
+    for (auto id : f.ids) h |= id >= scene::kIdArmFirst + 6 && id <= scene::kIdArmLast;
+    hand += h;
+  }
+  EXPECT_GE(hand, 0.7 * frames);  // measured 0.81 over 1,000 frames
 }
 
 TEST(WorldConfig, ScenarioDefaultsOverridesAndErrors) {
