@@ -46,6 +46,10 @@ struct T1wayResult {
 // Needs J >= 2 groups of n >= 2; a Winsorized variance of 0 is WRS2's error.
 T1wayResult t1way(const std::vector<Sample>& groups, double tr = 0.2);
 
+// P(X > F) for X ~ F(df1, df2), computed as the complement so that a tiny p keeps its
+// digits; 1 for F <= 0. t1way's p, and the recheck of a printed F(df1, df2) = F, p.
+double f_upper_tail(double F, double df1, double df2);
+
 // Familywise adjustment of the pairwise p-values (R p.adjust). The paper used Holm;
 // WRS2's lincon defaults to Hochberg.
 enum class Adjust { holm, hochberg };

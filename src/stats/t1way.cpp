@@ -3,8 +3,6 @@
 #include <cmath>
 #include <string>
 
-#include <boost/math/distributions/fisher_f.hpp>
-
 #include "core/error.hpp"
 #include "stats/stats.hpp"
 
@@ -51,8 +49,7 @@ T1wayResult t1way(const std::vector<Sample>& groups, double tr) {
   r.F = r.A / (r.B + 1.0);
   r.df1 = Jd - 1.0;
   r.df2 = 1.0 / (3.0 * S / (Jd * Jd - 1.0));
-  const boost::math::fisher_f dist(r.df1, r.df2);
-  r.p_value = r.F > 0.0 ? boost::math::cdf(boost::math::complement(dist, r.F)) : 1.0;
+  r.p_value = f_upper_tail(r.F, r.df1, r.df2);
   return r;
 }
 
