@@ -75,6 +75,13 @@ void run_tests(TestBlock& b, const std::vector<stats::Sample>& groups, const Ana
 
 }  // namespace
 
+const std::vector<std::string>& compared_conditions() {
+  static const std::vector<std::string> c = {"MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"};
+  return c;
+}
+
+std::string val_loss_group(const std::string& experiment) { return "exp" + experiment; }
+
 std::string significance_mark(double p) {
   if (p < 0.001) return "***";
   if (p < 0.01) return "**";
@@ -118,7 +125,7 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
     if (x.experiment != y.experiment) return exp_less(x.experiment, y.experiment);
     return std::pair(x.phase, x.run) < std::pair(y.phase, y.run);
   });
-  const std::vector<std::string> conds = {"MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"};
+  const std::vector<std::string>& conds = compared_conditions();
   for (const auto& [key, by_cond] : markers) {
     TestBlock b;
     b.what = "markers";
@@ -159,7 +166,7 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
       auto it = val.find(e);
       if (it == val.end()) continue;
       b.experiment += (b.experiment.empty() ? "" : ",") + e;
-      groups.push_back({"exp" + e, it->second});
+      groups.push_back({val_loss_group(e), it->second});
     }
     const std::string want = set.size() == 3 ? "1,2,3" : "6,7";
     if (groups.empty()) {

@@ -76,6 +76,12 @@ struct Analysis {
 
 Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt);
 
+// The groups analyse compares: for markers the attenuated conditions MIW, WS0..WS5 in this
+// order (raw is the baseline they are measured from); for val_loss one group per
+// experiment, labelled val_loss_group(E).
+const std::vector<std::string>& compared_conditions();
+std::string val_loss_group(const std::string& experiment);  // "exp<E>"
+
 // "***" p < .001, "**" p < .01, "*" p < .05, "n.s." otherwise.
 std::string significance_mark(double p);
 // The paper's style: "p < 0.0001", "p = 0.009", "p = 0.46".
