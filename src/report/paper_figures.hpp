@@ -1,0 +1,23 @@
+#pragma once
+// The paper's figures 3, 4 and 7-10 from tidy metrics files, drawn by analysis/figures.py
+// with matplotlib (vector PDF and SVG, and PNG): means over runs with SD bands, all
+// conditions of an experiment in one panel, the phases of exps 4-5 marked.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace efference::report {
+
+struct FigureRun {
+  std::vector<std::string> files;  // written, relative to the output directory, sorted
+  std::string note;                // why nothing was drawn (no python, no matplotlib)
+};
+
+// Runs `python script --out DIR METRICS...`. A missing interpreter or matplotlib is not an
+// error: nothing is drawn and `note` says what to install. Any other failure of the script
+// throws Error. An empty `script` means analysis/figures.py of this source tree.
+FigureRun draw_paper_figures(const std::vector<std::filesystem::path>& metrics,
+                             const std::filesystem::path& dir, const std::string& python,
+                             const std::filesystem::path& script = {});
+
+}  // namespace efference::report
