@@ -1,5 +1,8 @@
-efference_add_test(NAME test_report SOURCES report_test.cpp figures_test.cpp
+efference_add_test(NAME test_report SOURCES report_test.cpp figures_test.cpp compare_test.cpp
                    paper_numbers_test.cpp paper_figures_test.cpp LIBS efference_report)
 # The figure test decodes the PNGs it checks.
 target_link_libraries(test_report PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Runs the efference binary (EFFERENCE_BINARY).
+efference_add_test(NAME test_report_cli SOURCES compare_cli_test.cpp)
+add_dependencies(test_report_cli efference)

@@ -3,6 +3,9 @@
 // the other sets equal to it; exp 4 with a phase whose WS3 has a single value; exp 6 with
 // identical conditions (F = 0, p = 1); val_loss for exps 1, 2, 3 far apart, exp 6 alone.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <string>
 
 namespace efference::testing {
@@ -40,6 +43,24 @@ inline std::string synthetic_metrics() {
       row("1", 0, r, ep, "-", "train_loss", 1e-4 + 1e-5 * wiggle(++k));
     }
   return s;
+}
+
+// The synthetic rows as `efference run` leaves a reproduction: DIR/exp<E>/metrics.csv.
+inline void write_synthetic_reproduction(const std::filesystem::path& dir) {
+  const std::string rows = synthetic_metrics();
+  std::size_t pos = rows.find('\n') + 1;
+  const std::string header = rows.substr(0, pos);
+  std::map<std::string, std::string> by_exp;
+  while (pos < rows.size()) {
+    const std::size_t end = rows.find('\n', pos);
+    const std::string line = rows.substr(pos, end - pos + 1);
+    by_exp[line.substr(0, line.find(','))] += line;
+    pos = end + 1;
+  }
+  for (const auto& [e, body] : by_exp) {
+    std::filesystem::create_directories(dir / ("exp" + e));
+    std::ofstream(dir / ("exp" + e) / "metrics.csv") << header << body;
+  }
 }
 
 }  // namespace efference::testing

@@ -1,0 +1,59 @@
+// efference compare DIR --paper analysis/paper.toml --out OUT: the paper beside a
+// reproduction.
+#include <cstdio>
+#include <string>
+
+#include "cli/args.hpp"
+#include "core/error.hpp"
+#include "report/compare.hpp"
+
+namespace efference::cli {
+namespace {
+
+Registrar compare_cmd{
+    {"compare", "the paper's published numbers beside a reproduction's, and its figures",
+     [](const Args& args) {
+       ArgParser p(
+           "efference compare DIR --paper analysis/paper.toml --out OUT [options]",
+           "Reads DIR/metrics.csv and DIR/*/metrics.csv (e.g. DIR/exp1/metrics.csv ..\n"
+           "DIR/exp7/metrics.csv), runs the tests of `efference analyse` on them together, and\n"
+           "writes OUT/compare.md, compare.csv and compare.tex: one row per number the paper\n"
+           "prints (the numbers file), the paper's value and ours, whether the finding holds\n"
+           "(same significance, same stated direction) and whether the printed value follows\n"
+           "from the paper's own other numbers (e.g. its p from its F and df). OUT/figures/\n"
+           "holds the paper's Figs. 3, 4 and 7-10 (PDF, SVG, PNG; analysis/figures.py, with\n"
+           "Debian's python3-matplotlib). OUT is replaced in one rename.");
+       p.positional("DIR", "a reproduction's output: metrics.csv files in DIR or one level down");
+       p.option("paper", "FILE", "the paper's numbers (analysis/paper.toml)");
+       p.option("out", "OUT", "output directory, replaced as a whole");
+       p.option("tr", "TR", "trimming level of our tests (the paper's df imply 0.1)", "0.1");
+       p.option("python", "PATH", "interpreter for the figure script (sees python3-matplotlib)",
+                "/usr/bin/python3");
+       p.flag("no-figures", "write the tables only");
+       if (!p.parse(args)) return 0;
+       if (!p.has("paper")) throw UsageError("missing --paper FILE (see --help)");
+       if (!p.has("out")) throw UsageError("missing --out OUT (see --help)");
+       report::CompareOptions o;
+       o.analyse.tr = p.get_double("tr");
+       if (!(o.analyse.tr >= 0 && o.analyse.tr < 0.5))
+         throw UsageError("--tr must be in [0, 0.5), got " + p.get("tr"));
+       o.python = p.get("python");
+       o.figures = !p.flag_set("no-figures");
+       const report::CompareOutcome r =
+           report::compare_reproduction(p.get("DIR"), p.get("paper"), p.get("out"), o);
+       const report::RowCounts c = report::count_rows(r.table);
+       std::printf("%zu rows: holds %d yes, %d no, %d not a finding or not reproduced\n",
+                   r.table.rows.size(), c.holds, c.fails, c.not_a_finding);
+       const auto bad = report::inconsistent_rows(r.table);
+       std::printf("%zu printed values do not follow from the paper's own numbers:\n", bad.size());
+       for (const auto* row : bad)
+         std::printf("  %s: %s %s printed %s: %s\n", row->where.c_str(), row->item.c_str(),
+                     row->quantity.c_str(), row->paper.c_str(), row->note.c_str());
+       if (!r.figures_note.empty())
+         std::fprintf(stderr, "efference compare: %s\n", r.figures_note.c_str());
+       std::printf("wrote %zu files under %s\n", r.written.size(), p.get("out").c_str());
+       return 0;
+     }}};
+
+}  // namespace
+}  // namespace efference::cli

@@ -1,0 +1,370 @@
+// The paper's numbers beside the reproduction's: one row per printed number, `holds` from
+// the significance (and the stated direction) of the finding it belongs to, `consistent`
+// from the paper's check against itself.
+#include "report/compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+
+#include "core/atomic_dir.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "report/paper_check.hpp"
+#include "report/paper_figures.hpp"
+
+namespace efference::report {
+namespace {
+
+const TestBlock* find_block(const Analysis& a, const PaperTest& t) {
+  for (const TestBlock& b : t.what == "markers" ? a.markers : a.val_loss)
+    if (b.experiment == t.experiment && (t.what != "markers" || b.phase == t.phase)) return &b;
+  return nullptr;
+}
+
+const GroupStats* find_group(const TestBlock* b, const std::string& name) {
+  if (!b) return nullptr;
+  for (const GroupStats& g : b->groups)
+    if (g.label == name) return &g;
+  return nullptr;
+}
+
+// What our analysis says about one test or pair: absent (with why), or a significance, a
+// direction and the numbers.
+struct Ours {
+  bool available = false;
+  std::string why;  // when not available, or a remark
+  bool significant = false;
+  std::string larger;  // the group with the larger trimmed mean; empty if equal or unknown
+  double p = 1;
+  bool has_p = false;
+};
+
+Ours ours_test(const TestBlock* b, double alpha) {
+  Ours o;
+  if (!b) {
+    o.why = "not in the reproduction";
+  } else if (!b->tested) {
+    o.why = "not tested: " + b->skipped;
+  } else {
+    o.available = true;
+    o.has_p = true;
+    o.p = b->omnibus.p_value;
+    o.significant = o.p < alpha;
+  }
+  return o;
+}
+
+Ours ours_pair(const TestBlock* b, const std::string& x, const std::string& y, double alpha) {
+  Ours o = ours_test(b, alpha);
+  if (!o.available) return o;
+  o.has_p = false;
+  if (!o.significant) {
+    // As the paper does: no post-hoc comparisons after a non-significant omnibus test.
+    o.why = "no post-hoc comparisons: our omnibus test is not significant";
+    return o;
+  }
+  if (!b->posthoc_done) {
+    o.available = false;
+    o.why = "no post-hoc comparisons: " + b->posthoc_skipped;
+    return o;
+  }
+  for (const stats::Comparison& c : b->posthoc.comparisons)
+    if ((c.group1 == x && c.group2 == y) || (c.group1 == y && c.group2 == x)) {
+      o.has_p = true;
+      o.p = c.p_adjusted;
+      o.significant = o.p < alpha;
+      if (c.psihat != 0) o.larger = c.psihat > 0 ? c.group1 : c.group2;
+      return o;
+    }
+  o.available = false;
+  o.why = "no comparison of " + x + " and " + y + " in our analysis";
+  return o;
+}
+
+std::string yes_no(bool b) { return b ? "yes" : "no"; }
+
+std::string consistent_of(const Check& c) {
+  if (!c.checked) return "-";
+  return yes_no(c.consistent);
+}
+
+std::string p_text(double p) {
+  const std::string s = format_p(p);  // "p < 0.0001" or "p = 0.0069"
+  return s.compare(0, 4, "p = ") == 0 ? s.substr(4) : s.substr(2);
+}
+
+std::string claim_text(bool significant) { return significant ? "significant" : "not significant"; }
+
+// The finding holds: the same significance and, where the paper states a direction of a
+// significant difference, the same direction.
+std::string holds(std::optional<bool> paper_sig, const std::string& paper_larger, const Ours& o) {
+  if (!paper_sig || !o.available) return "-";
+  if (*paper_sig != o.significant) return "no";
+  if (*paper_sig && !paper_larger.empty()) return yes_no(o.larger == paper_larger);
+  return "yes";
+}
+
+void join(std::string& note, const std::string& more) {
+  if (!more.empty()) note += (note.empty() ? "" : "; ") + more;
+}
+
+class Builder {
+ public:
+  Builder(const PaperNumbers& paper, const Analysis& a) : paper_(paper), a_(a) {
+    for (const PaperTest& t : paper.tests)
+      if (t.phase > 0) phased_.push_back(t.what + "/" + t.experiment);
+  }
+
+  void add_test(const PaperTest& t) {
+    const double alpha = paper_.alpha;
+    const TestBlock* b = find_block(a_, t);
+    const TestCheck k = check_test(t, alpha);
+    const Ours o = ours_test(b, alpha);
+    const std::optional<bool> sig = test_significant(t, alpha);
+    auto num = [&](const std::string& q, const std::optional<Printed>& v, double ours,
+                   bool finding) {
+      if (!v) return;
+      SideBySideRow& r = row(t, "omnibus", q, v->text);
+      r.ours = o.available ? format_like(ours, *v) : "-";
+      r.holds = finding ? holds(sig, "", o) : "-";
+      r.note = o.available ? "" : o.why;
+    };
+    const auto& om = b ? b->omnibus : stats::T1wayResult{};
+    num("F", t.F, om.F, true);
+    num("df1", t.df1, om.df1, false);
+    num("df2", t.df2, om.df2, false);
+    if (t.p) {
+      SideBySideRow& r = row(t, "omnibus", "p", t.p->text);
+      r.ours = o.available ? p_text(o.p) : "-";
+      r.holds = holds(sig, "", o);
+      r.consistent = consistent_of(k.p);
+      r.note = k.p.note;
+      join(r.note, o.available ? "" : o.why);
+    }
+    if (t.significant) {
+      SideBySideRow& r = row(t, "omnibus", "claim", claim_text(*t.significant));
+      r.ours = o.available ? claim_text(o.significant) : "-";
+      r.holds = holds(t.significant, "", o);
+      r.consistent = consistent_of(k.claim);
+      r.note = k.claim.note;
+      join(r.note, o.available ? "" : o.why);
+    }
+    for (const PaperGroup& g : t.groups) add_group(t, g, b);
+    for (std::size_t i = 0; i < t.pairs.size(); ++i) add_pair(t, t.pairs[i], k.pairs[i], b);
+  }
+
+  std::vector<SideBySideRow> rows;
+
+ private:
+  SideBySideRow& row(const PaperTest& t, const std::string& item, const std::string& q,
+                     const std::string& paper_text, const std::string& where = "") {
+    SideBySideRow r;
+    r.where = where.empty() ? t.where : where;
+    r.what = t.what;
+    r.experiment = t.experiment;
+    r.phase = t.phase;
+    r.phased =
+        std::find(phased_.begin(), phased_.end(), t.what + "/" + t.experiment) != phased_.end();
+    r.item = item;
+    r.quantity = q;
+    r.paper = paper_text;
+    r.ours = "-";
+    r.holds = "-";
+    r.consistent = "-";
+    rows.push_back(std::move(r));
+    return rows.back();
+  }
+
+  // The group the others are compared with: MIW, or the first experiment of a val_loss test.
+  static std::string reference(const PaperTest& t) {
+    if (t.what == "markers") return compared_conditions().front();
+    return val_loss_group(t.experiment.substr(0, t.experiment.find(',')));
+  }
+
+  void add_group(const PaperTest& t, const PaperGroup& g, const TestBlock* b) {
+    const double alpha = paper_.alpha;
+    const GroupStats* ours = find_group(b, g.name);
+    const std::string ref = reference(t);
+    const std::string why =
+        ours ? "" : (b ? "no group " + g.name + " in our analysis" : ours_test(b, alpha).why);
+    if (g.M) {
+      SideBySideRow& r = row(t, g.name, "M", g.M->text, g.where);
+      r.ours = ours ? format_like(ours->mean, *g.M) : "-";
+      r.note = why;
+      const PaperGroup* pref = nullptr;
+      for (const PaperGroup& x : t.groups)
+        if (x.name == ref) pref = &x;
+      const GroupStats* oref = find_group(b, ref);
+      if (g.name == ref && t.what == "markers") {
+        // MIW's M is its gain over the raw baseline: the finding is its sign.
+        if (ours) r.holds = yes_no((ours->mean > 0) == (g.M->value > 0));
+        join(r.note, "holds: the sign of the gain over the raw baseline");
+      } else if (g.name != ref && ours && oref) {
+        // Another group's M: the finding is its comparison with the reference.
+        std::optional<bool> sig;
+        for (const PaperPair& s : t.pairs)
+          if ((s.a == ref && s.b == g.name) || (s.b == ref && s.a == g.name))
+            sig = pair_significant(s, alpha);
+        std::string larger;
+        if (pref && pref->M && g.M->value != pref->M->value)
+          larger = g.M->value > pref->M->value ? g.name : ref;
+        Ours o = ours_pair(b, ref, g.name, alpha);
+        if (o.available)
+          o.larger = ours->mean > oref->mean ? g.name : (ours->mean < oref->mean ? ref : "");
+        r.holds = holds(sig, larger, o);
+        join(r.note, "holds: " + ref + " vs " + g.name);
+      }
+    }
+    if (g.SD) {
+      SideBySideRow& r = row(t, g.name, "SD", g.SD->text, g.where);
+      r.ours = ours ? format_like(ours->sd, *g.SD) : "-";
+      r.note = why;
+    }
+  }
+
+  void add_pair(const PaperTest& t, const PaperPair& s, const Check& k, const TestBlock* b) {
+    const double alpha = paper_.alpha;
+    const Ours o = ours_pair(b, s.a, s.b, alpha);
+    const std::string item = s.a + " vs " + s.b;
+    std::string q, paper_text, ours_text = "-";
+    if (s.p) {
+      q = "p";
+      paper_text = s.p->text;
+      if (o.available) ours_text = o.has_p ? p_text(o.p) : "n.s.";
+    } else if (!s.mark.empty()) {
+      q = "mark";
+      paper_text = s.mark;
+      if (o.available) ours_text = o.has_p ? significance_mark(o.p) : "n.s.";
+    } else {
+      q = "claim";
+      paper_text = claim_text(*s.significant);
+      if (o.available) ours_text = claim_text(o.significant);
+    }
+    if (!s.larger.empty()) paper_text += ", " + s.larger + " larger";
+    if (o.available && o.significant && !o.larger.empty()) ours_text += ", " + o.larger + " larger";
+    SideBySideRow& r = row(t, item, q, paper_text, s.where);
+    r.ours = ours_text;
+    r.holds = holds(pair_significant(s, alpha), s.larger, o);
+    r.consistent = consistent_of(k);
+    r.note = k.note;
+    join(r.note, o.why);
+  }
+
+  const PaperNumbers& paper_;
+  const Analysis& a_;
+  std::vector<std::string> phased_;
+};
+
+// "exp10" after "exp9": compare runs of digits as numbers.
+bool natural_less(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  while (i < a.size() && j < b.size()) {
+    if (digit(a[i]) && digit(b[j])) {
+      std::size_t i2 = i, j2 = j;
+      while (i2 < a.size() && digit(a[i2])) ++i2;
+      while (j2 < b.size() && digit(b[j2])) ++j2;
+      const long long x = std::atoll(a.substr(i, i2 - i).c_str());
+      const long long y = std::atoll(b.substr(j, j2 - j).c_str());
+      if (x != y) return x < y;
+      i = i2;
+      j = j2;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+}  // namespace
+
+SideBySide compare(const PaperNumbers& paper, const Analysis& ours,
+                   const std::vector<std::string>& inputs) {
+  SideBySide s;
+  s.paper_name = std::filesystem::path(paper.source).filename().string();
+  s.paper_hash = paper.hash;
+  s.inputs = inputs;
+  s.options = ours.options;
+  s.alpha = paper.alpha;
+  Builder b(paper, ours);
+  for (const PaperTest& t : paper.tests) b.add_test(t);
+  s.rows = std::move(b.rows);
+  return s;
+}
+
+std::vector<const SideBySideRow*> inconsistent_rows(const SideBySide& s) {
+  std::vector<const SideBySideRow*> out;
+  for (const SideBySideRow& r : s.rows)
+    if (r.consistent == "no") out.push_back(&r);
+  return out;
+}
+
+RowCounts count_rows(const SideBySide& s) {
+  RowCounts c;
+  for (const SideBySideRow& r : s.rows) {
+    (r.holds == "yes" ? c.holds : r.holds == "no" ? c.fails : c.not_a_finding) += 1;
+    c.inconsistent += r.consistent == "no";
+  }
+  return c;
+}
+
+std::vector<std::filesystem::path> find_metrics_files(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir.string() + ": not a directory (expected a reproduction's output)");
+  std::vector<std::string> rel;
+  if (fs::is_regular_file(dir / "metrics.csv", ec)) rel.push_back("metrics.csv");
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory(ec) && fs::is_regular_file(e.path() / "metrics.csv", ec))
+      rel.push_back(e.path().filename().string() + "/metrics.csv");
+  if (ec) throw IoError("cannot list " + dir.string() + ": " + ec.message());
+  if (rel.empty())
+    throw InputError(dir.string() + ": no metrics.csv in it or in its subdirectories");
+  std::sort(rel.begin(), rel.end(), natural_less);
+  std::vector<fs::path> out;
+  for (const auto& r : rel) out.push_back(dir / r);
+  return out;
+}
+
+CompareOutcome compare_reproduction(const std::filesystem::path& dir,
+                                    const std::filesystem::path& paper_path,
+                                    const std::filesystem::path& out, const CompareOptions& opt) {
+  const PaperNumbers paper = read_paper_numbers(paper_path);
+  const std::vector<std::filesystem::path> files = find_metrics_files(dir);
+  std::vector<std::string> inputs;
+  for (const auto& f : files) inputs.push_back(f.lexically_relative(dir).generic_string());
+  AnalyseOptions ao = opt.analyse;
+  ao.alpha = paper.alpha;  // `holds` compares significance at the paper's level
+  const std::vector<MetricRow> rows = read_metrics_csvs(files);
+  CompareOutcome res;
+  res.table = compare(paper, analyse(rows, ao), inputs);
+  AtomicDir tmp(out);
+  const std::pair<const char*, std::string> docs[] = {
+      {"compare.md", side_by_side_markdown(res.table)},
+      {"compare.csv", side_by_side_csv(res.table)},
+      {"compare.tex", side_by_side_latex(res.table)},
+  };
+  std::vector<std::string> names;
+  for (const auto& [name, text] : docs) {
+    write_file_atomic(tmp.temp_path() / name, text);
+    names.push_back(name);
+  }
+  if (opt.figures) {
+    FigureRun f =
+        draw_paper_figures(files, tmp.temp_path() / "figures", opt.python, opt.figures_script);
+    res.figures_note = f.note;
+    for (const auto& n : f.files) names.push_back("figures/" + n);
+  } else {
+    res.figures_note = "figures not drawn (--no-figures)";
+  }
+  tmp.commit();
+  for (const auto& n : names) res.written.push_back(out / n);
+  return res;
+}
+
+}  // namespace efference::report
