@@ -21,6 +21,9 @@ int run_run(const Args& args) {
   p.option("out", "DIR", "output directory");
   p.option("data", "DIR", "where datasets are kept, as <name>-<config hash>.h5", "data");
   p.option("samples", "N", "samples of every dataset (overrides the job and scenarios)");
+  p.option("test-samples", "N",
+           "samples of the datasets the job only tests on (its last 5% is the test set); "
+           "overrides --samples for those");
   p.option("reps", "N", "runs (overrides [run] reps)");
   p.option("runs", "A:B",
            "train only runs A..B-1 (one array task's slice); the merge and the "
@@ -45,9 +48,11 @@ int run_run(const Args& args) {
   if (p.has("reps")) o.reps = static_cast<int>(p.get_int("reps", 1, 10000));
   std::optional<std::int64_t> samples;
   if (p.has("samples")) samples = p.get_int("samples", 1, 100'000'000);
+  std::optional<std::int64_t> test_samples;
+  if (p.has("test-samples")) test_samples = p.get_int("test-samples", 20, 100'000'000);
   const config::Config cfg = config::Config::load(p.get("JOB.toml"), p.all("set"));
   const experiment::ExperimentJob job =
-      experiment::read_experiment_job(cfg, p.get("data"), samples);
+      experiment::read_experiment_job(cfg, p.get("data"), samples, test_samples);
   const experiment::RunSummary s = experiment::run_experiment(job, o);
   if (!o.quiet)
     std::fprintf(stderr, "run: %d datasets generated, %d reused; %d of %d runs trained; %s\n",

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <map>
+#include <set>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -9,9 +10,14 @@
 namespace efference::experiment {
 
 ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesystem::path& data_dir,
-                                  std::optional<std::int64_t> samples) {
+                                  std::optional<std::int64_t> samples,
+                                  std::optional<std::int64_t> test_samples) {
   ExperimentJob job;
   job.reps = static_cast<int>(cfg.get_int("run.reps", 10, 1, 10000));
+  job.train = train::read_train_job(cfg);
+  std::set<std::string> trained;  // dataset names some training phase uses
+  for (const auto& phase : job.train.phases)
+    for (const auto& f : phase) trained.insert(f.string());
   std::map<std::string, std::filesystem::path> files;
   for (const config::Config& d : cfg.table_array("dataset")) {
     DatasetSpec spec;
@@ -28,6 +34,7 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
                         std::filesystem::current_path().string() + ")");
     std::vector<std::string> overrides = d.get_strings("set", {});
     std::optional<std::int64_t> n = samples;
+    if (test_samples && !trained.count(spec.name)) n = test_samples;
     if (!n && d.has("samples")) n = d.get_int("samples", 25000, 1, 100'000'000);
     if (n) overrides.push_back("dataset.samples=" + std::to_string(*n));
     spec.job = generate::load_job(config::Config::load(scenario, overrides));
@@ -35,7 +42,6 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
     files[spec.name] = spec.file;
     job.datasets.push_back(std::move(spec));
   }
-  job.train = train::read_train_job(cfg);
   const auto resolve = [&](std::filesystem::path& p, const std::string& key) {
     auto it = files.find(p.string());
     if (it != files.end()) {

@@ -47,9 +47,12 @@ struct ExperimentJob {
   std::string canonical, config_hash;  // of the job file with its overrides
 };
 
-// `samples` (from --samples) overrides every dataset's size. Errors name the file and line
+// `samples` (from --samples) overrides every dataset's size; `test_samples` (--test-samples)
+// that of the datasets no training phase uses (a job's test collection, of which only the
+// last 5% is read). Errors name the file and line
 // (an unknown dataset name in [train], a duplicate name, a bad scenario file or key).
 ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesystem::path& data_dir,
-                                  std::optional<std::int64_t> samples = std::nullopt);
+                                  std::optional<std::int64_t> samples = std::nullopt,
+                                  std::optional<std::int64_t> test_samples = std::nullopt);
 
 }  // namespace efference::experiment

@@ -3,11 +3,12 @@
 // falls over the epochs and the main output's loss ends well below (< 0.8x) that of
 // predicting the training mean flow on every pixel, measured on the same test set.
 //
-// The criterion is asserted for the authors' training step (variant "as-coded"), the one
-// that produced the paper's results, as the mean over two independently seeded runs (the
-// paper reports means over runs; single runs differ in how long the output ReLU stays dead
-// at the start). The paper variant's numbers are printed beside it: its one dropout pass
-// learns more slowly (see src/nn/VARIANTS.md, "Learning on DS1").
+// The criterion is asserted for every one of four independently seeded runs of the jobs'
+// default model: the authors' training step (variant "as-coded") with a leaky output in
+// training, clipped at 0 for prediction (src/nn/VARIANTS.md, "The dying output and its
+// remedy"). Each run must also stay alive and must not mask the whole image: its share of
+// test pixels predicted above the attenuation threshold stays below half. The strict
+// variants' numbers are printed beside it, not asserted: their output ReLU dies in most runs.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 constexpr int kSamples = 25000;
 
 struct Curve {
-  std::vector<double> val, main, active;
+  std::vector<double> val, main, active, masked;
 };
 
 Curve train_once(const TrainData& data, const nn::ModelOptions& model, std::uint64_t seed) {
@@ -39,6 +40,7 @@ Curve train_once(const TrainData& data, const nn::ModelOptions& model, std::uint
     if (row.metric == "val_loss") c.val.push_back(row.value);
     if (row.metric == "val_main") c.main.push_back(row.value);
     if (row.metric == "main_active") c.active.push_back(row.value);
+    if (row.metric == "main_masked") c.masked.push_back(row.value);
   }
   return c;
 }
@@ -62,29 +64,35 @@ TEST(Ds1, ValidationLossFallsBelowTheMeanFlowPredictor) {
   const double baseline = testing::mean_flow_loss(*data.view().phases[0], data.test());
   std::printf("DS1 %d samples: mean-flow loss %.4g on the test set\n", kSamples, baseline);
 
-  const Curve paper = train_once(data, nn::ModelOptions::paper(), 1);
-  std::printf("variant paper, seed 1 (reported, not asserted):\n");
-  print("val_loss", paper.val);
-  print("val_main", paper.main);
-  print("main_active", paper.active);
-  std::printf("  final val_main / mean-flow loss: %.3f\n", paper.main.back() / baseline);
+  for (const auto& [name, o] : {std::pair{"paper", nn::ModelOptions::paper()},
+                                std::pair{"as-coded", nn::ModelOptions::as_coded()}}) {
+    const Curve c = train_once(data, o, 1);
+    std::printf("strict variant %s, seed 1 (reported, not asserted):\n", name);
+    print("val_main", c.main);
+    print("main_active", c.active);
+    std::printf("  final val_main / mean-flow loss: %.3f\n", c.main.back() / baseline);
+  }
 
-  double mean_final = 0;
-  for (std::uint64_t seed : {1, 2}) {
-    const Curve c = train_once(data, nn::ModelOptions::as_coded(), seed);
-    std::printf("variant as-coded, seed %llu:\n", static_cast<unsigned long long>(seed));
+  nn::ModelOptions remedy = nn::ModelOptions::as_coded();
+  remedy.output = nn::OutputActivation::Leaky;
+  remedy.output_slope = 0.01;
+  for (std::uint64_t seed : {1, 2, 3, 4}) {
+    const Curve c = train_once(data, remedy, seed);
+    std::printf("default (as-coded, leaky output), seed %llu:\n",
+                static_cast<unsigned long long>(seed));
     print("val_loss", c.val);
     print("val_main", c.main);
     print("main_active", c.active);
+    print("main_masked", c.masked);
     std::printf("  final val_main / mean-flow loss: %.3f\n", c.main.back() / baseline);
     ASSERT_EQ(c.val.size(), 10u);
     // Falls over the epochs, not only at one of them: the last three below the first.
     for (std::size_t e = c.val.size() - 3; e < c.val.size(); ++e)
       EXPECT_LT(c.val[e], c.val.front()) << "seed " << seed << " epoch " << e;
-    mean_final += c.main.back() / 2;
+    EXPECT_LT(c.main.back(), 0.8 * baseline) << "seed " << seed;
+    EXPECT_GT(c.active.back(), 0.0) << "seed " << seed;
+    EXPECT_LT(c.masked.back(), 0.5) << "seed " << seed;
   }
-  std::printf("as-coded mean final val_main / mean-flow loss: %.3f\n", mean_final / baseline);
-  EXPECT_LT(mean_final, 0.8 * baseline);
   fs::remove_all(dir);
 }
 
