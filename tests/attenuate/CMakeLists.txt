@@ -5,3 +5,6 @@ efference_add_test(NAME test_attenuate SOURCES epoch_detector_test.cpp
 efference_add_test(NAME test_attenuate_cli SOURCES train_detect_cli_test.cpp
                    LIBS efference_core LABELS unit)
 add_dependencies(test_attenuate_cli efference)
+# The marker census on rendered background frames.
+efference_add_test(NAME test_census SOURCES census_test.cpp
+                   LIBS efference_attenuate efference_render efference_sim LABELS unit)
