@@ -1,1 +1,2 @@
-efference_add_test(NAME test_flow SOURCES sparse_solver_test.cpp LIBS efference_flow LABELS unit)
+efference_add_test(NAME test_flow SOURCES sparse_solver_test.cpp variational_flow_test.cpp
+                   LIBS efference_flow OpenMP::OpenMP_CXX LABELS unit)
