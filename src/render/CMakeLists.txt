@@ -1,4 +1,4 @@
-add_library(efference_render renderer.cpp raster.cpp tag_texture.cpp downsample.cpp)
+add_library(efference_render renderer.cpp raster.cpp tag_texture.cpp downsample.cpp true_motion.cpp)
 target_include_directories(efference_render PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(efference_render PUBLIC efference_scene PRIVATE PkgConfig::APRILTAG)
 # No fused multiply-add contraction: the edge tests at exact ties (vertices on pixel

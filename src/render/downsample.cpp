@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "render/renderer.hpp"
+#include "render/true_motion.hpp"
 
 namespace efference::render {
 namespace {
@@ -85,6 +86,42 @@ void source_downsample(const Frame& in, int w, int h, std::vector<std::uint8_t>&
       out[static_cast<std::size_t>(oy) * w + ox] = static_cast<std::uint8_t>(best);
     }
   }
+}
+
+void motion_downsample(const MotionField& in, int w, int h, MotionField& out) {
+  if (w < 1 || h < 1 || w > in.width || h > in.height)
+    throw std::invalid_argument("motion_downsample: output " + std::to_string(w) + "x" +
+                                std::to_string(h) + " must be within 1x1 and the input " +
+                                std::to_string(in.width) + "x" + std::to_string(in.height));
+  const auto fx = footprints(in.width, w), fy = footprints(in.height, h);
+  const std::int64_t cell_area = static_cast<std::int64_t>(in.width) * in.height;
+  const double su = static_cast<double>(w) / in.width, sv = static_cast<double>(h) / in.height;
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  out.width = w;
+  out.height = h;
+  out.u.assign(n, 0.0f);
+  out.v.assign(n, 0.0f);
+  out.valid.assign(n, 0);
+  for (int oy = 0; oy < h; ++oy)
+    for (int ox = 0; ox < w; ++ox) {
+      double u = 0, v = 0;
+      std::int64_t area = 0;  // of the valid pixels, in footprint units
+      for (std::size_t j = 0; j < fy[oy].w.size(); ++j)
+        for (std::size_t i = 0; i < fx[ox].w.size(); ++i) {
+          const std::size_t p =
+              static_cast<std::size_t>(fy[oy].first + j) * in.width + fx[ox].first + i;
+          if (!in.valid[p]) continue;
+          const std::int64_t wt = fx[ox].w[i] * fy[oy].w[j];
+          area += wt;
+          u += static_cast<double>(wt) * in.u[p];
+          v += static_cast<double>(wt) * in.v[p];
+        }
+      if (2 * area < cell_area) continue;
+      const std::size_t c = static_cast<std::size_t>(oy) * w + ox;
+      out.u[c] = static_cast<float>(u / static_cast<double>(area) * su);
+      out.v[c] = static_cast<float>(v / static_cast<double>(area) * sv);
+      out.valid[c] = 1;
+    }
 }
 
 std::array<float, scene::kNumBoards> marker_visible_fraction(const Frame& frame,

@@ -263,6 +263,7 @@ void Renderer::render(const scene::Scene& scene, const scene::Camera& camera, Fr
     p.p = s.center;
     draw_round(tg, v, p, s.radius, 0.0, s.gray, s.id, scratch_);
   }
+  out.inv_depth.assign(depth_.begin(), depth_.end());
 }
 
 }  // namespace efference::render

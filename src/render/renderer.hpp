@@ -18,6 +18,9 @@ struct Frame {
   int width = 0, height = 0;
   std::vector<std::uint8_t> gray;  // row-major, height x width
   std::vector<std::uint16_t> ids;  // object id per pixel (scene::kId*)
+  // Added by the render module: 1/z of the surface each pixel shows (z along the optical
+  // axis, metres), 0 where no primitive covers it; true motion back-projects through it.
+  std::vector<float> inv_depth;
 };
 
 class Renderer {

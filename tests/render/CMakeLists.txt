@@ -1,4 +1,4 @@
-efference_add_test(NAME test_render SOURCES renderer_test.cpp
+efference_add_test(NAME test_render SOURCES renderer_test.cpp true_motion_test.cpp
                    LIBS efference_render efference_sim efference_core)
 # The brute-force raster check recomputes the projection: it must round like the library.
 target_compile_options(test_render PRIVATE -ffp-contract=off)
