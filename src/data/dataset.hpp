@@ -13,7 +13,7 @@
 
 namespace efference::data {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 inline constexpr int kImage = 32;
 inline constexpr int kJoints = 16;
 inline constexpr int kMarkers = 9;
@@ -32,6 +32,8 @@ struct DatasetInfo {
   std::int64_t episode_samples = 0;  // samples per independent episode
   double sample_period_s = 0.0;      // time between frames i and i+1
   float flow_scale = 0.0f;           // Farneback magnitude was divided by this
+  // Added with schema version 2: the file holds /samples/flow_true and flow_true_valid.
+  bool flow_true = false;
 };
 
 // A contiguous block of samples, row-major arrays as in the schema.
@@ -47,9 +49,13 @@ struct Samples {
   std::vector<float> marker_visible;   // (N,9)
   std::vector<std::uint8_t> source;    // (N,32,32) 0 static, 1 arm, 2 ball
   std::vector<std::int32_t> episode;   // (N) episode index (added by the data module)
+  // Schema version 2, only in files generated with [dataset] flow_true (else empty):
+  std::vector<float> flow_true;               // (N,32,32,2) true motion (u, v), 32x32 pixels
+  std::vector<std::uint8_t> flow_true_valid;  // (N,32,32) 1 observable, 0 (motion 0) not
   void append(const Samples& other);
-  // Sizes every array for n samples (image_hi only if with_hi); contents unspecified.
-  void resize(std::int64_t n, int hi_w, int hi_h, bool with_hi = true);
+  // Sizes every array for n samples (image_hi only if with_hi, the flow_true arrays only
+  // if with_flow_true); contents unspecified.
+  void resize(std::int64_t n, int hi_w, int hi_h, bool with_hi = true, bool with_flow_true = false);
 };
 
 struct Background {

@@ -192,7 +192,13 @@ DatasetInfo read_info(const std::filesystem::path& path) {
   info.hi_width = static_cast<int>(bg.dims[1]);
   open_checked(r, file, "/background/image", schema::Type::U8, {kImage, kImage}, false);
 
+  // Version 2's optional fields come as a pair; either one alone is a damaged file.
+  info.flow_true = H5Lexists(r, "/samples/flow_true", H5P_DEFAULT) > 0;
+  if (info.flow_true != (H5Lexists(r, "/samples/flow_true_valid", H5P_DEFAULT) > 0))
+    bad(file, "/samples/flow_true_valid",
+        info.flow_true ? "missing (flow_true is there)" : "present without /samples/flow_true");
   for (const schema::Field& fld : schema::sample_fields()) {
+    if (!schema::present(fld, info)) continue;
     const std::string obj = std::string("/samples/") + fld.name;
     Opened o = open_checked(r, file, obj, fld.type,
                             schema::dims(fld, info.hi_width, info.hi_height), true);
@@ -245,7 +251,7 @@ Samples read_samples(const std::filesystem::path& path, std::int64_t first, std:
   s.hi_width = info.hi_width;
   s.hi_height = info.hi_height;
   for (const schema::Field& fld : schema::sample_fields()) {
-    if (fld.hi && !with_hi) continue;
+    if ((fld.hi && !with_hi) || !schema::present(fld, info)) continue;
     const std::string obj = std::string("/samples/") + fld.name;
     const std::vector<hsize_t> tail = schema::dims(fld, info.hi_width, info.hi_height);
     Opened o = open_checked(f.get(), file, obj, fld.type, tail, true);
@@ -259,6 +265,19 @@ Samples read_samples(const std::filesystem::path& path, std::int64_t first, std:
   reject_non_finite(s.flow, file, "/samples/flow", kImage * kImage, first);
   reject_non_finite(s.time, file, "/samples/time", 1, first);
   reject_non_finite(s.marker_visible, file, "/samples/marker_visible", kMarkers, first);
+  reject_non_finite(s.flow_true, file, "/samples/flow_true", 2 * kImage * kImage, first);
+  auto sample_of = [first](std::size_t cell) {
+    return std::to_string(first + static_cast<std::int64_t>(cell / (kImage * kImage)));
+  };
+  for (std::size_t i = 0; i < s.flow_true_valid.size(); ++i) {
+    if (s.flow_true_valid[i] > 1)
+      bad(file, "/samples/flow_true_valid",
+          "value " + std::to_string(s.flow_true_valid[i]) + " in sample " + sample_of(i) +
+              " (expected 0 or 1)");
+    if (!s.flow_true_valid[i] && (s.flow_true[2 * i] != 0.0f || s.flow_true[2 * i + 1] != 0.0f))
+      bad(file, "/samples/flow_true",
+          "non-zero motion in a cell marked invalid, sample " + sample_of(i));
+  }
   for (std::size_t i = 0; i < s.source.size(); ++i)
     if (s.source[i] > 2)
       bad(file, "/samples/source",

@@ -168,6 +168,7 @@ DatasetWriter::DatasetWriter(const std::filesystem::path& path, const DatasetInf
               background.image_hi);
 
   for (const schema::Field& f : schema::sample_fields()) {
+    if (!schema::present(f, info)) continue;
     Impl::Column c;
     c.field = &f;
     c.dims = schema::dims(f, info.hi_width, info.hi_height);
@@ -220,6 +221,10 @@ void DatasetWriter::append(const Samples& block) {
                        std::to_string(block.count) + " samples holds " + std::to_string(have) +
                        " bytes, expected " + std::to_string(bytes));
   }
+  for (const schema::Field& f : schema::sample_fields())
+    if (!schema::present(f, m.info) && schema::byte_size(block, f) != 0)
+      throw InputError(m.name + ": /samples/" + f.name +
+                       ": the block carries it, the file was opened without it");
   for (Impl::Column& c : m.columns) {
     const auto* p = static_cast<const unsigned char*>(schema::data(block, *c.field));
     c.pending.insert(c.pending.end(), p, p + static_cast<long>(block.count) * c.row_bytes);

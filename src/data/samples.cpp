@@ -20,10 +20,12 @@ void Samples::append(const Samples& other) {
   cat(marker_visible, other.marker_visible);
   cat(source, other.source);
   cat(episode, other.episode);
+  cat(flow_true, other.flow_true);
+  cat(flow_true_valid, other.flow_true_valid);
   count += other.count;
 }
 
-void Samples::resize(std::int64_t n, int hi_w, int hi_h, bool with_hi) {
+void Samples::resize(std::int64_t n, int hi_w, int hi_h, bool with_hi, bool with_flow_true) {
   const auto un = static_cast<std::size_t>(n);
   const std::size_t px = static_cast<std::size_t>(kImage) * kImage;
   count = n;
@@ -38,6 +40,8 @@ void Samples::resize(std::int64_t n, int hi_w, int hi_h, bool with_hi) {
   marker_visible.resize(un * kMarkers);
   source.resize(un * px);
   episode.resize(un);
+  flow_true.resize(with_flow_true ? un * px * 2 : 0);
+  flow_true_valid.resize(with_flow_true ? un * px : 0);
 }
 
 }  // namespace efference::data

@@ -71,6 +71,8 @@ const std::vector<Field>& sample_fields() {
       {"marker_visible", Type::F32, {kMarkers}},
       {"source", Type::U8, {kImage, kImage}},
       {"episode", Type::I32, {}},
+      {"flow_true", Type::F32, {kImage, kImage, 2}, false, true},
+      {"flow_true_valid", Type::U8, {kImage, kImage}, false, true},
   };
   return f;
 }
@@ -98,6 +100,8 @@ auto visit(S& s, const Field& f, Fn&& fn) {
   if (n == "time") return fn(s.time);
   if (n == "marker_visible") return fn(s.marker_visible);
   if (n == "source") return fn(s.source);
+  if (n == "flow_true") return fn(s.flow_true);
+  if (n == "flow_true_valid") return fn(s.flow_true_valid);
   return fn(s.episode);
 }
 }  // namespace

@@ -19,6 +19,7 @@ struct Field {
   Type type;
   std::vector<hsize_t> shape;  // per sample; {kHi, kHi} marks the detection resolution
   bool hi = false;             // shape is (H,W) of the detection image
+  bool flow_true = false;      // present only in files with DatasetInfo::flow_true
 };
 
 // The file (little-endian standard) and memory (native) HDF5 types of `t`.
@@ -27,10 +28,15 @@ hid_t mem_type(Type t);
 std::size_t type_size(Type t);
 const char* type_name(Type t);
 
-// All fields of /samples in schema order.
+// All fields of /samples in schema order (those a file holds: see Field::flow_true).
 const std::vector<Field>& sample_fields();
 
 // Per-sample dims with the detection resolution filled in.
+// Whether a file described by `info` holds f.
+inline bool present(const Field& f, const DatasetInfo& info) {
+  return !f.flow_true || info.flow_true;
+}
+
 std::vector<hsize_t> dims(const Field& f, int hi_w, int hi_h);
 std::size_t values_per_sample(const Field& f, int hi_w, int hi_h);
 

@@ -93,7 +93,7 @@ EpisodeGenerator::EpisodeGenerator(const Job& job, const BackgroundRender& backg
 void EpisodeGenerator::run(const Episode& ep, data::Samples& out, StageTimes& times) {
   const int w = job_.world.image_width, h = job_.world.image_height;
   const std::size_t hpx = static_cast<std::size_t>(w) * h, px = kS * kS;
-  out.resize(ep.count, w, h);
+  out.resize(ep.count, w, h, true, job_.dataset.flow_true);
   sim::World world(job_.world, derive_seed(job_.dataset.seed, "episode",
                                            {static_cast<std::uint64_t>(ep.index)}));
   sim::JointVector joints{}, command{};
@@ -108,11 +108,11 @@ void EpisodeGenerator::run(const Episode& ep, data::Samples& out, StageTimes& ti
     joints = world.joints_deg();
     command = world.command_deg();
     t_frame = world.time();
-    const scene::Scene sc = world.scene();
+    scene_[cur] = world.scene();
     times.sim_s += since(t0);
 
     t0 = Clock::now();
-    renderer_.render(sc, camera_, frame_[cur]);
+    renderer_.render(scene_[cur], camera_, frame_[cur]);
     render::area_downsample(frame_[cur], kS, kS, small_[cur]);
     times.render_s += since(t0);
     if (k == 0) continue;
@@ -133,6 +133,15 @@ void EpisodeGenerator::run(const Episode& ep, data::Samples& out, StageTimes& ti
     marker_visibility(frame_[cur].ids, background_.board_pixels,
                       &out.marker_visible[i * data::kMarkers]);
     source_mask(frame_[prev].ids, frame_[cur].ids, w, h, moved_, &out.source[i * px]);
+    if (job_.dataset.flow_true) {
+      render::true_motion(frame_[prev], frame_[cur], scene_[prev], scene_[cur], camera_, motion_);
+      render::motion_downsample(motion_, kS, kS, motion_small_);
+      for (std::size_t c = 0; c < px; ++c) {
+        out.flow_true[2 * (i * px + c)] = motion_small_.u[c];
+        out.flow_true[2 * (i * px + c) + 1] = motion_small_.v[c];
+      }
+      std::memcpy(&out.flow_true_valid[i * px], motion_small_.valid.data(), px);
+    }
     times.label_s += since(t0);
   }
   times.samples += ep.count;

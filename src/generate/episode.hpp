@@ -10,6 +10,7 @@
 #include "data/dataset.hpp"
 #include "generate/job.hpp"
 #include "render/renderer.hpp"
+#include "render/true_motion.hpp"
 
 namespace efference::generate {
 
@@ -50,8 +51,10 @@ class EpisodeGenerator {
   render::Renderer renderer_;
   scene::Camera camera_;
   render::Frame frame_[2];
+  scene::Scene scene_[2];  // kept only for the true motion
   std::vector<std::uint8_t> small_[2];
   std::vector<std::uint8_t> moved_;
+  render::MotionField motion_, motion_small_;
 };
 
 }  // namespace efference::generate

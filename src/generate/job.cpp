@@ -15,6 +15,7 @@ Job load_job(const config::Config& cfg) {
   d.sample_period_s = cfg.get_double("dataset.sample_period_s", d.sample_period_s, 0.01, 10.0);
   d.warmup_s = cfg.get_double("dataset.warmup_s", d.warmup_s, 0.0, 3600.0);
   d.deflate_level = static_cast<int>(cfg.get_int("dataset.deflate_level", d.deflate_level, 0, 9));
+  d.flow_true = cfg.get_bool("dataset.flow_true", d.flow_true);
 
   vision::FarnebackParams& f = job.farneback;
   job.flow_scale = static_cast<float>(cfg.get_double("flow.scale", job.flow_scale, 1e-6, 1e6));

@@ -18,6 +18,7 @@ struct DatasetParams {
   double sample_period_s = 0.2;        // [dataset] sample_period_s: 5 Hz as in the paper
   double warmup_s = 0.0;               // [dataset] warmup_s: simulated before frame 0
   int deflate_level = 1;               // [dataset] deflate_level (fastest; 4 is ~15% smaller)
+  bool flow_true = false;              // [dataset] flow_true: store /samples/flow_true
 };
 
 struct Job {

@@ -44,6 +44,7 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   info.episode_samples = job.dataset.episode_samples;
   info.sample_period_s = job.dataset.sample_period_s;
   info.flow_scale = job.flow_scale;
+  info.flow_true = job.dataset.flow_true;
   data::WriterOptions wopt;
   wopt.deflate_level = job.dataset.deflate_level;
   // Checks the directory before any episode runs.

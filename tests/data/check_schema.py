@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Independent check of an efference dataset with h5py (not our reader).
 
-usage: check_schema.py FILE.h5 [--samples N] [--hi WxH]
+usage: check_schema.py FILE.h5 [--samples N] [--hi WxH] [--flow-true]
+(--flow-true: the file must hold /samples/flow_true and flow_true_valid; without it, it
+must not)
 Exits non-zero with a message on the first mismatch."""
 import sys
 
@@ -31,7 +33,7 @@ def main():
                   "sample_period_s", "flow_scale"]:
             if k not in a:
                 fail("missing root attribute " + k)
-        if int(a["schema_version"]) != 1:
+        if int(a["schema_version"]) != 2:
             fail("schema_version %r" % a["schema_version"])
         if a["scenario"] not in ("DS1", "DS2", "DS3"):
             fail("scenario %r" % a["scenario"])
@@ -58,6 +60,14 @@ def main():
             "samples/source": ((n, 32, 32), np.uint8),
             "samples/episode": ((n,), np.int32),
         }
+        with_true = "--flow-true" in args
+        if with_true:
+            expect["samples/flow_true"] = ((n, 32, 32, 2), np.float32)
+            expect["samples/flow_true_valid"] = ((n, 32, 32), np.uint8)
+        else:
+            for name in ["samples/flow_true", "samples/flow_true_valid"]:
+                if name in f:
+                    fail(name + " present without --flow-true")
         for name, (shape, dtype) in expect.items():
             if name not in f:
                 fail("missing dataset " + name)
@@ -84,6 +94,15 @@ def main():
                 fail("marker_visible outside [0,1]")
             if f["samples/flow"][...].min() < 0:
                 fail("negative flow magnitude")
+            if with_true:
+                ft = f["samples/flow_true"][...]
+                valid = f["samples/flow_true_valid"][...]
+                if not np.all(np.isfinite(ft)):
+                    fail("samples/flow_true holds NaN/Inf")
+                if valid.max() > 1:
+                    fail("flow_true_valid value > 1")
+                if np.any(ft[valid == 0] != 0):
+                    fail("non-zero flow_true in an invalid cell")
     print("check_schema.py: %s ok (%d samples, hi %dx%d)" % (path, n, hi[1], hi[0]))
 
 

@@ -52,6 +52,7 @@ TEST(Dataset, RoundTripAllFieldsAndAttributes) {
   EXPECT_EQ(info.episode_samples, 10);
   EXPECT_EQ(info.sample_period_s, 0.2);
   EXPECT_EQ(info.flow_scale, 52.0f);
+  EXPECT_FALSE(info.flow_true);
 
   const Samples all = make_samples(0, 37, kW, kH);
   const Samples got = read_samples(p, 0, -1, true);
@@ -65,6 +66,8 @@ TEST(Dataset, RoundTripAllFieldsAndAttributes) {
   EXPECT_EQ(got.marker_visible, all.marker_visible);
   EXPECT_EQ(got.source, all.source);
   EXPECT_EQ(got.episode, all.episode);
+  EXPECT_TRUE(got.flow_true.empty());
+  EXPECT_TRUE(got.flow_true_valid.empty());
 
   // A range, without the detection images.
   const Samples part = read_samples(p, 11, 9, false);
@@ -81,6 +84,49 @@ TEST(Dataset, RoundTripAllFieldsAndAttributes) {
   EXPECT_EQ(bg.image, want_bg.image);
   EXPECT_EQ(bg.image_hi, want_bg.image_hi);
   EXPECT_EQ(bg.hi_width, kW);
+}
+
+// Schema version 2: /samples/flow_true and flow_true_valid when the file is opened with
+// them, in any block split and any range.
+TEST(Dataset, RoundTripTrueMotion) {
+  TempDir dir("data-ft");
+  const auto p = dir.path / "t.h5";
+  DatasetInfo info = make_info(kW, kH);
+  info.flow_true = true;
+  {
+    DatasetWriter w(p, info, make_background(kW, kH));
+    for (const auto& [first, n] : {std::pair{0, 6}, std::pair{6, 11}}) {
+      Samples s = make_samples(first, n, kW, kH);
+      testing::add_flow_true(s, first);
+      w.append(s);
+    }
+    // A block without the fields does not fit this file.
+    EXPECT_THROW(w.append(make_samples(17, 2, kW, kH)), InputError);
+    w.close();
+  }
+  EXPECT_TRUE(read_info(p).flow_true);
+  Samples want = make_samples(0, 17, kW, kH);
+  testing::add_flow_true(want, 0);
+  const Samples got = read_samples(p);
+  EXPECT_EQ(got.flow_true, want.flow_true);
+  EXPECT_EQ(got.flow_true_valid, want.flow_true_valid);
+  EXPECT_EQ(got.flow, want.flow);
+  Samples want_part = make_samples(5, 4, kW, kH);
+  testing::add_flow_true(want_part, 5);
+  const Samples part = read_samples(p, 5, 4);
+  EXPECT_EQ(part.flow_true, want_part.flow_true);
+  EXPECT_EQ(part.flow_true_valid, want_part.flow_true_valid);
+
+  // A file opened without them refuses a block that carries them.
+  DatasetWriter plain(dir.path / "plain.h5", make_info(kW, kH), make_background(kW, kH));
+  Samples with = make_samples(0, 3, kW, kH);
+  testing::add_flow_true(with, 0);
+  try {
+    plain.append(with);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/samples/flow_true"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Dataset, BytesDoNotDependOnBlockSplit) {
@@ -172,6 +218,25 @@ TEST(Dataset, ReadableByH5pyAndH5dump) {
                         "( 37, 15, 20 )", "H5T_IEEE_F32LE", "ATTRIBUTE \"schema_version\"",
                         "ATTRIBUTE \"config\"", "GROUP \"background\""})
     EXPECT_NE(text.find(s), std::string::npos) << "h5dump -H lacks " << s;
+
+  // With the true motion.
+  DatasetInfo info = make_info(kW, kH);
+  info.flow_true = true;
+  const auto t = dir.path / "t.h5";
+  {
+    DatasetWriter w(t, info, make_background(kW, kH));
+    Samples s = make_samples(0, 9, kW, kH);
+    testing::add_flow_true(s, 0);
+    w.append(s);
+    w.close();
+  }
+  const std::string tcmd =
+      "/usr/bin/python3 " + script + " " + t.string() + " --samples 9 --hi 20x15 --flow-true";
+  EXPECT_EQ(std::system(tcmd.c_str()), 0) << tcmd;
+  // And the checker itself tells the two apart.
+  const std::string wrong = "/usr/bin/python3 " + script + " " + p.string() +
+                            " --samples 37 --hi 20x15 --flow-true 2> /dev/null";
+  EXPECT_NE(std::system(wrong.c_str()), 0) << wrong;
 }
 
 }  // namespace

@@ -96,7 +96,8 @@ TEST(DatasetReader, RejectsSchemaAndShapeFaults) {
     std::function<void(hid_t)> damage;
   };
   const std::vector<Case> cases = {
-      {"schema_version", [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, 2); }},
+      // Version 1 files lack nothing version 2 requires, but the version is the contract.
+      {"schema_version", [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, 1); }},
       {"samples", [](hid_t f) { set_int_attr(f, "samples", H5T_STD_I64LE, 3); }},
       {"/samples/joints", [](hid_t f) { H5Ldelete(f, "/samples/joints", H5P_DEFAULT); }},
       {"/samples/marker_visible",
@@ -122,6 +123,45 @@ TEST(DatasetReader, RejectsSchemaAndShapeFaults) {
     TempDir dir("rej-schema");
     const auto p = write_valid(dir.path, make_samples(0, 4, kW, kH));
     edit(p, c.damage);
+    expect_rejected(p, c.what);
+  }
+}
+
+// Schema version 2's true motion: the pair must come whole, shaped (N,32,32,2) and (N,32,32),
+// finite, valid 0 or 1, and zero where invalid.
+TEST(DatasetReader, RejectsDamagedTrueMotion) {
+  struct Case {
+    const char* what;
+    std::function<void(Samples&)> poison;
+    std::function<void(hid_t)> damage;
+  };
+  const std::vector<Case> cases = {
+      {"/samples/flow_true", [](Samples& s) { s.flow_true[9] = std::nanf(""); }, nullptr},
+      {"/samples/flow_true_valid", [](Samples& s) { s.flow_true_valid[40] = 2; }, nullptr},
+      {"/samples/flow_true", [](Samples& s) { s.flow_true[0] = 0.5f; }, nullptr},  // cell 0 invalid
+      {"/samples/flow_true_valid", nullptr,
+       [](hid_t f) { H5Ldelete(f, "/samples/flow_true_valid", H5P_DEFAULT); }},
+      {"/samples/flow_true_valid", nullptr,
+       [](hid_t f) { H5Ldelete(f, "/samples/flow_true", H5P_DEFAULT); }},
+      {"/samples/flow_true", nullptr,
+       [](hid_t f) {
+         replace_dataset(f, "/samples/flow_true", H5T_IEEE_F32LE, {4, 32, 32});
+       }},
+  };
+  for (const Case& c : cases) {
+    TempDir dir("rej-ft");
+    Samples s = make_samples(0, 4, kW, kH);
+    testing::add_flow_true(s, 0);
+    if (c.poison) c.poison(s);
+    const auto p = dir.path / "t.h5";
+    DatasetInfo info = make_info(kW, kH);
+    info.flow_true = true;
+    {
+      DatasetWriter w(p, info, make_background(kW, kH));
+      w.append(s);
+      w.close();
+    }
+    if (c.damage) edit(p, c.damage);
     expect_rejected(p, c.what);
   }
 }

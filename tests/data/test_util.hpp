@@ -43,6 +43,24 @@ inline Samples make_samples(std::int64_t first, std::int64_t n, int w, int h,
   return s;
 }
 
+// The version-2 true-motion fields for make_samples(first, ...): every 7th cell invalid
+// (motion 0), the rest a motion derived from (seed, sample, cell).
+inline void add_flow_true(Samples& s, std::int64_t first, std::uint64_t seed = 7) {
+  const std::size_t px = kImage * kImage;
+  s.flow_true.assign(static_cast<std::size_t>(s.count) * px * 2, 0.0f);
+  s.flow_true_valid.assign(static_cast<std::size_t>(s.count) * px, 0);
+  for (std::int64_t k = 0; k < s.count; ++k) {
+    Rng r(seed, "flow_true", {static_cast<std::uint64_t>(first + k)});
+    for (std::size_t p = 0; p < px; ++p) {
+      const std::size_t c = static_cast<std::size_t>(k) * px + p;
+      if ((c + static_cast<std::size_t>(first) * px) % 7 == 0) continue;
+      s.flow_true_valid[c] = 1;
+      s.flow_true[2 * c] = static_cast<float>(r.uniform(-3, 3));
+      s.flow_true[2 * c + 1] = static_cast<float>(r.uniform(-3, 3));
+    }
+  }
+}
+
 inline Background make_background(int w, int h) {
   Background b;
   b.hi_width = w;

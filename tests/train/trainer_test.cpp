@@ -164,19 +164,19 @@ TEST(Trainer, BadDatasetsGiveErrorsNamingTheFile) {
   EXPECT_NE(nan.find("nan.h5"), std::string::npos) << nan;
   EXPECT_NE(nan.find("flow"), std::string::npos) << nan;
 
-  testing::write_dataset(dir / "v2.h5", learnable_set(40, 1));
+  testing::write_dataset(dir / "v1.h5", learnable_set(40, 1));
   {
-    const hid_t f = H5Fopen((dir / "v2.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t f = H5Fopen((dir / "v1.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     ASSERT_GE(f, 0);
     const hid_t a = H5Aopen(f, "schema_version", H5P_DEFAULT);
-    const std::int32_t v = 2;
+    const std::int32_t v = 1;
     H5Awrite(a, H5T_NATIVE_INT32, &v);
     H5Aclose(a);
     H5Fclose(f);
   }
-  const std::string v2 = load_error(dir / "v2.h5");
-  EXPECT_NE(v2.find("v2.h5"), std::string::npos) << v2;
-  EXPECT_NE(v2.find("schema"), std::string::npos) << v2;
+  const std::string v1 = load_error(dir / "v1.h5");
+  EXPECT_NE(v1.find("v1.h5"), std::string::npos) << v1;
+  EXPECT_NE(v1.find("schema"), std::string::npos) << v1;
 
   write_file_atomic(dir / "text.h5", "not hdf5");
   EXPECT_NE(load_error(dir / "text.h5").find("text.h5"), std::string::npos);
