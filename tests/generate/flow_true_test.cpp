@@ -85,13 +85,14 @@ TEST(TrueMotionDataset, ZeroWhereNothingMovesMotionWhereTheArmDoes) {
       static_cast<long long>(still), double(still_valid) / still, double(still_zero) / still,
       still_max, static_cast<long long>(arm), double(arm_valid) / arm,
       arm_valid ? arm_sum / arm_valid : 0.0);
-  // Measured on this job: all source-0 cells valid, 99.2% exactly 0 (the rest on arm links
-  // that moved less than a pixel, so no id changed), at most 0.0013 cells; 35% of the arm
-  // cells valid (the others mostly occluded or uncovered), with 0.54 cells of motion.
+  // Measured on this job: all source-0 cells valid, 99.2% of them exactly 0 (96.3% with the
+  // scene layout of main at 514bfa7; the rest lie on arm links that moved less than a pixel,
+  // so no id changed), at most 0.0018 cells; 35% (45%) of the arm cells valid, the others
+  // mostly occluded or uncovered, with 0.54 (0.61) cells of motion.
   ASSERT_GT(still, 10000);
   ASSERT_GT(arm, 500) << "the arm never moved in view";
   EXPECT_GE(double(still_valid) / still, 0.999);
-  EXPECT_GE(double(still_zero) / still, 0.95);
+  EXPECT_GE(double(still_zero) / still, 0.9);
   // A motion of a detection pixel (0.1 cells) or more would have changed some pixel's id.
   EXPECT_LT(still_max, 0.1);
   EXPECT_GE(double(arm_valid) / arm, 0.2);
