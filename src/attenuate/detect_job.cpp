@@ -53,7 +53,14 @@ std::string JobDetection::describe() const {
                 detector_.conditions().size(), static_cast<long long>(images_.count), test_.c_str(),
                 images_.width, images_.height,
                 static_cast<double>(raw) / static_cast<double>(images_.count));
-  return b;
+  std::string s = b;
+  if (detector_.path() == DetectionPath::BoardCrops)
+    s += "; counted in " + std::to_string(detector_.boards().size()) +
+         " board crops (the whole-image count on " +
+         std::to_string(detector_.raw_crop_agreement()) + " raw images)";
+  else
+    s += "; detected on whole images (board crops not used: " + detector_.fallback_reason() + ")";
+  return s;
 }
 
 std::unique_ptr<JobDetection> make_job_detection(const DetectJob& job,

@@ -42,7 +42,8 @@ class JobDetection {
   JobDetection(const JobDetection&) = delete;
   JobDetection& operator=(const JobDetection&) = delete;
   std::function<void(int rep, train::EpochEnd&)> hook() const { return detection_hook(detector_); }
-  // "8 conditions after every epoch on N test images of FILE (WxH); raw: X markers per image"
+  // "8 conditions after every epoch on N test images of FILE (WxH); raw: X markers per image;
+  // counted in 9 board crops (...)" or why whole images are detected instead
   std::string describe() const;
 
  private:

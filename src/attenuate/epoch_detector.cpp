@@ -3,78 +3,95 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 
+#include "attenuate/predict_chunks.hpp"
 #include "markers/detector.hpp"
 #include "vision/attenuate.hpp"
 
 namespace efference::attenuate {
 
-namespace {
-constexpr int kPredictChunk = 256;
-constexpr int kPixels = nn::kImage * nn::kImage;
-}  // namespace
-
 EpochDetector::EpochDetector(const DetectionImages& images, std::vector<Condition> conditions,
-                             float threshold)
-    : images_(images), conditions_(std::move(conditions)), threshold_(threshold) {
+                             float threshold, DetectionPath path)
+    : images_(images), conditions_(std::move(conditions)), threshold_(threshold), path_(path) {
   if (images.count < 1 || images.width < 1 || images.height < 1)
     throw std::invalid_argument("EpochDetector: no detection images");
-  raw_.assign(static_cast<std::size_t>(images.count), 0);
   const std::int64_t n = images.count;
+  raw_whole_.assign(static_cast<std::size_t>(n), 0);
+  std::vector<std::uint32_t> ids(static_cast<std::size_t>(n), 0);  // bit k: marker k detected
 #pragma omp parallel
   {
     markers::MarkerDetector det;
 #pragma omp for schedule(dynamic, 8)
-    for (std::int64_t i = 0; i < n; ++i)
-      raw_[static_cast<std::size_t>(i)] =
-          det.count(images.frame(i), images.width, images.height, images.width);
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      for (int id : det.detect_ids(images.frame(i), images.width, images.height, images.width)) {
+        ids[u] |= std::uint32_t{1} << id;
+        ++raw_whole_[u];
+      }
+    }
+  }
+  if (path_ == DetectionPath::BoardCrops) prepare_crops(ids);
+  raw_ = raw_whole_;
+  if (path_ == DetectionPath::BoardCrops) {
+    const std::size_t nb = boards_.size();
+    for (std::size_t u = 0; u < raw_.size(); ++u)
+      raw_[u] = static_cast<int>(
+          std::count(raw_found_.begin() + static_cast<std::ptrdiff_t>(u * nb),
+                     raw_found_.begin() + static_cast<std::ptrdiff_t>((u + 1) * nb), 1));
   }
 }
 
 EpochDetection EpochDetector::measure(nn::Model& model, const train::SampleSet& test) const {
-  const std::int64_t n = images_.count;
-  if (test.count != n)
+  if (test.count != images_.count)
     throw std::invalid_argument("EpochDetector::measure: test set has " +
                                 std::to_string(test.count) + " samples, detection images " +
-                                std::to_string(n));
+                                std::to_string(images_.count));
+  EpochDetection out =
+      path_ == DetectionPath::BoardCrops ? measure_crops(model, test) : measure_whole(model, test);
+  for (const std::vector<int>& c : out.counts) {
+    std::int64_t sum = 0;
+    for (int v : c) sum += v;
+    out.mean_markers.push_back(static_cast<double>(sum) / static_cast<double>(images_.count));
+  }
+  return out;
+}
+
+EpochDetection EpochDetector::measure_whole(nn::Model& model, const train::SampleSet& test) const {
+  const std::int64_t n = images_.count;
   EpochDetection out;
-  std::vector<float> pred(static_cast<std::size_t>(n) * kPixels);
-  std::vector<int> counts(static_cast<std::size_t>(n));
-  train::BatchBuffer buf(kPredictChunk);
   const std::size_t px = static_cast<std::size_t>(images_.width) * images_.height;
-  for (const Condition& c : conditions_) {
+  PredictChunks chunks(model, test, conditions_);
+  std::vector<std::uint8_t> changed(static_cast<std::size_t>(n));
+  for (std::size_t c = 0; c < conditions_.size(); ++c) {
+    std::vector<int>& counts = out.counts.emplace_back(raw_);
     std::int64_t edited = 0;
-    if (!c.attenuated) {
-      std::copy(raw_.begin(), raw_.end(), counts.begin());
-    } else {
+    if (conditions_[c].attenuated) {
+      std::fill(changed.begin(), changed.end(), 0);
       for (std::int64_t f = 0; f < n; f += kPredictChunk) {
-        const int k = static_cast<int>(std::min<std::int64_t>(kPredictChunk, n - f));
-        model.predict(buf.range(test, f, k), pred.data() + f * kPixels, nullptr,
-                      c.weights ? &*c.weights : nullptr);
-      }
+        const std::vector<float>& pred = chunks.predict(f, c);
+        const auto k = std::min<std::int64_t>(kPredictChunk, n - f);
 #pragma omp parallel reduction(+ : edited)
-      {
-        markers::MarkerDetector det;
-        std::vector<std::uint8_t> img(px);
+        {
+          markers::MarkerDetector det;
+          std::vector<std::uint8_t> img(px);
 #pragma omp for schedule(dynamic, 8)
-        for (std::int64_t i = 0; i < n; ++i) {
-          const float* p = pred.data() + i * kPixels;
-          const auto u = static_cast<std::size_t>(i);
-          if (*std::max_element(p, p + kPixels) <= threshold_) {
-            counts[u] = raw_[u];
-            continue;
+          for (std::int64_t i = f; i < f + k; ++i) {
+            const float* p = pred.data() + (i - f) * train::kPixels;
+            const auto u = static_cast<std::size_t>(i);
+            if (*std::max_element(p, p + train::kPixels) <= threshold_) continue;
+            ++edited;
+            vision::attenuate(images_.frame(i), images_.background.data(), images_.width,
+                              images_.height, p, threshold_, img.data());
+            changed[u] = std::memcmp(img.data(), images_.frame(i), px) != 0;
+            counts[u] = det.count(img.data(), images_.width, images_.height, images_.width);
           }
-          ++edited;
-          vision::attenuate(images_.frame(i), images_.background.data(), images_.width,
-                            images_.height, p, threshold_, img.data());
-          counts[u] = det.count(img.data(), images_.width, images_.height, images_.width);
         }
       }
+      for (std::uint8_t v : changed) out.changed += v;
+      out.detector_calls += edited;
     }
-    std::int64_t sum = 0;
-    for (int v : counts) sum += v;
-    out.mean_markers.push_back(static_cast<double>(sum) / static_cast<double>(n));
     out.edited.push_back(edited);
   }
   return out;

@@ -5,6 +5,20 @@
 // and binarised (> threshold), masks frame t+1, whose masked pixels are replaced by the
 // background (vision::attenuate); the detector counts the markers left visible.
 //
+// Two paths give the counts:
+//   WholeImage  detects on every attenuated image whole (the reference; what the measure
+//               was first).
+//   BoardCrops  counts each board in its crop (board_crops.hpp), for raw and attenuated
+//               images alike, and detects a crop again only where attenuation changes one
+//               of its pixels (the frame differs from the background under the mask);
+//               every other board keeps its raw answer, and a crop changed the same way
+//               under two conditions of a frame is detected once. These shortcuts are
+//               exact: a crop's answer depends only on its pixels. The crop definition
+//               itself is checked against whole-image detection on the raw images in the
+//               constructor; if a marker seen in a raw frame is missing from the background,
+//               or fewer than kMinCropAgreement of the raw images get their whole-image
+//               count, the detector uses WholeImage instead (fallback_reason() says why).
+//
 // The raw counts do not depend on the model and are computed once, in the constructor. An
 // image whose prediction is at or below the threshold everywhere is left unedited (a
 // bilinear resize never exceeds its inputs' maximum), so it keeps its raw count without a
@@ -14,8 +28,10 @@
 // Parallel over images (one detector per thread, made inside the region); called from
 // inside an outer parallel region (runs in parallel) it runs on the calling thread.
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "attenuate/board_crops.hpp"
 #include "attenuate/conditions.hpp"
 #include "attenuate/detection_images.hpp"
 #include "nn/model.hpp"
@@ -24,30 +40,65 @@
 namespace efference::attenuate {
 
 inline constexpr float kReferenceThreshold = 0.001f;  // the reference's binarisation
+// Share of raw images whose crop count must equal the whole-image count (the bar).
+inline constexpr double kMinCropAgreement = 0.999;
+
+enum class DetectionPath { WholeImage, BoardCrops };
 
 struct EpochDetection {
-  std::vector<double> mean_markers;  // per condition: markers per image, test-set mean
-  std::vector<std::int64_t> edited;  // per condition: images with a non-empty mask (0 for raw)
+  std::vector<double> mean_markers;      // per condition: markers per image, test-set mean
+  std::vector<std::int64_t> edited;      // per condition: images with a non-empty mask (0 for raw)
+  std::vector<std::vector<int>> counts;  // per condition, per image: markers
+  // The work done, over all conditions. WholeImage: detector_calls are attenuated images and
+  // changed the ones differing from their raw frame. BoardCrops: changed are (image,
+  // condition, board) crops with a changed pixel, detector_calls the crops detected (the
+  // others reused), exact_masks the frames whose mask needed vision::attenuate itself.
+  std::int64_t changed = 0, detector_calls = 0, exact_masks = 0;
 };
 
 class EpochDetector {
  public:
   // `images` must outlive the detector; it is shared by every run of a job.
   EpochDetector(const DetectionImages& images, std::vector<Condition> conditions,
-                float threshold = kReferenceThreshold);
+                float threshold = kReferenceThreshold,
+                DetectionPath path = DetectionPath::BoardCrops);
 
   // `test` is the run's scaled test set, sample i matching image i.
   EpochDetection measure(nn::Model& model, const train::SampleSet& test) const;
 
   const std::vector<Condition>& conditions() const { return conditions_; }
+  // Markers per raw image, as the path in use counts them (the raw condition's counts).
   const std::vector<int>& raw_counts() const { return raw_; }
+  // Markers per raw image, detected whole.
+  const std::vector<int>& whole_image_raw_counts() const { return raw_whole_; }
   float threshold() const { return threshold_; }
+  DetectionPath path() const { return path_; }
+  // Why BoardCrops was asked for and WholeImage is used; empty otherwise.
+  const std::string& fallback_reason() const { return fallback_; }
+  // The boards located in the background (empty unless BoardCrops was asked for).
+  const std::vector<BoardCrop>& boards() const { return boards_; }
+  // Raw images whose crop count equals the whole-image count (BoardCrops asked for).
+  std::int64_t raw_crop_agreement() const { return raw_agree_; }
 
  private:
+  void prepare_crops(const std::vector<std::uint32_t>& raw_ids);
+  EpochDetection measure_whole(nn::Model& model, const train::SampleSet& test) const;
+  EpochDetection measure_crops(nn::Model& model, const train::SampleSet& test) const;
+
   const DetectionImages& images_;
   std::vector<Condition> conditions_;
   float threshold_;
-  std::vector<int> raw_;  // markers per raw image
+  DetectionPath path_;
+  std::string fallback_;
+  std::vector<int> raw_, raw_whole_;
+  std::vector<BoardCrop> boards_;
+  std::int64_t raw_agree_ = 0;
+  // BoardCrops, per (image, board) at index image * boards + board: whether the raw crop
+  // shows the board's id, and the crop's pixels where frame and background differ
+  // (indices into the image, raster order) in crop_px_[crop_begin_[k], crop_begin_[k + 1]).
+  std::vector<std::uint8_t> raw_found_;
+  std::vector<std::uint32_t> crop_px_;
+  std::vector<std::size_t> crop_begin_;
 };
 
 }  // namespace efference::attenuate

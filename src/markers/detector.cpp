@@ -43,7 +43,8 @@ std::vector<Detection> MarkerDetector::detect(const std::uint8_t* gray, int w, i
     if (d->id < 0 || d->id >= kNumMarkers || d->decision_margin < kMinDecisionMargin) continue;
     auto it =
         std::find_if(best.begin(), best.end(), [&](const Detection& b) { return b.id == d->id; });
-    Detection det{d->id, d->decision_margin, d->hamming, {d->c[0], d->c[1]}};
+    Detection det{d->id, d->decision_margin, d->hamming, {d->c[0], d->c[1]}, {}};
+    for (int k = 0; k < 4; ++k) det.corners[k][0] = d->p[k][0], det.corners[k][1] = d->p[k][1];
     if (it == best.end())
       best.push_back(det);
     else if (det.decision_margin > it->decision_margin)

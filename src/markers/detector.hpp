@@ -28,7 +28,8 @@ struct Detection {
   int id;
   float decision_margin;
   int hamming;
-  double center[2];  // pixels
+  double center[2];      // pixels
+  double corners[4][2];  // pixels, the tag's outer black border (libapriltag's order)
 };
 
 class MarkerDetector {

@@ -1,51 +1,22 @@
 // Attenuation and detection on a small generated DS1: the test images are the trainer's test
-// part, raw counts are the detector's, the skip of unedited images changes no count (checked
-// against attenuating and detecting every image), the two extreme thresholds give the raw
-// and the background counts, and the result does not depend on the thread count.
+// part; on the whole-image path raw counts are the detector's and the skip of unedited
+// images changes no count (checked against attenuating and detecting every image); on both
+// paths the two extreme thresholds give the raw and the background counts and the result
+// does not depend on the thread count. board_crops_test.cpp checks the board-crop path
+// against whole-image detection.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include "attenuate/epoch_detector.hpp"
-#include "common/scratch.hpp"
-#include "config/config.hpp"
+#include "attenuate/small_ds1.hpp"
 #include "core/error.hpp"
 #include "data/dataset.hpp"
-#include "generate/pipeline.hpp"
 #include "markers/detector.hpp"
 #include "train/loader.hpp"
 #include "vision/attenuate.hpp"
 
 namespace efference::attenuate {
 namespace {
-
-namespace fs = std::filesystem;
-
-// 400 samples in episodes of 100: the test part is the last episode's last 20.
-struct SmallDs1 {
-  efference::testing::TempDir dir{"efference-attenuate", "ds1"};
-  fs::path file = dir.path / "ds1.h5";
-  SmallDs1() {
-    const std::string text =
-        "[dataset]\nsamples = 400\nepisode_samples = 100\nseed = 3\n[world]\nscenario = "
-        "\"DS1\"\n";
-    generate::RunOptions o;
-    o.threads = 2;
-    o.quiet = true;
-    generate::generate_dataset(generate::load_job(config::Config::parse(text, "small.toml")), file,
-                               o);
-  }
-};
-
-const SmallDs1& ds1() {
-  static const SmallDs1 d;
-  return d;
-}
-
-train::SampleSet scaled_test() {
-  train::SampleSet t = train::load_part(ds1().file, train::Part::Test);
-  train::scale_inputs(t, train::Scaling::Limits);
-  return t;
-}
 
 TEST(DetectionImages, AreTheTrainersTestPart) {
   const DetectionImages d = load_detection_images(ds1().file);
@@ -76,7 +47,8 @@ TEST(EpochDetector, SkippingUneditedImagesChangesNoCount) {
   const DetectionImages d = load_detection_images(ds1().file);
   const train::SampleSet test = scaled_test();
   nn::Model model(nn::ModelOptions::paper(), 7);  // a fresh output is alive on some pixels
-  const EpochDetector det(d, paper_conditions());
+  const EpochDetector det(d, paper_conditions(), kReferenceThreshold, DetectionPath::WholeImage);
+  ASSERT_EQ(det.path(), DetectionPath::WholeImage);
   markers::MarkerDetector ref;
   // Raw counts are the detector's.
   long raw_sum = 0;
@@ -106,12 +78,17 @@ TEST(EpochDetector, SkippingUneditedImagesChangesNoCount) {
       sum += ref.count(img.data(), d.width, d.height, d.width);
     }
     EXPECT_DOUBLE_EQ(got.mean_markers[c], static_cast<double>(sum) / d.count) << cond.name;
+    long per_image = 0;
+    for (int v : got.counts[c]) per_image += v;
+    EXPECT_EQ(per_image, sum) << cond.name;
     edited_any += got.edited[c];
   }
   EXPECT_GT(edited_any, 0);  // the comparison exercised attenuated images, not only skips
 }
 
-TEST(EpochDetector, ExtremeThresholdsGiveRawAndBackgroundCounts) {
+class BothPaths : public ::testing::TestWithParam<DetectionPath> {};
+
+TEST_P(BothPaths, ExtremeThresholdsGiveRawAndBackgroundCounts) {
   const DetectionImages d = load_detection_images(ds1().file);
   const train::SampleSet test = scaled_test();
   nn::Model model(nn::ModelOptions::as_coded(), 2);
@@ -119,33 +96,51 @@ TEST(EpochDetector, ExtremeThresholdsGiveRawAndBackgroundCounts) {
   const int background = ref.count(d.background.data(), d.width, d.height, d.width);
   EXPECT_EQ(background, markers::kNumMarkers);
   // Nothing above 1e9: every attenuated condition is the raw count, nothing edited.
-  const EpochDetection none = EpochDetector(d, paper_conditions(), 1e9f).measure(model, test);
+  const EpochDetector high(d, paper_conditions(), 1e9f, GetParam());
+  ASSERT_EQ(high.path(), GetParam()) << high.fallback_reason();
+  const EpochDetection none = high.measure(model, test);
   for (std::size_t c = 1; c < 8; ++c) {
     EXPECT_DOUBLE_EQ(none.mean_markers[c], none.mean_markers[0]);
+    EXPECT_EQ(none.counts[c], high.raw_counts());
     EXPECT_EQ(none.edited[c], 0);
   }
+  EXPECT_EQ(none.detector_calls, 0);
   // Everything above -1 (ReLU outputs are >= 0): every image becomes the background.
-  const EpochDetection all = EpochDetector(d, paper_conditions(), -1.f).measure(model, test);
+  const EpochDetection all =
+      EpochDetector(d, paper_conditions(), -1.f, GetParam()).measure(model, test);
   for (std::size_t c = 1; c < 8; ++c) {
     EXPECT_DOUBLE_EQ(all.mean_markers[c], background);
     EXPECT_EQ(all.edited[c], d.count);
   }
+  EXPECT_GT(all.changed, 0);
 }
 
-TEST(EpochDetector, SameCountsForOneAndTwoThreads) {
+TEST_P(BothPaths, SameCountsForOneAndTwoThreads) {
   const DetectionImages d = load_detection_images(ds1().file);
   const train::SampleSet test = scaled_test();
   nn::Model model(nn::ModelOptions::paper(), 11);
-  const EpochDetector det(d, paper_conditions());
+  const EpochDetector det(d, paper_conditions(), kReferenceThreshold, GetParam());
+  ASSERT_EQ(det.path(), GetParam()) << det.fallback_reason();
   const int before = omp_get_max_threads();
   omp_set_num_threads(1);
   const EpochDetection one = det.measure(model, test);
   omp_set_num_threads(2);
   const EpochDetection two = det.measure(model, test);
   omp_set_num_threads(before);
+  EXPECT_EQ(one.counts, two.counts);
   EXPECT_EQ(one.mean_markers, two.mean_markers);
   EXPECT_EQ(one.edited, two.edited);
+  EXPECT_EQ(one.changed, two.changed);
+  EXPECT_EQ(one.detector_calls, two.detector_calls);
+  EXPECT_GT(one.detector_calls, 0);  // the threads shared real detection work
 }
+
+INSTANTIATE_TEST_SUITE_P(Paths, BothPaths,
+                         ::testing::Values(DetectionPath::WholeImage, DetectionPath::BoardCrops),
+                         [](const auto& info) {
+                           return info.param == DetectionPath::WholeImage ? "WholeImage"
+                                                                          : "BoardCrops";
+                         });
 
 TEST(EpochDetector, RejectsATestSetOfAnotherSize) {
   const DetectionImages d = load_detection_images(ds1().file);

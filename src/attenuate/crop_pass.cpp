@@ -1,0 +1,174 @@
+// The BoardCrops path of EpochDetector (epoch_detector.hpp): the set-up on the raw images
+// and the per-epoch pass.
+#include <algorithm>
+#include <cstring>
+
+#include "attenuate/epoch_detector.hpp"
+#include "attenuate/predict_chunks.hpp"
+#include "attenuate/sparse_mask.hpp"
+#include "core/error.hpp"
+
+namespace efference::attenuate {
+
+namespace {
+
+std::string id_list(std::uint32_t bits) {
+  std::string s;
+  for (int k = 0; k < 32; ++k)
+    if (bits >> k & 1) s += (s.empty() ? "" : ", ") + std::to_string(k);
+  return s;
+}
+
+// One thread's state for the pass over a frame's conditions.
+struct FrameScratch {
+  struct Seen {
+    std::vector<std::uint64_t> bits;  // the crop's changed pixels under one condition
+    bool found;
+  };
+  std::vector<std::vector<Seen>> seen;  // per board, the crops already detected this frame
+  std::vector<std::uint64_t> bits;
+  std::vector<std::uint8_t> crop, exact;
+};
+
+}  // namespace
+
+void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
+  const auto fall_back = [&](std::string why) {
+    fallback_ = std::move(why);
+    path_ = DetectionPath::WholeImage;
+  };
+  try {
+    boards_ = locate_boards(images_.background.data(), images_.width, images_.height);
+  } catch (const InputError&) {
+    return fall_back("the background shows no marker");
+  }
+  std::uint32_t located = 0, seen = 0;
+  for (const BoardCrop& b : boards_) located |= std::uint32_t{1} << b.id;
+  for (std::uint32_t s : raw_ids) seen |= s;
+  if (seen & ~located)
+    return fall_back("marker(s) " + id_list(seen & ~located) +
+                     " detected in raw frames but not in the background");
+
+  const std::int64_t n = images_.count;
+  const std::size_t nb = boards_.size();
+  const int w = images_.width;
+  raw_found_.assign(static_cast<std::size_t>(n) * nb, 0);
+  std::vector<std::vector<std::uint32_t>> px(static_cast<std::size_t>(n) * nb);
+#pragma omp parallel
+  {
+    markers::MarkerDetector det;
+#pragma omp for schedule(dynamic, 8)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::uint8_t* frame = images_.frame(i);
+      for (std::size_t b = 0; b < nb; ++b) {
+        const BoardCrop& c = boards_[b];
+        const std::size_t k = static_cast<std::size_t>(i) * nb + b;
+        raw_found_[k] = detect_in_crop(det, frame + c.y0 * w + c.x0, w, c);
+        for (int y = c.y0; y < c.y0 + c.height; ++y)
+          for (int x = c.x0; x < c.x0 + c.width; ++x) {
+            const auto p = static_cast<std::uint32_t>(y * w + x);
+            if (frame[p] != images_.background[p]) px[k].push_back(p);
+          }
+      }
+    }
+  }
+  for (std::int64_t i = 0; i < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    const int crops = static_cast<int>(
+        std::count(raw_found_.begin() + u * nb, raw_found_.begin() + (u + 1) * nb, 1));
+    raw_agree_ += crops == raw_whole_[u];
+  }
+  if (static_cast<double>(raw_agree_) < kMinCropAgreement * static_cast<double>(n))
+    return fall_back("board crops give the whole-image count on only " +
+                     std::to_string(raw_agree_) + " of " + std::to_string(n) + " raw images");
+  crop_begin_.assign(px.size() + 1, 0);
+  for (std::size_t k = 0; k < px.size(); ++k) crop_begin_[k + 1] = crop_begin_[k] + px[k].size();
+  crop_px_.reserve(crop_begin_.back());
+  for (const auto& v : px) crop_px_.insert(crop_px_.end(), v.begin(), v.end());
+}
+
+EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::SampleSet& test) const {
+  const std::int64_t n = images_.count;
+  const std::size_t nc = conditions_.size(), nb = boards_.size();
+  const int w = images_.width, h = images_.height;
+  const std::uint8_t* background = images_.background.data();
+  EpochDetection out;
+  out.counts.assign(nc, raw_);
+  // Per (condition, image) and per image, summed in order afterwards.
+  std::vector<std::uint8_t> edited(nc * static_cast<std::size_t>(n), 0);
+  std::vector<std::int64_t> changed(static_cast<std::size_t>(n), 0),
+      calls(static_cast<std::size_t>(n), 0), exact(static_cast<std::size_t>(n), 0);
+  const SparseMask mask(w, h, threshold_);
+  PredictChunks chunks(model, test, conditions_);
+  std::vector<const float*> pred(nc, nullptr);
+  for (std::int64_t f = 0; f < n; f += kPredictChunk) {
+    const auto k = std::min<std::int64_t>(kPredictChunk, n - f);
+    for (std::size_t c = 0; c < nc; ++c)
+      if (conditions_[c].attenuated) pred[c] = chunks.predict(f, c).data();
+#pragma omp parallel
+    {
+      markers::MarkerDetector det;
+      FrameScratch s;
+      s.seen.resize(nb);
+#pragma omp for schedule(dynamic, 4)
+      for (std::int64_t i = f; i < f + k; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        const std::uint8_t* frame = images_.frame(i);
+        for (auto& v : s.seen) v.clear();
+        for (std::size_t c = 0; c < nc; ++c) {
+          if (!conditions_[c].attenuated) continue;
+          const float* p = pred[c] + (i - f) * train::kPixels;
+          if (*std::max_element(p, p + train::kPixels) <= threshold_) continue;
+          edited[c * static_cast<std::size_t>(n) + u] = 1;
+          ExactMask vision_mask(frame, background, w, h, p, threshold_, s.exact);
+          int count = 0;
+          for (std::size_t b = 0; b < nb; ++b) {
+            const std::size_t kb = u * nb + b;
+            const std::span<const std::uint32_t> px(crop_px_.data() + crop_begin_[kb],
+                                                    crop_begin_[kb + 1] - crop_begin_[kb]);
+            if (px.empty() || !mask.evaluate(p, px, vision_mask, s.bits)) {
+              count += raw_found_[kb];
+              continue;
+            }
+            ++changed[u];
+            const auto same =
+                std::find_if(s.seen[b].begin(), s.seen[b].end(),
+                             [&](const FrameScratch::Seen& e) { return e.bits == s.bits; });
+            if (same != s.seen[b].end()) {
+              count += same->found;
+              continue;
+            }
+            const BoardCrop& bc = boards_[b];
+            s.crop.resize(static_cast<std::size_t>(bc.width) * bc.height);
+            for (int y = 0; y < bc.height; ++y)
+              std::memcpy(s.crop.data() + y * bc.width, frame + (bc.y0 + y) * w + bc.x0,
+                          static_cast<std::size_t>(bc.width));
+            for (std::size_t j = 0; j < px.size(); ++j)
+              if (s.bits[j / 64] >> (j % 64) & 1) {
+                const int y = static_cast<int>(px[j]) / w, x = static_cast<int>(px[j]) % w;
+                s.crop[static_cast<std::size_t>((y - bc.y0) * bc.width + x - bc.x0)] =
+                    background[px[j]];
+              }
+            const bool found = detect_in_crop(det, s.crop.data(), bc.width, bc);
+            ++calls[u];
+            s.seen[b].push_back({s.bits, found});
+            count += found;
+          }
+          exact[u] += vision_mask.used();
+          out.counts[c][u] = count;
+        }
+      }
+    }
+  }
+  for (std::size_t c = 0; c < nc; ++c)
+    out.edited.push_back(std::count(edited.begin() + static_cast<std::ptrdiff_t>(c * n),
+                                    edited.begin() + static_cast<std::ptrdiff_t>((c + 1) * n), 1));
+  for (std::size_t u = 0; u < changed.size(); ++u) {
+    out.changed += changed[u];
+    out.detector_calls += calls[u];
+    out.exact_masks += exact[u];
+  }
+  return out;
+}
+
+}  // namespace efference::attenuate
