@@ -1,58 +1,230 @@
-// `efference bench detect`: throughput of the per-epoch detection measure on a dataset's
-// test part: raw detection (done once per job), then one measure() with a fresh model (whose
-// output is alive, so most images are attenuated and detected again).
+// `efference bench detect`: the per-epoch detection measure on a dataset's test part, both
+// paths in one invocation with the masks of one live model: whole-image detection of every
+// attenuated image (the reference) and the board-crop path (attenuate/epoch_detector.hpp).
+// It reports the speed-up, the agreement of the per-image counts, and how much the masks
+// change, since a model whose output is dead masks nothing and makes any path look fast.
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include "attenuate/epoch_detector.hpp"
 #include "cli/args.hpp"
 #include "core/error.hpp"
+#include "train/checkpoint.hpp"
 #include "train/loader.hpp"
+#include "train/trainer.hpp"
 
 namespace efference::cli {
 namespace {
 
+using clock = std::chrono::steady_clock;
+
+double since(clock::time_point t) {
+  return std::chrono::duration<double>(clock::now() - t).count();
+}
+
+nn::ModelOptions preset(const std::string& variant) {
+  return variant == "paper" ? nn::ModelOptions::paper() : nn::ModelOptions::as_coded();
+}
+
+struct LiveModel {
+  nn::Model model{nn::ModelOptions::paper(), 1};
+  std::string source, variant;
+  int epochs = 0;          // trained (a checkpoint's: of its last phase)
+  double main_active = 0;  // share of test pixels predicted above zero
+};
+
+double main_active(nn::Model& model, const train::SampleSet& test) {
+  train::BatchBuffer buf(256);
+  std::int64_t active = 0;
+  for (std::int64_t f = 0; f < test.count; f += 256) {
+    const int k = static_cast<int>(std::min<std::int64_t>(256, test.count - f));
+    active += model.evaluate(buf.range(test, f, k)).main_active;
+  }
+  return static_cast<double>(active) / static_cast<double>(test.count * train::kPixels);
+}
+
+// A checkpoint's weights, in whichever preset's layout they fit.
+LiveModel load_checkpoint(const std::filesystem::path& path) {
+  const train::Checkpoint c = train::read_checkpoint(path);
+  for (const char* v : {"paper", "as-coded"}) {
+    LiveModel m{nn::Model(preset(v), 1), path.string(), v};
+    if (train::layout_hash(m.model) != c.layout_hash || m.model.num_params() != c.params.size())
+      continue;
+    std::copy(c.params.begin(), c.params.end(), m.model.params().begin());
+    m.epochs = c.epoch + 1;
+    return m;
+  }
+  throw InputError(path.string() + ": holds neither the paper's nor the as-coded model layout");
+}
+
+// Trains on DATA's train part until the output is alive on `alive` of the test pixels (the
+// end of the first epoch where it is), at most `max_epochs` epochs.
+LiveModel train_live(const std::filesystem::path& data, const train::TrainData& sets,
+                     const std::string& variant, std::uint64_t seed, int max_epochs, double alive) {
+  LiveModel m{nn::Model(preset(variant), 1), "trained on " + data.string(), variant};
+  train::RunSpec spec;
+  spec.model = preset(variant);
+  spec.seed = seed;
+  spec.epochs = max_epochs;
+  struct Alive {};  // train_run has no early stop: the hook ends it by throwing
+  try {
+    train::train_run(spec, sets, [&](train::EpochEnd& e) {
+      const auto p = e.model.params();
+      std::copy(p.begin(), p.end(), m.model.params().begin());
+      m.epochs = e.epoch + 1;
+      m.main_active = e.metrics.main_active;
+      if (m.main_active >= alive) throw Alive{};
+    });
+  } catch (const Alive&) {
+  }
+  return m;
+}
+
 int run(const Args& args) {
-  ArgParser p("efference bench detect DATA.h5 [--threads T] [--format json]",
-              "Times marker detection on the test part of DATA.h5: the raw images, then\n"
-              "attenuation + detection for MIW and WS0..WS5 with a fresh model.");
+  ArgParser p(
+      "efference bench detect DATA.h5 [--model CKPT] [--threads T] [--format json]",
+      "Times the per-epoch detection measure on the test part of DATA.h5 under MIW and\n"
+      "WS0..WS5, both paths with the masks of one live model: whole-image detection of every\n"
+      "attenuated image, then the board-crop path. Prints the speed-up (whole / crops), the\n"
+      "share of per-image counts that agree, and how much the masks change. Without --model\n"
+      "it first trains a model on DATA.h5 until its output is alive.");
   p.positional("DATA.h5", "dataset file (its last 5% is the test part)");
+  p.option("model", "CKPT", "a run's checkpoint.bin to predict with (no training)");
+  p.option("variant", "V", "paper or as-coded: the model trained without --model", "as-coded");
+  p.option("scaling", "S", "limits or as-coded: the inputs' scaling", "limits");
+  p.option("train-seed", "S", "run seed of the model trained without --model", "3");
+  p.option("train-epochs", "E", "at most this many epochs of training", "40");
+  // A revived output starts on a few percent of the pixels, with masks that seldom reach a
+  // board; learned DS1 runs predict flow on 10-35% of them.
+  p.option("alive", "SHARE", "training stops once this share of test pixels is above zero", "0.2");
   p.option("threads", "T", "OpenMP threads (0 = all cores)", "1");
   p.option("format", "FMT", "text or json", "text");
   if (!p.parse(args)) return 0;
   const int threads = apply_threads(p);
-  const std::string format = p.get("format");
+  const std::string format = p.get("format"), variant = p.get("variant");
   if (format != "text" && format != "json")
     throw UsageError("--format: expected text or json, got '" + format + "'");
+  if (variant != "paper" && variant != "as-coded")
+    throw UsageError("--variant: expected paper or as-coded, got '" + variant + "'");
+  const train::Scaling scaling = train::parse_scaling(p.get("scaling"));
   const std::filesystem::path data = p.get("DATA.h5");
-  const attenuate::DetectionImages images = attenuate::load_detection_images(data);
-  train::SampleSet test = train::load_part(data, train::Part::Test);
-  train::scale_inputs(test, train::Scaling::Limits);
-  nn::Model model(nn::ModelOptions::paper(), 1);
 
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
-  const attenuate::EpochDetector det(images, attenuate::paper_conditions());
-  const double raw_s = std::chrono::duration<double>(clock::now() - t0).count();
-  const auto t1 = clock::now();
-  const attenuate::EpochDetection d = det.measure(model, test);
-  const double epoch_s = std::chrono::duration<double>(clock::now() - t1).count();
-  std::int64_t edited = 0;
-  for (auto e : d.edited) edited += e;
-  const double n = static_cast<double>(images.count);
-  if (format == "json")
+  const auto t_train = clock::now();
+  LiveModel live;
+  train::SampleSet test;
+  if (p.has("model")) {
+    live = load_checkpoint(p.get("model"));
+    test = train::load_part(data, train::Part::Test);
+    train::scale_inputs(test, scaling);
+    live.main_active = main_active(live.model, test);
+  } else {
+    const train::TrainData sets = train::TrainData::load({{data}}, data, scaling);
+    live = train_live(
+        data, sets, variant, static_cast<std::uint64_t>(p.get_int("train-seed", 0, 1LL << 62)),
+        static_cast<int>(p.get_int("train-epochs", 1, 100000)), p.get_double("alive"));
+    test = sets.test();
+  }
+  const double train_s = since(t_train);
+
+  const attenuate::DetectionImages images = attenuate::load_detection_images(data);
+  const auto conditions = attenuate::paper_conditions();
+  auto t = clock::now();
+  const attenuate::EpochDetector whole(images, conditions, attenuate::kReferenceThreshold,
+                                       attenuate::DetectionPath::WholeImage);
+  const double whole_setup_s = since(t);
+  t = clock::now();
+  const attenuate::EpochDetector crops(images, conditions);
+  const double crops_setup_s = since(t);
+  // Allocates the model's prediction workspace outside both timings.
+  {
+    std::vector<float> warm(static_cast<std::size_t>(std::min<std::int64_t>(test.count, 32)) *
+                            train::kPixels);
+    train::BatchBuffer buf(32);
+    live.model.predict(buf.range(test, 0, static_cast<int>(warm.size() / train::kPixels)),
+                       warm.data(), nullptr);
+  }
+  t = clock::now();
+  const attenuate::EpochDetection w = whole.measure(live.model, test);
+  const double whole_s = since(t);
+  t = clock::now();
+  const attenuate::EpochDetection f = crops.measure(live.model, test);
+  const double fast_s = since(t);
+
+  const std::int64_t n = images.count;
+  std::int64_t same = 0, same_att = 0, att = 0, edited = 0;
+  for (std::size_t c = 0; c < conditions.size(); ++c) {
+    std::int64_t s = 0;
+    for (std::int64_t i = 0; i < n; ++i)
+      s += w.counts[c][static_cast<std::size_t>(i)] == f.counts[c][static_cast<std::size_t>(i)];
+    same += s;
+    if (conditions[c].attenuated) same_att += s, att += n, edited += w.edited[c];
+  }
+  const double total = static_cast<double>(n) * static_cast<double>(conditions.size());
+  const double agreement = static_cast<double>(same) / total;
+  const double agreement_att = static_cast<double>(same_att) / static_cast<double>(att);
+  const double edited_share = static_cast<double>(edited) / static_cast<double>(att);
+  const double changed_share = static_cast<double>(w.changed) / static_cast<double>(att);
+  const double speedup = whole_s / fast_s;
+  const bool fell_back = crops.path() != attenuate::DetectionPath::BoardCrops;
+  if (w.changed == 0)
+    std::fprintf(stderr,
+                 "warning: the model's masks change no pixel of any image; both paths only "
+                 "predict (train longer, or give --model a live run's checkpoint)\n");
+
+  std::string means_w, means_f, names;
+  for (std::size_t c = 0; c < conditions.size(); ++c) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%s%.4f", c ? "," : "", w.mean_markers[c]);
+    means_w += b;
+    std::snprintf(b, sizeof b, "%s%.4f", c ? "," : "", f.mean_markers[c]);
+    means_f += b;
+    names += (c ? ",\"" : "\"") + conditions[c].name + "\"";
+  }
+  if (format == "json") {
     std::printf(
         "{\"bench\":\"detect\",\"threads\":%d,\"images\":%lld,\"width\":%d,\"height\":%d,"
-        "\"raw_seconds\":%.4f,\"raw_images_per_s\":%.1f,\"epoch_seconds\":%.4f,"
-        "\"edited_images\":%lld,\"edited_images_per_s\":%.1f}\n",
-        threads, static_cast<long long>(images.count), images.width, images.height, raw_s,
-        n / raw_s, epoch_s, static_cast<long long>(edited), static_cast<double>(edited) / epoch_s);
-  else
+        "\"model\":{\"source\":\"%s\",\"variant\":\"%s\",\"scaling\":\"%s\",\"epochs\":%d,"
+        "\"main_active\":%.4f,\"train_seconds\":%.2f},"
+        "\"conditions\":[%s],\"edited_share\":%.4f,\"changed_share\":%.4f,"
+        "\"whole\":{\"setup_seconds\":%.3f,\"seconds\":%.4f,\"images_per_s\":%.1f,"
+        "\"detector_calls\":%lld,\"mean_markers\":[%s]},"
+        "\"fast\":{\"path\":\"%s\",\"fallback\":\"%s\",\"boards\":%zu,"
+        "\"raw_crop_agreement\":%.6f,\"setup_seconds\":%.3f,\"seconds\":%.4f,"
+        "\"images_per_s\":%.1f,\"changed_crops\":%lld,\"detector_calls\":%lld,"
+        "\"exact_masks\":%lld,\"mean_markers\":[%s]},"
+        "\"speedup\":%.3f,\"agreement\":%.6f,\"agreement_attenuated\":%.6f}\n",
+        threads, static_cast<long long>(n), images.width, images.height, live.source.c_str(),
+        live.variant.c_str(), train::to_string(scaling).c_str(), live.epochs, live.main_active,
+        train_s, names.c_str(), edited_share, changed_share, whole_setup_s, whole_s,
+        static_cast<double>(att) / whole_s, static_cast<long long>(w.detector_calls),
+        means_w.c_str(), fell_back ? "whole-image" : "board-crops", crops.fallback_reason().c_str(),
+        crops.boards().size(),
+        static_cast<double>(crops.raw_crop_agreement()) / static_cast<double>(n), crops_setup_s,
+        fast_s, static_cast<double>(att) / fast_s, static_cast<long long>(f.changed),
+        static_cast<long long>(f.detector_calls), static_cast<long long>(f.exact_masks),
+        means_f.c_str(), speedup, agreement, agreement_att);
+  } else {
     std::printf(
-        "bench detect: %lld test images (%dx%d) on %d thread(s): raw %.1f images/s; one "
-        "epoch's measure %.2f s (%lld attenuated images, %.1f images/s)\n",
-        static_cast<long long>(images.count), images.width, images.height, threads, n / raw_s,
-        epoch_s, static_cast<long long>(edited), static_cast<double>(edited) / epoch_s);
+        "bench detect: %lld test images (%dx%d), %lld attenuated image-conditions, %d "
+        "thread(s)\n",
+        static_cast<long long>(n), images.width, images.height, static_cast<long long>(att),
+        threads);
+    std::printf("  model     %s (%s, %d epochs, output active on %.1f%% of test pixels)\n",
+                live.source.c_str(), live.variant.c_str(), live.epochs, 100 * live.main_active);
+    std::printf("  masks     non-empty on %.1f%%, change pixels on %.1f%% of image-conditions\n",
+                100 * edited_share, 100 * changed_share);
+    std::printf("  whole     %.3f s (%.1f images/s, %lld detections)\n", whole_s,
+                static_cast<double>(att) / whole_s, static_cast<long long>(w.detector_calls));
+    if (fell_back) std::printf("  fast      whole images: %s\n", crops.fallback_reason().c_str());
+    std::printf(
+        "  fast      %.3f s (%.1f images/s; %zu boards, %lld changed crops, %lld "
+        "detected)\n",
+        fast_s, static_cast<double>(att) / fast_s, crops.boards().size(),
+        static_cast<long long>(f.changed), static_cast<long long>(f.detector_calls));
+    std::printf("  speedup   %.2fx; per-image counts agree on %.4f%% (attenuated %.4f%%)\n",
+                speedup, 100 * agreement, 100 * agreement_att);
+  }
   return 0;
 }
 

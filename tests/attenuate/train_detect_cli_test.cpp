@@ -1,6 +1,7 @@
 // `efference train` with a [detect] table, run as a user would (EFFERENCE_BINARY): markers
 // rows for every condition, run and epoch; the same metrics for 1 and 2 threads and after a
-// resume of finished runs; bad conditions named with file and line.
+// resume of finished runs; `bench detect` with a run's checkpoint and with its own
+// training; bad conditions named with file and line.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -86,6 +87,38 @@ TEST(TrainDetect, MarkersRowsForEveryConditionRunAndEpoch) {
                 .code,
             0);
   EXPECT_EQ(slurp(one / "metrics.csv"), csv);
+}
+
+// `efference bench detect ... --format json`: its stdout (run_cli discards stdout).
+std::string bench_json(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "bench.json", err = dir / "bench.err";
+  const std::string cmd = std::string(EFFERENCE_BINARY) + " bench detect " + args +
+                          " --format json > " + out.string() + " 2> " + err.string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(err);
+  return slurp(out);
+}
+
+TEST(TrainDetect, BenchDetectAgreesWithWholeImages) {
+  const Fixture& fx = fixture();
+  const fs::path out = fx.dir.path / "bench-run";
+  ASSERT_EQ(
+      run_cli("train " + fx.job.string() + " --out " + out.string() + " --quiet", fx.dir.path).code,
+      0);
+  const std::string ckpt = (out / "exp1" / "run00" / "checkpoint.bin").string();
+  const std::string given = bench_json(fx.data.string() + " --model " + ckpt, fx.dir.path);
+  EXPECT_NE(given.find("\"images\":20,"), std::string::npos) << given;
+  EXPECT_NE(given.find("\"source\":\"" + ckpt + "\",\"variant\":\"paper\""), std::string::npos)
+      << given;
+  EXPECT_NE(given.find("\"path\":\"board-crops\""), std::string::npos) << given;
+  EXPECT_NE(given.find("\"agreement\":1.000000,"), std::string::npos) << given;
+  // Its own model: one epoch, as-coded, whatever its output.
+  const std::string own =
+      bench_json(fx.data.string() + " --train-epochs 1 --alive 0 --threads 2", fx.dir.path);
+  EXPECT_NE(own.find("\"variant\":\"as-coded\",\"scaling\":\"limits\",\"epochs\":1,"),
+            std::string::npos)
+      << own;
+  EXPECT_NE(own.find("\"agreement\":1.000000,"), std::string::npos) << own;
+  EXPECT_NE(own.find("\"speedup\":"), std::string::npos) << own;
 }
 
 TEST(TrainDetect, SlicesMergeToTheBytesOfOneCall) {
