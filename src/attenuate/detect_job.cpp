@@ -1,5 +1,6 @@
 #include "attenuate/detect_job.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -61,6 +62,15 @@ std::string JobDetection::describe() const {
   else
     s += "; detected on whole images (board crops not used: " + detector_.fallback_reason() + ")";
   return s;
+}
+
+std::uint64_t JobDetection::progress_units(const nn::ModelOptions& model) const {
+  const nn::Model m(model, 0);
+  std::size_t attenuated = 0;
+  for (const Condition& c : detector_.conditions()) attenuated += c.attenuated;
+  const double predicted = static_cast<double>(images_.count) * static_cast<double>(attenuated);
+  return static_cast<std::uint64_t>(
+      std::ceil(predicted * m.predict_flops_per_sample() / m.train_flops_per_sample()));
 }
 
 std::unique_ptr<JobDetection> make_job_detection(const DetectJob& job,

@@ -45,6 +45,11 @@ class JobDetection {
   // "8 conditions after every epoch on N test images of FILE (WxH); raw: X markers per image;
   // counted in 9 board crops (...)" or why whole images are detected instead
   std::string describe() const;
+  // An epoch's detection in training samples, the progress line's first guess
+  // (train::JobOptions::hook_progress): every test image predicted under every attenuated
+  // condition, at a prediction's share of a training sample's FLOPs. Crop detection comes
+  // on top; each run measures it.
+  std::uint64_t progress_units(const nn::ModelOptions& model) const;
 
  private:
   std::filesystem::path test_;

@@ -62,6 +62,7 @@ int run_train(const Args& args) {
   }
   const auto detection = attenuate::make_job_detection(detect, job.test);
   if (detection && !opt.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
+  if (detection) opt.hook_progress = detection->progress_units(job.model);
   const auto results = train::run_job(
       job, opt, detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{});
   std::size_t dead = 0;

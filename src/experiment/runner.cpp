@@ -93,6 +93,7 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   t.out = o.out;
   t.resume = o.resume;
   t.quiet = o.quiet;
+  if (detection) t.hook_progress = detection->progress_units(job.train.model);
   s.trained = static_cast<int>(
       train::run_job(job.train, t,
                      detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{})

@@ -113,9 +113,12 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
   const bool whole = first == 0 && last == opts.reps;
   // One copy of the data serves every run: it does not depend on the run seed.
   const TrainData data = TrainData::load(job.phases, job.test, job.scaling);
+  // Detection after every epoch is counted too, so the ETA includes it.
+  const std::uint64_t hook_units = on_epoch ? opts.hook_progress : 0;
   std::uint64_t total = 0;
   for (const auto& p : data.view().phases)
-    total += static_cast<std::uint64_t>(p->count) * static_cast<std::uint64_t>(job.epochs);
+    total += (static_cast<std::uint64_t>(p->count) + hook_units) *
+             static_cast<std::uint64_t>(job.epochs);
   Progress progress("train exp " + std::to_string(job.experiment),
                     total * static_cast<std::uint64_t>(count), "samples", opts.quiet);
 
@@ -127,6 +130,7 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
       RunSpec spec = run_spec(job, rep, opts.out);
       spec.resume = opts.resume;
       spec.quiet = opts.quiet;
+      spec.hook_progress = hook_units;
       std::function<void(EpochEnd&)> hook;
       if (on_epoch) hook = [&](EpochEnd& e) { on_epoch(rep, e); };
       results[static_cast<std::size_t>(rep - first)] = train_run(spec, data, hook, &progress);

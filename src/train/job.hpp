@@ -59,6 +59,9 @@ struct JobOptions {
   int threads = 1;  // cores to use
   std::filesystem::path out;
   bool resume = false, quiet = false;
+  // What `on_epoch` (detection) is worth on the progress line, in training samples per epoch
+  // of a run: a first guess, each run measures the real split (LoopSpec::hook_progress).
+  std::uint64_t hook_progress = 0;
 };
 
 // Runs reps 0..reps-1: one run per core in an outer OpenMP loop when reps >= threads (each

@@ -1,5 +1,7 @@
 #include "train/loop.hpp"
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "core/error.hpp"
@@ -123,6 +125,10 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
     if (!s || s->count < 1) throw std::invalid_argument("run_loop: empty training set");
   auto params = model.params();
   Adam adam(params.size(), spec.adam);
+  const std::uint64_t hook_units = on_epoch ? spec.hook_progress : 0;
+  const auto epoch_units = [&](const SampleSet& s) {
+    return static_cast<std::uint64_t>(s.count) + hook_units;
+  };
   LoopResult result;
   Position start;
   const bool files = !spec.out_dir.empty();
@@ -131,21 +137,32 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
     start = restore(spec, data, model, adam, result.metrics);
     // Count the epochs already done, so the ETA is for what remains.
     if (progress) {
-      std::int64_t done = 0;
+      std::uint64_t done = 0;
       for (int p = 0; p < start.phase && p < static_cast<int>(data.phases.size()); ++p)
-        done += data.phases[p]->count * spec.epochs;
+        done += epoch_units(*data.phases[p]) * static_cast<std::uint64_t>(spec.epochs);
       if (start.phase < static_cast<int>(data.phases.size()))
-        done += data.phases[start.phase]->count * start.epoch;
-      progress->add(static_cast<std::uint64_t>(done));
+        done += epoch_units(*data.phases[start.phase]) * static_cast<std::uint64_t>(start.epoch);
+      progress->add(done);
     }
   }
+  // The hook's share of an epoch's time, as last measured (before that, of its units).
+  double hook_share = -1;
 
   std::vector<float> grads(params.size());
   BatchBuffer buf(spec.batch);
   const int phases = static_cast<int>(data.phases.size());
   for (int phase = start.phase; phase < phases; ++phase) {
     const SampleSet& train = *data.phases[phase];
+    const std::uint64_t units = epoch_units(train);
+    if (hook_share < 0) hook_share = static_cast<double>(hook_units) / static_cast<double>(units);
     for (int epoch = phase == start.phase ? start.epoch : 0; epoch < spec.epochs; ++epoch) {
+      using clock = std::chrono::steady_clock;
+      const auto t_start = clock::now();
+      std::uint64_t advanced = 0;  // of this epoch's units
+      const auto advance_to = [&](std::uint64_t to) {
+        if (progress && to > advanced) progress->add(to - advanced);
+        advanced = std::max(advanced, to);
+      };
       const auto perm = epoch_permutation(train.count, spec.run_seed, phase, epoch);
       double train_sum = 0;
       std::uint64_t b = 0;
@@ -160,13 +177,23 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
         const nn::LossTerms t = model.train_step(batch, seed, grads);
         adam.step(params, grads);
         train_sum += t.total;
-        if (progress) progress->add(static_cast<std::uint64_t>(k));
+        const auto trained = static_cast<double>(first + k) / static_cast<double>(train.count);
+        advance_to(hook_units == 0 ? static_cast<std::uint64_t>(first + k)
+                                   : static_cast<std::uint64_t>(std::floor(
+                                         static_cast<double>(units) * (1 - hook_share) * trained)));
       }
       const EpochMetrics m = evaluate_test(spec, *data.test, model, buf, train_sum, train.count);
       auto rows = epoch_rows(spec.experiment, phase, spec.run, epoch, m);
+      const auto t_hook = clock::now();
       if (on_epoch) {
         LoopEpoch end{phase, epoch, m, rows};
         on_epoch(end);
+      }
+      advance_to(units);
+      if (hook_units > 0) {
+        const double hook_s = std::chrono::duration<double>(clock::now() - t_hook).count();
+        const double all_s = std::chrono::duration<double>(clock::now() - t_start).count();
+        if (all_s > 0) hook_share = hook_s / all_s;
       }
       result.metrics.insert(result.metrics.end(), rows.begin(), rows.end());
       ++result.epochs_trained;

@@ -43,6 +43,9 @@ struct LoopSpec {
   std::string config_hash;        // stored in, and checked against, the checkpoint
   bool resume = false;            // continue from out_dir/checkpoint.bin if present
   bool quiet = false;             // no per-epoch log line
+  // What the end-of-epoch hook (detection) is worth on the progress line, in training
+  // samples per epoch; 0: the hook is not counted. See run_loop.
+  std::uint64_t hook_progress = 0;
 };
 
 // Shared read-only by every run of a job.
@@ -76,9 +79,12 @@ struct LoopResult {
 inline constexpr const char* kCheckpointFile = "checkpoint.bin";
 inline constexpr const char* kMetricsFile = "metrics.csv";
 
-// `progress` (may be null) is advanced by training samples. The hook runs before the
-// epoch's checkpoint is written: a run killed in between repeats the epoch on resume, so
-// the hook sees every epoch at least once, with identical results.
+// `progress` (may be null) is advanced by (train samples + spec.hook_progress) per epoch,
+// in proportion to time: the training's share as batches go, the hook's once it returns.
+// The split is the one this run measured in its previous epoch (in the first, the units'
+// split), so the ETA counts the hook at its real cost, whatever hook_progress guessed.
+// The hook runs before the epoch's checkpoint is written: a run killed in between repeats
+// the epoch on resume, so the hook sees every epoch at least once, with identical results.
 LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model,
                     const std::function<void(LoopEpoch&)>& on_epoch = {},
                     Progress* progress = nullptr);

@@ -46,6 +46,7 @@ RunResult train_run(const RunSpec& spec, const TrainData& data,
   ls.config_hash = spec.config_hash;
   ls.resume = spec.resume;
   ls.quiet = spec.quiet;
+  ls.hook_progress = spec.hook_progress;
   std::function<void(LoopEpoch&)> hook;
   if (on_epoch)
     hook = [&](LoopEpoch& e) {

@@ -28,6 +28,7 @@ struct RunSpec {
   std::filesystem::path out_dir;  // checkpoint.bin, metrics.csv; empty: no files
   std::string config_hash;
   bool resume = false, quiet = false;
+  std::uint64_t hook_progress = 0;  // LoopSpec::hook_progress
 };
 
 struct EpochEnd {

@@ -1,14 +1,16 @@
 // `efference train` with a [detect] table, run as a user would (EFFERENCE_BINARY): markers
 // rows for every condition, run and epoch; the same metrics for 1 and 2 threads and after a
-// resume of finished runs; `bench detect` with a run's checkpoint and with its own
-// training; bad conditions named with file and line.
+// resume of finished runs; the progress line counting detection; `bench detect` with a
+// run's checkpoint and with its own training; bad conditions named with file and line.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "common/run_cli.hpp"
 #include "common/scratch.hpp"
@@ -87,6 +89,39 @@ TEST(TrainDetect, MarkersRowsForEveryConditionRunAndEpoch) {
                 .code,
             0);
   EXPECT_EQ(slurp(one / "metrics.csv"), csv);
+}
+
+// The last progress line's "done/total": the total a job counts, and whether it got there.
+std::pair<long, long> final_progress(const std::string& err) {
+  const std::string key = "train exp 1: ";
+  const std::size_t at = err.rfind(key);
+  if (at == std::string::npos) return {-1, -1};
+  long done = -1, total = -1;
+  std::sscanf(err.c_str() + at + key.size(), "%ld/%ld", &done, &total);
+  return {done, total};
+}
+
+TEST(TrainDetect, ProgressCountsDetection) {
+  const Fixture& fx = fixture();
+  // 380 training samples (the last 20 are the test part), 2 epochs, 2 runs.
+  constexpr long trained = 380 * 2 * 2;
+  const fs::path plain_job = fx.dir.path / "plain.toml";
+  const std::string text = slurp(fx.job);
+  std::ofstream(plain_job) << text.substr(0, text.find("[detect]"));
+  const Result plain = run_cli(
+      "train " + plain_job.string() + " --out " + (fx.dir.path / "p").string() + " --reps 2",
+      fx.dir.path);
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(final_progress(plain.err), std::make_pair(trained, trained)) << plain.err;
+  const Result r =
+      run_cli("train " + fx.job.string() + " --out " + (fx.dir.path / "d").string() + " --reps 2",
+              fx.dir.path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto [done, total] = final_progress(r.err);
+  EXPECT_EQ(done, total) << r.err;
+  // Every epoch of every run adds its detection, the same amount.
+  EXPECT_GT(total, trained) << r.err;
+  EXPECT_EQ((total - trained) % 4, 0) << r.err;
 }
 
 // `efference bench detect ... --format json`: its stdout (run_cli discards stdout).
