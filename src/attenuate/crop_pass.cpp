@@ -85,6 +85,10 @@ void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
   for (std::size_t k = 0; k < px.size(); ++k) crop_begin_[k + 1] = crop_begin_[k] + px[k].size();
   crop_px_.reserve(crop_begin_.back());
   for (const auto& v : px) crop_px_.insert(crop_px_.end(), v.begin(), v.end());
+  for (std::int64_t i = 0; i < n; ++i)
+    if (crop_begin_[static_cast<std::size_t>(i + 1) * nb] >
+        crop_begin_[static_cast<std::size_t>(i) * nb])
+      reach_.push_back(i);
 }
 
 EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::SampleSet& test) const {
@@ -101,23 +105,27 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
   const SparseMask mask(w, h, threshold_);
   PredictChunks chunks(model, test, conditions_);
   std::vector<const float*> pred(nc, nullptr);
-  for (std::int64_t f = 0; f < n; f += kPredictChunk) {
-    const auto k = std::min<std::int64_t>(kPredictChunk, n - f);
+  // Only the images where some crop differs from the background: elsewhere no mask changes
+  // a crop's pixel, and every board keeps its raw answer.
+  for (std::size_t f = 0; f < reach_.size(); f += kPredictChunk) {
+    const std::size_t k = std::min<std::size_t>(kPredictChunk, reach_.size() - f);
+    const std::span<const std::int64_t> chunk(reach_.data() + f, k);
     for (std::size_t c = 0; c < nc; ++c)
-      if (conditions_[c].attenuated) pred[c] = chunks.predict(f, c).data();
+      if (conditions_[c].attenuated) pred[c] = chunks.predict(chunk, c).data();
 #pragma omp parallel
     {
       markers::MarkerDetector det;
       FrameScratch s;
       s.seen.resize(nb);
 #pragma omp for schedule(dynamic, 4)
-      for (std::int64_t i = f; i < f + k; ++i) {
+      for (std::size_t j = 0; j < k; ++j) {
+        const std::int64_t i = chunk[j];
         const auto u = static_cast<std::size_t>(i);
         const std::uint8_t* frame = images_.frame(i);
         for (auto& v : s.seen) v.clear();
         for (std::size_t c = 0; c < nc; ++c) {
           if (!conditions_[c].attenuated) continue;
-          const float* p = pred[c] + (i - f) * train::kPixels;
+          const float* p = pred[c] + j * train::kPixels;
           if (*std::max_element(p, p + train::kPixels) <= threshold_) continue;
           edited[c * static_cast<std::size_t>(n) + u] = 1;
           ExactMask vision_mask(frame, background, w, h, p, threshold_, s.exact);

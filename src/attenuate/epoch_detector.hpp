@@ -12,8 +12,9 @@
 //               images alike, and detects a crop again only where attenuation changes one
 //               of its pixels (the frame differs from the background under the mask);
 //               every other board keeps its raw answer, and a crop changed the same way
-//               under two conditions of a frame is detected once. These shortcuts are
-//               exact: a crop's answer depends only on its pixels. The crop definition
+//               under two conditions of a frame is detected once; a frame whose crops all
+//               equal the background's is not even predicted. These shortcuts are exact:
+//               a crop's answer depends only on its pixels. The crop definition
 //               itself is checked against whole-image detection on the raw images in the
 //               constructor; if a marker seen in a raw frame is missing from the background,
 //               or fewer than kMinCropAgreement of the raw images get their whole-image
@@ -47,8 +48,10 @@ enum class DetectionPath { WholeImage, BoardCrops };
 
 struct EpochDetection {
   std::vector<double> mean_markers;      // per condition: markers per image, test-set mean
-  std::vector<std::int64_t> edited;      // per condition: images with a non-empty mask (0 for raw)
   std::vector<std::vector<int>> counts;  // per condition, per image: markers
+  // Per condition: images with a non-empty mask (0 for raw), of the predicted ones
+  // (EpochDetector::predicted_images()).
+  std::vector<std::int64_t> edited;
   // The work done, over all conditions. WholeImage: detector_calls are attenuated images and
   // changed the ones differing from their raw frame. BoardCrops: changed are (image,
   // condition, board) crops with a changed pixel, detector_calls the crops detected (the
@@ -79,6 +82,12 @@ class EpochDetector {
   const std::vector<BoardCrop>& boards() const { return boards_; }
   // Raw images whose crop count equals the whole-image count (BoardCrops asked for).
   std::int64_t raw_crop_agreement() const { return raw_agree_; }
+  // The images a BoardCrops measure predicts: those where some crop differs from the
+  // background (the others keep their raw counts under any mask). WholeImage: all.
+  std::int64_t predicted_images() const {
+    return path_ == DetectionPath::BoardCrops ? static_cast<std::int64_t>(reach_.size())
+                                              : images_.count;
+  }
 
  private:
   void prepare_crops(const std::vector<std::uint32_t>& raw_ids);
@@ -99,6 +108,7 @@ class EpochDetector {
   std::vector<std::uint8_t> raw_found_;
   std::vector<std::uint32_t> crop_px_;
   std::vector<std::size_t> crop_begin_;
+  std::vector<std::int64_t> reach_;  // images with such pixels in some crop, ascending
 };
 
 }  // namespace efference::attenuate

@@ -4,6 +4,7 @@
 // under every condition at once.
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "attenuate/conditions.hpp"
@@ -27,15 +28,24 @@ class PredictChunks {
   // Samples [first, first + kPredictChunk) (fewer at the end) under conditions[c]: (k, 32, 32).
   const std::vector<float>& predict(std::int64_t first, std::size_t c) {
     const int k = static_cast<int>(std::min<std::int64_t>(kPredictChunk, test_.count - first));
-    std::vector<float>& p = pred_[c];
-    p.resize(static_cast<std::size_t>(k) * train::kPixels);
-    const Condition& cond = conditions_[c];
-    model_.predict(buf_.range(test_, first, k), p.data(), nullptr,
-                   cond.weights ? &*cond.weights : nullptr);
-    return p;
+    return run(buf_.range(test_, first, k), c);
+  }
+  // Samples idx (at most kPredictChunk) under conditions[c]. A sample's prediction does not
+  // depend on the others in its batch (board_crops_test checks it), so these are bit for
+  // bit the predictions of the chunks above.
+  const std::vector<float>& predict(std::span<const std::int64_t> idx, std::size_t c) {
+    return run(buf_.gather(test_, idx), c);
   }
 
  private:
+  const std::vector<float>& run(const nn::Batch& batch, std::size_t c) {
+    std::vector<float>& p = pred_[c];
+    p.resize(static_cast<std::size_t>(batch.size) * train::kPixels);
+    const Condition& cond = conditions_[c];
+    model_.predict(batch, p.data(), nullptr, cond.weights ? &*cond.weights : nullptr);
+    return p;
+  }
+
   nn::Model& model_;
   const train::SampleSet& test_;
   const std::vector<Condition>& conditions_;

@@ -190,7 +190,8 @@ int run(const Args& args) {
         "\"whole\":{\"setup_seconds\":%.3f,\"seconds\":%.4f,\"images_per_s\":%.1f,"
         "\"detector_calls\":%lld,\"mean_markers\":[%s]},"
         "\"fast\":{\"path\":\"%s\",\"fallback\":\"%s\",\"boards\":%zu,"
-        "\"raw_crop_agreement\":%.6f,\"setup_seconds\":%.3f,\"seconds\":%.4f,"
+        "\"raw_crop_agreement\":%.6f,\"predicted_images\":%lld,\"setup_seconds\":%.3f,\"seconds\":%"
+        ".4f,"
         "\"images_per_s\":%.1f,\"changed_crops\":%lld,\"detector_calls\":%lld,"
         "\"exact_masks\":%lld,\"mean_markers\":[%s]},"
         "\"speedup\":%.3f,\"agreement\":%.6f,\"agreement_attenuated\":%.6f}\n",
@@ -200,8 +201,9 @@ int run(const Args& args) {
         static_cast<double>(att) / whole_s, static_cast<long long>(w.detector_calls),
         means_w.c_str(), fell_back ? "whole-image" : "board-crops", crops.fallback_reason().c_str(),
         crops.boards().size(),
-        static_cast<double>(crops.raw_crop_agreement()) / static_cast<double>(n), crops_setup_s,
-        fast_s, static_cast<double>(att) / fast_s, static_cast<long long>(f.changed),
+        static_cast<double>(crops.raw_crop_agreement()) / static_cast<double>(n),
+        static_cast<long long>(crops.predicted_images()), crops_setup_s, fast_s,
+        static_cast<double>(att) / fast_s, static_cast<long long>(f.changed),
         static_cast<long long>(f.detector_calls), static_cast<long long>(f.exact_masks),
         means_f.c_str(), speedup, agreement, agreement_att);
   } else {
@@ -218,10 +220,11 @@ int run(const Args& args) {
                 static_cast<double>(att) / whole_s, static_cast<long long>(w.detector_calls));
     if (fell_back) std::printf("  fast      whole images: %s\n", crops.fallback_reason().c_str());
     std::printf(
-        "  fast      %.3f s (%.1f images/s; %zu boards, %lld changed crops, %lld "
-        "detected)\n",
+        "  fast      %.3f s (%.1f images/s; %zu boards, %lld images predicted, %lld changed "
+        "crops, %lld detected)\n",
         fast_s, static_cast<double>(att) / fast_s, crops.boards().size(),
-        static_cast<long long>(f.changed), static_cast<long long>(f.detector_calls));
+        static_cast<long long>(crops.predicted_images()), static_cast<long long>(f.changed),
+        static_cast<long long>(f.detector_calls));
     std::printf("  speedup   %.2fx; per-image counts agree on %.4f%% (attenuated %.4f%%)\n",
                 speedup, 100 * agreement, 100 * agreement_att);
   }

@@ -1,5 +1,6 @@
 // The board-crop path on a small generated DS1: every board is located on the threshold
-// tile grid; the sparse mask is vision::attenuate's bit for bit; the path's counts are those
+// tile grid; the sparse mask is vision::attenuate's bit for bit; a sample's prediction does
+// not depend on its batch; the path's counts are those
 // of detecting every board's crop of every attenuated image (its skips and reuse change
 // nothing) and the whole image's; a marker missing from the background sends the detector
 // back to whole images.
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "attenuate/epoch_detector.hpp"
 #include "attenuate/small_ds1.hpp"
@@ -85,6 +87,26 @@ TEST(SparseMask, BitsAreVisionsMask) {
     EXPECT_EQ(bits[0] >> some.size(), 0u);
   }
   EXPECT_GT(exact_used, 0);  // the thresholds on resized values needed vision's own bits
+}
+
+// The crop path predicts only some images, in batches of its own: it relies on a sample's
+// prediction not depending on the other samples of its batch.
+TEST(BoardCrops, APredictionIsTheSameInAnyBatch) {
+  const train::SampleSet test = scaled_test();
+  nn::Model model(nn::ModelOptions::as_coded(), 4);
+  const int n = static_cast<int>(test.count);
+  std::vector<float> all(static_cast<std::size_t>(n) * 1024), some(all.size());
+  train::BatchBuffer buf(n);
+  const std::array<float, 3> ws = weight_sets()[3];
+  for (const std::array<float, 3>* w : {static_cast<const std::array<float, 3>*>(nullptr), &ws}) {
+    model.predict(buf.range(test, 0, n), all.data(), nullptr, w);
+    const std::vector<std::int64_t> idx = {n - 1, 3, 4, 11, 0};
+    model.predict(buf.gather(test, idx), some.data(), nullptr, w);
+    for (std::size_t j = 0; j < idx.size(); ++j)
+      EXPECT_EQ(
+          std::memcmp(some.data() + j * 1024, all.data() + idx[j] * 1024, 1024 * sizeof(float)), 0)
+          << "sample " << idx[j];
+  }
 }
 
 // The crop path's counts, against detecting every board's crop of every attenuated image

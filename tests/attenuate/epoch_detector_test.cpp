@@ -106,12 +106,13 @@ TEST_P(BothPaths, ExtremeThresholdsGiveRawAndBackgroundCounts) {
   }
   EXPECT_EQ(none.detector_calls, 0);
   // Everything above -1 (ReLU outputs are >= 0): every image becomes the background.
-  const EpochDetection all =
-      EpochDetector(d, paper_conditions(), -1.f, GetParam()).measure(model, test);
+  const EpochDetector low(d, paper_conditions(), -1.f, GetParam());
+  const EpochDetection all = low.measure(model, test);
   for (std::size_t c = 1; c < 8; ++c) {
     EXPECT_DOUBLE_EQ(all.mean_markers[c], background);
-    EXPECT_EQ(all.edited[c], d.count);
+    EXPECT_EQ(all.edited[c], low.predicted_images());
   }
+  EXPECT_GT(low.predicted_images(), 0);
   EXPECT_GT(all.changed, 0);
 }
 
