@@ -58,10 +58,11 @@ LiveModel load_checkpoint(const std::filesystem::path& path) {
   throw InputError(path.string() + ": holds neither the paper's nor the as-coded model layout");
 }
 
-// Trains on DATA's train part until the output is alive on `alive` of the test pixels (the
-// end of the first epoch where it is), at most `max_epochs` epochs.
+// Trains on DATA's train part until the output is above zero on a share of the test pixels
+// in [lo, hi] (the end of the first epoch where it is), at most `max_epochs` epochs.
 LiveModel train_live(const std::filesystem::path& data, const train::TrainData& sets,
-                     const std::string& variant, std::uint64_t seed, int max_epochs, double alive) {
+                     const std::string& variant, std::uint64_t seed, int max_epochs, double lo,
+                     double hi) {
   LiveModel m{nn::Model(preset(variant), 1), "trained on " + data.string(), variant};
   train::RunSpec spec;
   spec.model = preset(variant);
@@ -74,7 +75,7 @@ LiveModel train_live(const std::filesystem::path& data, const train::TrainData& 
       std::copy(p.begin(), p.end(), m.model.params().begin());
       m.epochs = e.epoch + 1;
       m.main_active = e.metrics.main_active;
-      if (m.main_active >= alive) throw Alive{};
+      if (m.main_active >= lo && m.main_active <= hi) throw Alive{};
     });
   } catch (const Alive&) {
   }
@@ -96,8 +97,10 @@ int run(const Args& args) {
   p.option("train-seed", "S", "run seed of the model trained without --model", "3");
   p.option("train-epochs", "E", "at most this many epochs of training", "40");
   // A revived output starts on a few percent of the pixels, with masks that seldom reach a
-  // board; learned DS1 runs predict flow on 10-35% of them.
-  p.option("alive", "SHARE", "training stops once this share of test pixels is above zero", "0.2");
+  // board, and may overshoot to all of them, masking whole frames; learned DS1 runs predict
+  // flow on 10-35% of them.
+  p.option("alive", "LO:HI", "training stops once the share of test pixels above zero is in LO..HI",
+           "0.1:0.5");
   p.option("threads", "T", "OpenMP threads (0 = all cores)", "1");
   p.option("format", "FMT", "text or json", "text");
   if (!p.parse(args)) return 0;
@@ -108,6 +111,10 @@ int run(const Args& args) {
   if (variant != "paper" && variant != "as-coded")
     throw UsageError("--variant: expected paper or as-coded, got '" + variant + "'");
   const train::Scaling scaling = train::parse_scaling(p.get("scaling"));
+  double lo = 0, hi = 0;
+  char rest = 0;
+  if (std::sscanf(p.get("alive").c_str(), "%lf:%lf%c", &lo, &hi, &rest) != 2 || !(lo <= hi))
+    throw UsageError("--alive: expected LO:HI with LO <= HI, got '" + p.get("alive") + "'");
   const std::filesystem::path data = p.get("DATA.h5");
 
   const auto t_train = clock::now();
@@ -120,10 +127,15 @@ int run(const Args& args) {
     live.main_active = main_active(live.model, test);
   } else {
     const train::TrainData sets = train::TrainData::load({{data}}, data, scaling);
-    live = train_live(
-        data, sets, variant, static_cast<std::uint64_t>(p.get_int("train-seed", 0, 1LL << 62)),
-        static_cast<int>(p.get_int("train-epochs", 1, 100000)), p.get_double("alive"));
+    live = train_live(data, sets, variant,
+                      static_cast<std::uint64_t>(p.get_int("train-seed", 0, 1LL << 62)),
+                      static_cast<int>(p.get_int("train-epochs", 1, 100000)), lo, hi);
     test = sets.test();
+    if (live.main_active < lo || live.main_active > hi)
+      std::fprintf(stderr,
+                   "warning: after %d epochs the output is above zero on %.1f%% of the test "
+                   "pixels, outside --alive %s\n",
+                   live.epochs, 100 * live.main_active, p.get("alive").c_str());
   }
   const double train_s = since(t_train);
 

@@ -148,7 +148,7 @@ TEST(TrainDetect, BenchDetectAgreesWithWholeImages) {
   EXPECT_NE(given.find("\"agreement\":1.000000,"), std::string::npos) << given;
   // Its own model: one epoch, as-coded, whatever its output.
   const std::string own =
-      bench_json(fx.data.string() + " --train-epochs 1 --alive 0 --threads 2", fx.dir.path);
+      bench_json(fx.data.string() + " --train-epochs 1 --alive 0:1 --threads 2", fx.dir.path);
   EXPECT_NE(own.find("\"variant\":\"as-coded\",\"scaling\":\"limits\",\"epochs\":1,"),
             std::string::npos)
       << own;
