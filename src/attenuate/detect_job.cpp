@@ -1,5 +1,6 @@
 #include "attenuate/detect_job.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -53,7 +54,23 @@ std::string JobDetection::describe() const {
                 detector_.conditions().size(), static_cast<long long>(images_.count), test_.c_str(),
                 images_.width, images_.height,
                 static_cast<double>(raw) / static_cast<double>(images_.count));
-  return b;
+  std::string s = b;
+  if (detector_.path() == DetectionPath::BoardCrops)
+    s += "; counted in " + std::to_string(detector_.boards().size()) +
+         " board crops (the whole-image count on " +
+         std::to_string(detector_.raw_crop_agreement()) + " raw images)";
+  else
+    s += "; detected on whole images (board crops not used: " + detector_.fallback_reason() + ")";
+  return s;
+}
+
+std::uint64_t JobDetection::progress_units(const nn::ModelOptions& model) const {
+  const nn::Model m(model, 0);
+  std::size_t attenuated = 0;
+  for (const Condition& c : detector_.conditions()) attenuated += c.attenuated;
+  const double predicted = static_cast<double>(images_.count) * static_cast<double>(attenuated);
+  return static_cast<std::uint64_t>(
+      std::ceil(predicted * m.predict_flops_per_sample() / m.train_flops_per_sample()));
 }
 
 std::unique_ptr<JobDetection> make_job_detection(const DetectJob& job,

@@ -42,7 +42,9 @@ std::vector<Detection> MarkerDetector::detect_unfiltered(const std::uint8_t* gra
     apriltag_detection_t* d = nullptr;
     zarray_get(dets, i, &d);
     if (d->decision_margin < kMinDecisionMargin) continue;
-    all.push_back(Detection{d->id, d->decision_margin, d->hamming, {d->c[0], d->c[1]}});
+    Detection det{d->id, d->decision_margin, d->hamming, {d->c[0], d->c[1]}, {}};
+    for (int k = 0; k < 4; ++k) det.corners[k][0] = d->p[k][0], det.corners[k][1] = d->p[k][1];
+    all.push_back(det);
   }
   apriltag_detections_destroy(dets);
   return all;

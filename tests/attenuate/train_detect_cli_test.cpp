@@ -1,13 +1,16 @@
 // `efference train` with a [detect] table, run as a user would (EFFERENCE_BINARY): markers
 // rows for every condition, run and epoch; the same metrics for 1 and 2 threads and after a
-// resume of finished runs; bad conditions named with file and line.
+// resume of finished runs; the progress line counting detection; `bench detect` with a
+// run's checkpoint and with its own training; bad conditions named with file and line.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "common/run_cli.hpp"
 #include "common/scratch.hpp"
@@ -86,6 +89,71 @@ TEST(TrainDetect, MarkersRowsForEveryConditionRunAndEpoch) {
                 .code,
             0);
   EXPECT_EQ(slurp(one / "metrics.csv"), csv);
+}
+
+// The last progress line's "done/total": the total a job counts, and whether it got there.
+std::pair<long, long> final_progress(const std::string& err) {
+  const std::string key = "train exp 1: ";
+  const std::size_t at = err.rfind(key);
+  if (at == std::string::npos) return {-1, -1};
+  long done = -1, total = -1;
+  std::sscanf(err.c_str() + at + key.size(), "%ld/%ld", &done, &total);
+  return {done, total};
+}
+
+TEST(TrainDetect, ProgressCountsDetection) {
+  const Fixture& fx = fixture();
+  // 380 training samples (the last 20 are the test part), 2 epochs, 2 runs.
+  constexpr long trained = 380 * 2 * 2;
+  const fs::path plain_job = fx.dir.path / "plain.toml";
+  const std::string text = slurp(fx.job);
+  std::ofstream(plain_job) << text.substr(0, text.find("[detect]"));
+  const Result plain = run_cli(
+      "train " + plain_job.string() + " --out " + (fx.dir.path / "p").string() + " --reps 2",
+      fx.dir.path);
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(final_progress(plain.err), std::make_pair(trained, trained)) << plain.err;
+  const Result r =
+      run_cli("train " + fx.job.string() + " --out " + (fx.dir.path / "d").string() + " --reps 2",
+              fx.dir.path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto [done, total] = final_progress(r.err);
+  EXPECT_EQ(done, total) << r.err;
+  // Every epoch of every run adds its detection, the same amount.
+  EXPECT_GT(total, trained) << r.err;
+  EXPECT_EQ((total - trained) % 4, 0) << r.err;
+}
+
+// `efference bench detect ... --format json`: its stdout (run_cli discards stdout).
+std::string bench_json(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "bench.json", err = dir / "bench.err";
+  const std::string cmd = std::string(EFFERENCE_BINARY) + " bench detect " + args +
+                          " --format json > " + out.string() + " 2> " + err.string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(err);
+  return slurp(out);
+}
+
+TEST(TrainDetect, BenchDetectAgreesWithWholeImages) {
+  const Fixture& fx = fixture();
+  const fs::path out = fx.dir.path / "bench-run";
+  ASSERT_EQ(
+      run_cli("train " + fx.job.string() + " --out " + out.string() + " --quiet", fx.dir.path).code,
+      0);
+  const std::string ckpt = (out / "exp1" / "run00" / "checkpoint.bin").string();
+  const std::string given = bench_json(fx.data.string() + " --model " + ckpt, fx.dir.path);
+  EXPECT_NE(given.find("\"images\":20,"), std::string::npos) << given;
+  EXPECT_NE(given.find("\"source\":\"" + ckpt + "\",\"variant\":\"paper\""), std::string::npos)
+      << given;
+  EXPECT_NE(given.find("\"path\":\"board-crops\""), std::string::npos) << given;
+  EXPECT_NE(given.find("\"agreement\":1.000000,"), std::string::npos) << given;
+  // Its own model: one epoch, as-coded, whatever its output.
+  const std::string own =
+      bench_json(fx.data.string() + " --train-epochs 1 --alive 0:1 --threads 2", fx.dir.path);
+  EXPECT_NE(own.find("\"variant\":\"as-coded\",\"scaling\":\"limits\",\"epochs\":1,"),
+            std::string::npos)
+      << own;
+  EXPECT_NE(own.find("\"agreement\":1.000000,"), std::string::npos) << own;
+  EXPECT_NE(own.find("\"speedup\":"), std::string::npos) << own;
 }
 
 TEST(TrainDetect, SlicesMergeToTheBytesOfOneCall) {
