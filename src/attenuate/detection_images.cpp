@@ -8,9 +8,6 @@ namespace efference::attenuate {
 
 DetectionImages load_detection_images(const std::filesystem::path& dataset) {
   const data::DatasetInfo info = data::read_info(dataset);
-  if (info.schema_version != data::kSchemaVersion)
-    throw InputError(dataset.string() + ": schema version " + std::to_string(info.schema_version) +
-                     ", this build reads " + std::to_string(data::kSchemaVersion));
   const auto [begin, end] =
       train::part_range(info.samples, info.episode_samples, train::Part::Test);
   const data::Samples s = data::read_samples(dataset, begin, end - begin, true);

@@ -48,9 +48,6 @@ std::pair<std::int64_t, std::int64_t> part_range(std::int64_t samples, std::int6
 
 SampleSet load_part(const std::filesystem::path& path, Part part) {
   const data::DatasetInfo info = data::read_info(path);
-  if (info.schema_version != data::kSchemaVersion)
-    throw InputError(path.string() + ": schema version " + std::to_string(info.schema_version) +
-                     ", this build reads " + std::to_string(data::kSchemaVersion));
   static_assert(data::kImage == nn::kImage && data::kJoints == nn::kJoints);
   const auto [begin, end] = part_range(info.samples, info.episode_samples, part);
 
