@@ -1,6 +1,8 @@
 // Streaming HDF5 writer. Rows are staged per field and written a whole chunk at a time, so
 // no compressed chunk is ever read back and rewritten, and the bytes on disk depend only on
 // the sample values (not on block sizes or thread counts). Object timestamps are off.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
 
@@ -91,6 +93,15 @@ struct DatasetWriter::Impl {
                           H5P_DEFAULT, bytes),
                  Kind::Io, name, obj, "write failed (disk full?)");
     c.rows_on_disk += rows;
+  }
+
+  // Closing an HDF5 file flushes its metadata. After a write failed on a full disk that
+  // flush fails too, HDF5 keeps the file half-open, and its cleanup at exit then crashes on
+  // it (SIGSEGV in H5F__close_cb). The temporary is discarded anyway: emptying it first gives
+  // the flush room, so every handle closes.
+  void abandon() {
+    for (Column& c : columns) c.pending.clear();
+    if (::truncate(atomic.temp_path().c_str(), 0) != 0) return;  // gone: nothing to free
   }
 
   // Writes every whole chunk staged in c (all of it if `all`).
@@ -201,10 +212,10 @@ DatasetWriter::DatasetWriter(const std::filesystem::path& path, const DatasetInf
 
 DatasetWriter::~DatasetWriter() {
   // Without close(): handles close, then AtomicFile removes the temporary.
-  if (impl_) {
-    impl_->columns.clear();
-    impl_->file.reset();
-  }
+  if (!impl_) return;
+  if (!impl_->closed) impl_->abandon();
+  impl_->columns.clear();
+  impl_->file.reset();
 }
 
 void DatasetWriter::append(const Samples& block) {
@@ -235,8 +246,11 @@ void DatasetWriter::close() {
   if (m.closed) return;
   for (Impl::Column& c : m.columns) m.flush(c, true);
   write_attr(m.file.get(), m.name, "samples", H5T_STD_I64LE, &m.appended);
+  // Flush while every dataset is still open: a dataset's close writes its cached chunks, and
+  // one that fails there (disk full) is left half-closed, out of reach of abandon().
+  h5::check_rc(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), Kind::Io, m.name, "file",
+               "flush failed (disk full?)");
   m.columns.clear();
-  h5::check_rc(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), Kind::Io, m.name, "file", "flush failed");
   h5::check_rc(m.file.close(), Kind::Io, m.name, "file", "close failed");
   m.atomic.commit();
   m.closed = true;

@@ -4,6 +4,16 @@
 
 namespace efference::data::h5 {
 
+namespace {
+// HDF5 1.10 cannot close a file whose flush failed (disk full): the file stays half-open
+// ("slist already enabled?" on every later close), and the library's own cleanup at exit
+// then crashes on it (SIGSEGV in H5F__close_cb), turning exit 74 into 139. Every file this
+// program writes is closed, and its close checked, before it is renamed into place, so that
+// cleanup has nothing to save: it is switched off. It must be before the library's first
+// call, hence at static initialisation.
+[[maybe_unused]] const bool kNoAtexit = H5dont_atexit() >= 0;
+}  // namespace
+
 void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 hid_t check(hid_t id, Kind kind, const std::string& file, const std::string& object,
