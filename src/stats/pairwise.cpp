@@ -2,11 +2,13 @@
 // adjusted p, simultaneous intervals from the Studentized maximum modulus distribution).
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 
 #include <boost/math/distributions/students_t.hpp>
 
 #include "core/error.hpp"
+#include "stats/scale.hpp"
 #include "stats/stats.hpp"
 
 namespace efference::stats {
@@ -62,10 +64,12 @@ std::vector<GroupSummary> summarize_all(const std::vector<Sample>& groups, doubl
 
 YuenResult yuen(const Sample& a, const Sample& b, double tr, double alpha) {
   check_alpha(alpha);
+  const std::vector<Sample> input{a, b};
+  const int k = detail::rescale_exponent(input);
   YuenResult r;
   r.tr = tr;
   r.alpha = alpha;
-  r.groups = summarize_all({a, b}, tr);
+  r.groups = summarize_all(detail::rescaled(input, k), tr);
   const PairStat s = pair_stat(r.groups[0], r.groups[1]);
   r.Tn = s.t;
   r.df = s.df;
@@ -75,6 +79,8 @@ YuenResult yuen(const Sample& a, const Sample& b, double tr, double alpha) {
   const double crit = t_crit(s.df, alpha);
   r.ci_lower = s.diff - crit * s.se;
   r.ci_upper = s.diff + crit * s.se;
+  for (double* v : {&r.diff, &r.se, &r.ci_lower, &r.ci_upper}) *v = std::ldexp(*v, -k);
+  for (GroupSummary& g : r.groups) detail::unscale(g, k);
   return r;
 }
 
@@ -82,9 +88,15 @@ LinconResult lincon(const std::vector<Sample>& groups, const LinconOptions& opt)
   check_alpha(opt.alpha);
   const std::size_t J = groups.size();
   if (J < 2) throw InputError("lincon needs at least 2 groups, got " + std::to_string(J));
+  if (J > kLinconMaxGroups)
+    throw InputError("lincon compares at most " + std::to_string(kLinconMaxGroups) +
+                     " groups (every one of the J(J-1)/2 pairs needs its own critical value), "
+                     "got " +
+                     std::to_string(J));
   LinconResult r;
   r.options = opt;
-  r.groups = summarize_all(groups, opt.tr);
+  const int scale = detail::rescale_exponent(groups);
+  r.groups = summarize_all(detail::rescaled(groups, scale), opt.tr);
   const int C = static_cast<int>(J * (J - 1) / 2);
   const bool table = opt.crit == CritMethod::wrs2 && smmcrit_wrs2_covers(C, opt.alpha);
   if (table)
@@ -94,6 +106,14 @@ LinconResult lincon(const std::vector<Sample>& groups, const LinconOptions& opt)
   else
     r.crit_source = "Studentized maximum modulus quantile, numeric (C=" + std::to_string(C) +
                     ", alpha=" + fmt(opt.alpha) + ")";
+  // The critical value depends on a pair only through its df: one quantile per distinct df.
+  std::map<double, double> crit_of_df;
+  const auto crit = [&](double df) {
+    const auto [it, fresh] = crit_of_df.try_emplace(df, 0.0);
+    if (fresh)
+      it->second = table ? smmcrit_wrs2(df, C, opt.alpha) : smm_quantile(1.0 - opt.alpha, C, df);
+    return it->second;
+  };
   std::vector<double> p;
   for (std::size_t j = 0; j < J; ++j)
     for (std::size_t k = j + 1; k < J; ++k) {
@@ -114,15 +134,17 @@ LinconResult lincon(const std::vector<Sample>& groups, const LinconOptions& opt)
       c.se = s.se;
       c.t = s.t;
       c.df = s.df;
-      c.crit = table ? smmcrit_wrs2(s.df, C, opt.alpha) : smm_quantile(1.0 - opt.alpha, C, s.df);
+      c.crit = crit(s.df);
       c.ci_lower = s.diff - c.crit * s.se;
       c.ci_upper = s.diff + c.crit * s.se;
+      for (double* v : {&c.psihat, &c.se, &c.ci_lower, &c.ci_upper}) *v = std::ldexp(*v, -scale);
       c.p_value = s.p;
       p.push_back(s.p);
       r.comparisons.push_back(std::move(c));
     }
   const std::vector<double> adj = p_adjust(p, opt.adjust);
   for (std::size_t i = 0; i < adj.size(); ++i) r.comparisons[i].p_adjusted = adj[i];
+  for (GroupSummary& g : r.groups) detail::unscale(g, scale);
   return r;
 }
 

@@ -86,8 +86,12 @@ struct LinconResult {
   std::string crit_source;  // how crit was obtained, for the record
   LinconOptions options;
 };
-// Throws InputError if a pair has df < 2 (naming the groups) or both groups of a pair have
-// Winsorized variance 0 (df undefined).
+// Every pair of distinct df needs its own numeric SMM quantile (about 1 ms each, 100 groups
+// in about 5 s on one core); beyond this many groups lincon refuses rather than run for
+// minutes.
+inline constexpr std::size_t kLinconMaxGroups = 150;
+// Throws InputError if a pair has df < 2 (naming the groups), both groups of a pair have
+// Winsorized variance 0 (df undefined), or there are more than kLinconMaxGroups groups.
 LinconResult lincon(const std::vector<Sample>& groups, const LinconOptions& opt = {});
 
 // WRS2 yuen: two-sample trimmed t test (Welch's t test when tr = 0).

@@ -6,13 +6,16 @@
 #include <boost/math/distributions/fisher_f.hpp>
 
 #include "core/error.hpp"
+#include "stats/scale.hpp"
 #include "stats/stats.hpp"
 
 namespace efference::stats {
 
-T1wayResult t1way(const std::vector<Sample>& groups, double tr) {
-  const std::size_t J = groups.size();
+T1wayResult t1way(const std::vector<Sample>& input, double tr) {
+  const std::size_t J = input.size();
   if (J < 2) throw InputError("t1way needs at least 2 groups, got " + std::to_string(J));
+  const int k = detail::rescale_exponent(input);
+  const std::vector<Sample> groups = detail::rescaled(input, k);
   T1wayResult r;
   r.tr = tr;
   for (const Sample& s : groups) r.groups.push_back(summarize(s, tr));
@@ -44,8 +47,10 @@ T1wayResult t1way(const std::vector<Sample>& groups, double tr) {
   }
   const double Jd = static_cast<double>(J);
   const double S = static_cast<double>(ss);
-  r.u = u;
-  r.xtilde = xtil;
+  // w scales as 1 / x^2, the weighted mean as x; A, B, F and the df do not change.
+  r.u = std::ldexp(u, 2 * k);
+  r.xtilde = std::ldexp(xtil, -k);
+  for (GroupSummary& g : r.groups) detail::unscale(g, k);
   r.A = static_cast<double>(sa) / (Jd - 1.0);
   r.B = 2.0 * (Jd - 2.0) * S / (Jd * Jd - 1.0);
   r.F = r.A / (r.B + 1.0);
