@@ -6,8 +6,11 @@
 #include "config/config.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "core/stop.hpp"
 #include "core/version.hpp"
 #include "train/job.hpp"
+#include "train/preflight.hpp"
 
 namespace efference::cli {
 namespace {
@@ -48,18 +51,28 @@ int run_train(const Args& args) {
   const attenuate::DetectJob detect = attenuate::read_detect_job(cfg);
   cfg.finish();
 
-  std::filesystem::create_directories(opt.out);
-  write_file_atomic(opt.out / "train_config.toml", "# efference " + efference_version() +
-                                                       "\n# config hash " + job.config_hash + "\n" +
-                                                       cfg.canonical());
+  install_stop_handler();
+  // Array tasks share the directory, each owning its runs; anything else owns it whole.
+  const bool slice = p.has("runs") && !p.flag_set("merge");
+  OutputLock lock(opt.out, slice ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive,
+                  "efference train " + p.get("JOB.toml"));
+  if (slice) lock.lock_runs(train::slice_runs(opt));
+  const auto record_config = [&] {
+    write_file_atomic(opt.out / "train_config.toml", "# efference " + efference_version() +
+                                                         "\n# config hash " + job.config_hash +
+                                                         "\n" + cfg.canonical());
+  };
   if (p.flag_set("merge")) {
     const auto rows = train::collect_metrics(job, opt.out, opt.reps);
+    record_config();
     train::write_metrics_csv(opt.out / train::kMetricsFile, rows);
     if (!opt.quiet)
       std::fprintf(stderr, "merged %d runs into %s\n", opt.reps,
                    (opt.out / train::kMetricsFile).c_str());
     return 0;
   }
+  train::preflight(job, opt);
+  record_config();
   const auto detection = attenuate::make_job_detection(detect, job.test);
   if (detection && !opt.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
   const auto results = train::run_job(

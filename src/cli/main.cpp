@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "cli/command.hpp"
@@ -78,6 +79,13 @@ int main(int argc, char** argv) {
   } catch (const efference::Error& e) {
     std::fprintf(stderr, "efference %s: error: %s\n", cmd->name.c_str(), e.what());
     return e.exit_code();
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The file system refused, wherever it was asked: an I/O error naming the path.
+    std::string paths = e.path1().string();
+    if (!e.path2().empty()) paths += ", " + e.path2().string();
+    std::fprintf(stderr, "efference %s: error: %s: %s\n", cmd->name.c_str(), paths.c_str(),
+                 e.code().message().c_str());
+    return 74;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "efference %s: internal error: %s\n", cmd->name.c_str(), e.what());
     return 70;

@@ -1,9 +1,11 @@
 #include "core/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -12,6 +14,31 @@
 
 namespace efference {
 namespace fs = std::filesystem;
+
+namespace {
+
+// A killed writer leaves TARGET.tmp.PID. Once that process is gone the file is garbage of a
+// run that cannot finish it; writing the same target again is the moment to remove it.
+void remove_stale_temporaries(const fs::path& target) {
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    std::error_code rm;
+    if (fs::remove(it->path(), rm))
+      std::fprintf(stderr, "note: removed %s, left by process %d, which is gone\n",
+                   it->path().c_str(), static_cast<int>(pid));
+  }
+}
+
+}  // namespace
 
 AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
   fs::path dir = target_.parent_path();
@@ -23,6 +50,7 @@ AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
   if (::access(dir.c_str(), W_OK) != 0)
     throw IoError("cannot write " + target_.string() + ": directory " + dir.string() +
                   " is not writable");
+  remove_stale_temporaries(target_);
   temp_ = target_;
   temp_ += ".tmp." + std::to_string(::getpid());
 }

@@ -41,4 +41,12 @@ class IoError : public Error {
   int exit_code() const override { return 74; }  // EX_IOERR
 };
 
+// SIGTERM (a cluster pre-empting the task) stopped the job between steps; the outputs are
+// those of the last complete epoch, and --resume continues from there.
+class Interrupted : public Error {
+ public:
+  using Error::Error;
+  int exit_code() const override { return 75; }  // EX_TEMPFAIL: try again
+};
+
 }  // namespace efference

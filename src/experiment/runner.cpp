@@ -1,14 +1,18 @@
 #include "experiment/runner.hpp"
 
 #include <cstdio>
+#include <optional>
 #include <tuple>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "core/stop.hpp"
 #include "core/version.hpp"
 #include "data/dataset.hpp"
 #include "generate/pipeline.hpp"
 #include "report/report.hpp"
+#include "train/preflight.hpp"
 
 namespace efference::experiment {
 
@@ -39,7 +43,7 @@ bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
                    d.file.c_str(), info.efference_version.c_str(), efference_version().c_str());
     return false;
   }
-  std::filesystem::create_directories(d.file.parent_path().empty() ? "." : d.file.parent_path());
+  create_output_dir(d.file.parent_path().empty() ? "." : d.file.parent_path());
   generate::RunOptions g;
   g.threads = o.threads;
   g.quiet = o.quiet;
@@ -63,6 +67,24 @@ Stage parse_stage(const std::string& s) {
 RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   RunSummary s;
   s.reps = o.reps > 0 ? o.reps : job.reps;
+  train::JobOptions t;
+  t.reps = s.reps;
+  // Checked before any dataset is generated.
+  if (!o.runs.empty()) std::tie(t.first_rep, t.last_rep) = train::parse_run_slice(o.runs, t.reps);
+  t.threads = o.threads;
+  t.out = o.out;
+  t.resume = o.resume;
+  t.quiet = o.quiet;
+  install_stop_handler();
+  // The generate stage writes only datasets (each atomically); the others own --out: array
+  // tasks share it, each owning its runs.
+  std::optional<OutputLock> lock;
+  if (o.stage != Stage::Generate) {
+    const bool slice = o.stage == Stage::Train && !o.runs.empty();
+    lock.emplace(o.out, slice ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive,
+                 "efference run");
+    if (slice) lock->lock_runs(train::slice_runs(t));
+  }
   s.metrics = o.out / train::kMetricsFile;
   s.tables = o.out / "analysis" / "tables";
   const auto analyse = [&] {
@@ -81,18 +103,11 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   for (const DatasetSpec& d : job.datasets) (ensure_dataset(d, o) ? s.generated : s.reused)++;
   if (o.stage == Stage::Generate) return s;
 
-  std::filesystem::create_directories(o.out);
+  train::preflight(job.train, t);
   write_file_atomic(o.out / "job.toml", "# efference " + efference_version() + "\n# config hash " +
                                             job.config_hash + "\n" + job.canonical);
   const auto detection = attenuate::make_job_detection(job.detect, job.train.test);
   if (detection && !o.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
-  train::JobOptions t;
-  t.reps = s.reps;
-  if (!o.runs.empty()) std::tie(t.first_rep, t.last_rep) = train::parse_run_slice(o.runs, t.reps);
-  t.threads = o.threads;
-  t.out = o.out;
-  t.resume = o.resume;
-  t.quiet = o.quiet;
   s.trained = static_cast<int>(
       train::run_job(job.train, t,
                      detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{})

@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "core/progress.hpp"
+#include "core/stop.hpp"
 #include "core/version.hpp"
 #include "data/dataset.hpp"
 #include "sim/world.hpp"
@@ -77,6 +78,7 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
       for (;;) {
         const std::int64_t e = next_episode.fetch_add(1);
         if (e >= n_episodes) break;
+        throw_if_stop_requested("generate " + out.string());
         {
           // Bounded: do not run further ahead of the writer than `capacity` episodes. The
           // thread holding episode next_write never waits, so this cannot deadlock.

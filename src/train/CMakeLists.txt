@@ -1,7 +1,7 @@
 # The trainer. The model (efference_nn) and the dataset reader (efference_data) are linked
 # when those modules exist; the loop, optimizer, checkpoints and in-memory data need neither.
 add_library(efference_train adam.cpp checkpoint.cpp joint_limits.cpp samples.cpp metrics.cpp
-            loop.cpp loader.cpp trainer.cpp job.cpp bench.cpp)
+            loop.cpp loader.cpp trainer.cpp job.cpp bench.cpp preflight.cpp)
 # The PyTorch peer of `efference bench train --peer`, found beside the source tree.
 set_source_files_properties(bench.cpp PROPERTIES COMPILE_DEFINITIONS
   EFFERENCE_PEER_SCRIPT="${PROJECT_SOURCE_DIR}/../shared/bench/torch_reference.py")

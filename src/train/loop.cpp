@@ -1,9 +1,12 @@
 #include "train/loop.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
 #include "core/rng.hpp"
+#include "core/stop.hpp"
 #include "train/checkpoint.hpp"
 
 namespace efference::train {
@@ -43,14 +46,30 @@ Position restore(const LoopSpec& spec, const DataView& data, LoopModel& model, A
   std::copy(c.params.begin(), c.params.end(), params.begin());
   adam.set_state(c.adam_step, c.m, c.v);
   rows = c.metrics;
+  // The checkpoint is the record; a metrics.csv of an interrupted save may lag behind it.
+  write_metrics_csv(spec.out_dir / kMetricsFile, rows);
   Position next{c.phase, c.epoch + 1};
   if (next.epoch == spec.epochs) next = {c.phase + 1, 0};
   return next;
 }
 
+std::string run_name(const LoopSpec& spec) {
+  return "exp " + std::to_string(spec.experiment) + " run " + std::to_string(spec.run);
+}
+
+std::string kept(const LoopSpec& spec, bool files) {
+  const auto path = spec.out_dir / kCheckpointFile;
+  std::error_code ec;
+  if (!files) return "nothing was written";
+  if (!std::filesystem::exists(path, ec)) return "no epoch had completed, so it has no checkpoint";
+  return "its last good checkpoint is kept (" + path.string() + ")";
+}
+
+// Checkpoint first, then metrics.csv: a failure in between (disk full) leaves a metrics
+// file one epoch behind, which restore() rewrites from the checkpoint, never one ahead of
+// the checkpoint that a resume continues from.
 void save(const LoopSpec& spec, LoopModel& model, const Adam& adam, Position done,
           const std::vector<MetricRow>& rows) {
-  write_metrics_csv(spec.out_dir / kMetricsFile, rows);
   Checkpoint c;
   c.config_hash = spec.config_hash;
   c.run_seed = spec.run_seed;
@@ -70,6 +89,7 @@ void save(const LoopSpec& spec, LoopModel& model, const Adam& adam, Position don
   c.v.assign(adam.v().begin(), adam.v().end());
   c.metrics = rows;
   write_checkpoint(spec.out_dir / kCheckpointFile, c);
+  write_metrics_csv(spec.out_dir / kMetricsFile, rows);
 }
 
 EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopModel& model,
@@ -126,7 +146,7 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
   LoopResult result;
   Position start;
   const bool files = !spec.out_dir.empty();
-  if (files) std::filesystem::create_directories(spec.out_dir);
+  if (files) create_output_dir(spec.out_dir);
   if (files && spec.resume && std::filesystem::exists(spec.out_dir / kCheckpointFile)) {
     start = restore(spec, data, model, adam, result.metrics);
     // Count the epochs already done, so the ETA is for what remains.
@@ -158,11 +178,25 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
             derive_seed(spec.run_seed, "dropout",
                         {static_cast<std::uint64_t>(phase), static_cast<std::uint64_t>(epoch), b});
         const nn::LossTerms t = model.train_step(batch, seed, grads);
+        // A diverged run would train on and write nan metrics: stop it here, before the step
+        // reaches the weights. Its checkpoint stays at the last complete epoch.
+        if (!std::isfinite(t.total))
+          throw InputError(run_name(spec) + ": training diverged at phase " +
+                           std::to_string(phase) + " epoch " + std::to_string(epoch + 1) +
+                           " step " + std::to_string(b + 1) + " (loss " + std::to_string(t.total) +
+                           "); " + kept(spec, files));
         adam.step(params, grads);
         train_sum += t.total;
         if (progress) progress->add(static_cast<std::uint64_t>(k));
+        throw_if_stop_requested(run_name(spec) + " phase " + std::to_string(phase) + " epoch " +
+                                std::to_string(epoch + 1));
       }
       const EpochMetrics m = evaluate_test(spec, *data.test, model, buf, train_sum, train.count);
+      for (double v : {m.train_loss, m.val_loss, m.miw[0], m.miw[1], m.miw[2]})
+        if (!std::isfinite(v))
+          throw InputError(run_name(spec) + ": training diverged in phase " +
+                           std::to_string(phase) + " epoch " + std::to_string(epoch + 1) +
+                           " (non-finite metric on the test set); " + kept(spec, files));
       auto rows = epoch_rows(spec.experiment, phase, spec.run, epoch, m);
       if (on_epoch) {
         LoopEpoch end{phase, epoch, m, rows};

@@ -7,12 +7,14 @@
 
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "fake_model.hpp"
 #include "run_helpers.hpp"
+#include "train/checkpoint.hpp"
 #include "train/loader.hpp"
 
 namespace efference::train {
@@ -154,6 +156,55 @@ TEST(Loop, ResumeRefusesForeignOrDamagedCheckpoints) {
   flipped[100] ^= 1;
   write_file_atomic(dir / kCheckpointFile, flipped);
   EXPECT_NE(resume_error(spec).find("checksum"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// A model whose loss turns non-finite at a given step, as a diverged run's does.
+class DivergingModel final : public LoopModel {
+ public:
+  explicit DivergingModel(int finite_steps) : inner_(3), left_(finite_steps) {}
+  std::span<float> params() override { return inner_.params(); }
+  std::uint64_t layout_hash() const override { return inner_.layout_hash(); }
+  nn::LossTerms train_step(const nn::Batch& b, std::uint64_t seed,
+                           std::span<float> grads) override {
+    nn::LossTerms t = inner_.train_step(b, seed, grads);
+    if (left_-- <= 0) t.total = std::numeric_limits<double>::quiet_NaN();
+    return t;
+  }
+  nn::LossTerms evaluate(const nn::Batch& b) override { return inner_.evaluate(b); }
+
+ private:
+  LinearFlowModel inner_;
+  int left_;
+};
+
+TEST(Loop, NonFiniteLossStopsTheRunNamingItAndKeepsTheLastCheckpoint) {
+  const TrainData data =
+      TrainData::from_sets({learnable_set(100, 1)}, learnable_set(40, 2), Scaling::Limits);
+  const auto dir = temp_dir("diverge");
+  LoopSpec spec;
+  spec.experiment = 4;
+  spec.run = 7;
+  spec.run_seed = 5;
+  spec.epochs = 3;
+  spec.batch = 32;  // 4 steps per epoch: the 7th step is epoch 2's third
+  spec.quiet = true;
+  spec.config_hash = "cafe";
+  spec.out_dir = dir;
+  DivergingModel m(6);
+  try {
+    run_loop(spec, data.view(), m);
+    FAIL() << "a nan loss was accepted";
+  } catch (const InputError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("exp 4 run 7: training diverged at phase 0 epoch 2 step 3"), std::string::npos)
+        << w;
+    EXPECT_NE(w.find("last good checkpoint is kept"), std::string::npos) << w;
+  }
+  EXPECT_EQ(read_checkpoint(dir / kCheckpointFile).epoch, 0);
+  const std::string csv = read_file(dir / kMetricsFile);
+  EXPECT_EQ(csv.find("nan"), std::string::npos) << csv;
+  EXPECT_EQ(csv.find(",1,-,"), std::string::npos) << csv;
   fs::remove_all(dir);
 }
 
