@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "data/dataset.hpp"
+#include "train/joint_limits.hpp"
 
 namespace efference::train {
 
@@ -29,6 +30,42 @@ void check_finite(const std::filesystem::path& path, const char* field, const st
       throw InputError(path.string() + ": /samples/" + field + " of sample " +
                        std::to_string(first + static_cast<std::int64_t>(i) / per_sample) +
                        " is not finite");
+}
+
+// Physical ranges (datasets/SCHEMA.md, "Ranges"): the simulator's joints stop at their
+// limits, give or take the solver's softness, and a flow magnitude beyond twice the 32x32
+// image's width means a broken file, not motion. Finite but absurd values (3e38 degrees,
+// -1e30 flow) would otherwise train into NaN weights.
+constexpr float kJointMarginDeg = 30.0f;
+constexpr float kMaxFlowPixels = 64.0f;
+
+void check_joint_range(const std::filesystem::path& path, const char* field,
+                       const std::vector<float>& v, std::int64_t first) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::size_t j = i % kJoints;
+    const float lo = joint_min_deg()[j] - kJointMarginDeg,
+                hi = joint_max_deg()[j] + kJointMarginDeg;
+    if (!(v[i] >= lo && v[i] <= hi))
+      throw InputError(path.string() + ": /samples/" + field + " of sample " +
+                       std::to_string(first + static_cast<std::int64_t>(i / kJoints)) + ", joint " +
+                       std::to_string(j) + ": " + std::to_string(v[i]) +
+                       " degrees is outside the joint's limits [" +
+                       std::to_string(lo + kJointMarginDeg) + ", " +
+                       std::to_string(hi - kJointMarginDeg) + "] by more than " +
+                       std::to_string(kJointMarginDeg) + " degrees");
+  }
+}
+
+void check_flow_range(const std::filesystem::path& path, const std::vector<float>& v,
+                      std::int64_t first, float flow_scale) {
+  const float top = kMaxFlowPixels / flow_scale;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!(v[i] >= 0.0f && v[i] <= top))
+      throw InputError(path.string() + ": /samples/flow of sample " +
+                       std::to_string(first + static_cast<std::int64_t>(i) / kPixels) + ": " +
+                       std::to_string(v[i]) + " is outside [0, " + std::to_string(top) +
+                       "] (a magnitude of at most " + std::to_string(kMaxFlowPixels) +
+                       " pixels, divided by flow_scale " + std::to_string(flow_scale) + ")");
 }
 
 }  // namespace
@@ -69,6 +106,9 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
     check_finite(path, "joints", s.joints, first, kJoints);
     check_finite(path, "commands", s.commands, first, kJoints);
     check_finite(path, "flow", s.flow, first, kPixels);
+    check_joint_range(path, "joints", s.joints, first);
+    check_joint_range(path, "commands", s.commands, first);
+    check_flow_range(path, s.flow, first, info.flow_scale);
     const auto at = static_cast<std::size_t>(first - begin);
     std::copy(s.image.begin(), s.image.end(), set.image.begin() + at * kPixels);
     std::copy(s.joints.begin(), s.joints.end(), set.joints.begin() + at * kJoints);

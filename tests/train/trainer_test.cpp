@@ -164,6 +164,19 @@ TEST(Trainer, BadDatasetsGiveErrorsNamingTheFile) {
   EXPECT_NE(nan.find("nan.h5"), std::string::npos) << nan;
   EXPECT_NE(nan.find("flow"), std::string::npos) << nan;
 
+  // Finite but absurd (issue 13, item 2): refused with the field, sample and range.
+  SampleSet angle = learnable_set(40, 1);
+  angle.joints[3 * kJoints + 2] = 3e38f;
+  testing::write_dataset(dir / "angle.h5", angle);
+  const std::string a = load_error(dir / "angle.h5");
+  EXPECT_NE(a.find("angle.h5: /samples/joints of sample 3, joint 2"), std::string::npos) << a;
+  EXPECT_NE(a.find("outside the joint's limits"), std::string::npos) << a;
+  SampleSet flow = learnable_set(40, 1);
+  flow.flow[7 * kPixels] = -1e30f;
+  testing::write_dataset(dir / "flow.h5", flow);
+  const std::string fl = load_error(dir / "flow.h5");
+  EXPECT_NE(fl.find("flow.h5: /samples/flow of sample 7"), std::string::npos) << fl;
+
   testing::write_dataset(dir / "v2.h5", learnable_set(40, 1));
   {
     const hid_t f = H5Fopen((dir / "v2.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
