@@ -2,6 +2,8 @@
 
 #include <omp.h>
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -111,8 +113,10 @@ std::vector<std::string> ArgParser::all(const std::string& name) const {
 long long ArgParser::get_int(const std::string& name, long long lo, long long hi) const {
   const std::string v = get(name);
   char* end = nullptr;
+  errno = 0;
   const long long x = std::strtoll(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || x < lo || x > hi)
+  // strtoll clamps an out-of-range number to LLONG_MIN/MAX and says so only in errno.
+  if (v.empty() || *end != '\0' || errno == ERANGE || x < lo || x > hi)
     throw UsageError("--" + name + ": expected an integer in [" + std::to_string(lo) + ", " +
                      std::to_string(hi) + "], got '" + v + "'");
   return x;
@@ -122,8 +126,10 @@ double ArgParser::get_double(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
   const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0')
-    throw UsageError("--" + name + ": expected a number, got '" + v + "'");
+  // Every option that takes a number means a finite one: nan and inf are refused here.
+  if (v.empty() || *end != '\0' || !std::isfinite(x) ||
+      v.find_first_of("xXpP") != std::string::npos)
+    throw UsageError("--" + name + ": expected a finite number, got '" + v + "'");
   return x;
 }
 

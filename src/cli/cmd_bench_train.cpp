@@ -1,3 +1,5 @@
+#include <sys/wait.h>
+
 #include <cstdio>
 #include <string>
 
@@ -26,8 +28,15 @@ std::string run_peer(const std::string& script, int threads, const std::string& 
   char buf[4096];
   while (std::fgets(buf, sizeof buf, f)) out += buf;
   const int rc = ::pclose(f);
-  if (rc != 0 || out.find('{') == std::string::npos)
-    throw IoError("peer failed (exit " + std::to_string(rc) + "): " + cmd);
+  if (rc != 0 || out.find('{') == std::string::npos) {
+    // pclose returns a wait status (exit 2 reads as 512): say what happened to the peer.
+    const std::string how = rc == -1        ? "could not be waited for"
+                            : WIFEXITED(rc) ? "exited with " + std::to_string(WEXITSTATUS(rc))
+                            : WIFSIGNALED(rc)
+                                ? "was killed by signal " + std::to_string(WTERMSIG(rc))
+                                : "printed no JSON result";
+    throw IoError("peer " + (rc == 0 ? std::string("printed no JSON result") : how) + ": " + cmd);
+  }
   return out.substr(out.find('{'), out.rfind('}') - out.find('{') + 1);
 }
 

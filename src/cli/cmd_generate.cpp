@@ -1,8 +1,10 @@
 #include <cstdio>
+#include <filesystem>
 
 #include "cli/args.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
+#include "core/stop.hpp"
 #include "generate/pipeline.hpp"
 
 namespace efference::cli {
@@ -24,6 +26,9 @@ int run_generate(const Args& args) {
   p.flag("quiet", "no progress output");
   if (!p.parse(args)) return 0;
   if (!p.has("out")) throw UsageError("missing --out FILE.h5 (see --help)");
+  std::error_code ec;
+  if (std::filesystem::equivalent(p.get("out"), p.get("SCENARIO.toml"), ec))
+    throw UsageError("--out " + p.get("out") + " is the scenario file itself; name another file");
   const int threads = apply_threads(p);
   std::vector<std::string> overrides = p.all("set");
   if (p.has("samples"))
@@ -34,6 +39,7 @@ int run_generate(const Args& args) {
   const config::Config cfg = config::Config::load(p.get("SCENARIO.toml"), overrides);
   const generate::Job job = generate::load_job(cfg);  // unknown keys fail here, before work
 
+  install_stop_handler();  // SIGTERM: the temporary is removed, exit 75
   generate::RunOptions opt;
   opt.threads = threads;
   opt.quiet = p.flag_set("quiet");

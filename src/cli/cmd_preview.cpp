@@ -18,9 +18,12 @@ int run_preview(const Args& args) {
   p.option("flow-max", "F", "flow value at the top of the colour map (0 = largest shown)", "0");
   if (!p.parse(args)) return 0;
   if (!p.has("out")) throw UsageError("missing --out DIR (see --help)");
-  const auto files = generate::write_preview(
-      p.get("FILE.h5"), p.get("out"), p.get_int("first", 0, 1LL << 40),
-      p.get_int("count", 1, 100000), static_cast<float>(p.get_double("flow-max")));
+  const double flow_max = p.get_double("flow-max");  // finite, or UsageError
+  if (flow_max < 0)
+    throw UsageError("--flow-max must be >= 0 (0 = largest shown), got " + p.get("flow-max"));
+  const auto files =
+      generate::write_preview(p.get("FILE.h5"), p.get("out"), p.get_int("first", 0, 1LL << 40),
+                              p.get_int("count", 1, 100000), static_cast<float>(flow_max));
   for (const auto& f : files) std::printf("%s\n", f.c_str());
   return 0;
 }

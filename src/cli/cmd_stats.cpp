@@ -43,6 +43,18 @@ Common read(const ArgParser& p) {
 
 void print(const std::string& s) { std::fputs(s.c_str(), stdout); }
 
+// The tests' errors name groups, not the file they came from: add it.
+template <class F>
+auto on_file(const ArgParser& p, F&& test) {
+  try {
+    return test();
+  } catch (const InputError& e) {
+    const std::string file = p.get("FILE.csv"), what = e.what();
+    if (what.rfind(file, 0) == 0) throw;
+    throw InputError(file + ": " + what);
+  }
+}
+
 Registrar t1way_cmd{
     {"stats t1way", "robust one-way ANOVA on trimmed means (WRS2 t1way)", [](const Args& args) {
        ArgParser p("efference stats t1way FILE.csv [options]",
@@ -52,7 +64,7 @@ Registrar t1way_cmd{
        declare(p, false);
        if (!p.parse(args)) return 0;
        const Common c = read(p);
-       const auto r = stats::t1way(c.groups, c.tr);
+       const auto r = on_file(p, [&] { return stats::t1way(c.groups, c.tr); });
        print(c.json ? stats::to_json(r) : stats::to_text(r));
        return 0;
      }}};
@@ -73,7 +85,7 @@ Registrar lincon_cmd{
        o.tr = c.tr;
        o.alpha = c.alpha;
        o.adjust = stats::parse_adjust(p.get("adjust"));
-       const auto r = stats::lincon(c.groups, o);
+       const auto r = on_file(p, [&] { return stats::lincon(c.groups, o); });
        print(c.json ? stats::to_json(r) : stats::to_text(r));
        return 0;
      }}};
@@ -90,7 +102,8 @@ Registrar yuen_cmd{{"stats yuen", "two-sample trimmed-mean test (WRS2 yuen)", []
                         throw InputError(p.get("FILE.csv") +
                                          ": yuen needs exactly 2 groups, found " +
                                          std::to_string(c.groups.size()));
-                      const auto r = stats::yuen(c.groups[0], c.groups[1], c.tr, c.alpha);
+                      const auto r = on_file(
+                          p, [&] { return stats::yuen(c.groups[0], c.groups[1], c.tr, c.alpha); });
                       print(c.json ? stats::to_json(r) : stats::to_text(r));
                       return 0;
                     }}};

@@ -52,6 +52,8 @@ void apply_override(toml::table& root, const std::string& kv,
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + value, origin);
+    // "3\nfoo = 4" parses as v = 3 and a second key: the value was not one literal.
+    if (parsed.size() != 1) throw toml::parse_error("not one value", toml::source_region{});
   } catch (const toml::parse_error&) {
     // Not a TOML literal: take it as a bare string (so --set scenario=DS2 works).
     parsed = toml::table{};
@@ -107,6 +109,8 @@ Config Config::parse(std::string_view text, const std::string& source_name,
 
 Config Config::load(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path.string() + " is a directory, expected a TOML file");
   if (!std::filesystem::is_regular_file(path, ec))
     throw ConfigError(path.string() + ": no such file");
   return parse(read_file(path), path.string(), overrides);
@@ -126,11 +130,19 @@ void Config::mark(std::string_view key) const {
 const toml::node* Config::find(std::string_view key) const {
   const toml::node* n = root_;
   std::string_view rest = key;
+  std::size_t done = 0;  // characters of key walked so far
   while (n && !rest.empty()) {
     const auto dot = rest.find('.');
     const auto part = rest.substr(0, dot);
     const toml::table* t = n->as_table();
-    n = t ? t->get(part) : nullptr;
+    if (!t) {
+      // A scalar where a table belongs (flow = 1, a top-level camera = 5): every key under
+      // it would silently take its default.
+      const std::string table(key.substr(0, done - 1));
+      fail(table, "expected a table (holding '" + std::string(rest) + "'), got " + describe(*n));
+    }
+    n = t->get(part);
+    done += part.size() + 1;
     rest = dot == std::string_view::npos ? std::string_view{} : rest.substr(dot + 1);
   }
   return n;

@@ -98,8 +98,11 @@ void write_file_atomic(const fs::path& target, std::string_view content) {
 }
 
 std::string read_file(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw InputError(path.string() + " is a directory, expected a file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot read " + path.string());
+  if (!in) throw IoError("cannot read " + path.string() + ": " + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();

@@ -23,6 +23,8 @@ h5::Handle open_file(const std::filesystem::path& path) {
   h5::silence_errors();
   const std::string name = path.string();
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    bad(name, "file", "is a directory, expected an HDF5 file");
   if (!std::filesystem::is_regular_file(path, ec)) bad(name, "file", "no such file");
   if (H5Fis_hdf5(name.c_str()) <= 0) bad(name, "file", "not an HDF5 file");
   return h5::file(h5::check(H5Fopen(name.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), Kind::Input, name,

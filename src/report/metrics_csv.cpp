@@ -34,9 +34,26 @@ std::vector<std::string_view> split(std::string_view line) {
   }
 }
 
+const char* const kMetrics[] = {"train_loss",     "val_loss",        "markers",       "val_main",
+                                "val_aux_visual", "val_aux_proprio", "val_aux_motor", "miw_visual",
+                                "miw_proprio",    "miw_motor",       "main_active"};
+
+bool known_metric(std::string_view m) {
+  for (const char* k : kMetrics)
+    if (m == k) return true;
+  return false;
+}
+
+std::string known_metrics() {
+  std::string s;
+  for (const char* k : kMetrics) s += std::string(s.empty() ? "" : ", ") + k;
+  return s;
+}
+
 bool valid_condition(std::string_view c) {
   if (c == "raw" || c == "MIW" || c == "-") return true;
-  return c.size() == 3 && c.substr(0, 2) == "WS" && c[2] >= '0' && c[2] <= '9';
+  // Table II has the weight sets WS0..WS5; anything else is a typo analyse would not test.
+  return c.size() == 3 && c.substr(0, 2) == "WS" && c[2] >= '0' && c[2] <= '5';
 }
 
 }  // namespace
@@ -81,21 +98,20 @@ std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::strin
     }
     r.condition = std::string(f[4]);
     if (!valid_condition(r.condition))
-      fail("condition '" + r.condition + "' is not raw, MIW, WS0..WS9 or -");
+      fail("condition '" + r.condition + "' is not raw, MIW, WS0..WS5 or -");
     r.metric = std::string(f[5]);
-    // The trainer also records per-head losses and mean MIW (analysis/METRICS.md); analyse
-    // tests only train_loss, val_loss and markers, but the other names must still be sane.
-    if (r.metric.empty() ||
-        r.metric.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
-      fail("metric '" + r.metric +
-           "' is not a lower-case name such as train_loss, val_loss or markers");
+    // Only the metrics the trainer writes (analysis/METRICS.md): a misspelt name would
+    // otherwise be read and silently left out of every test.
+    if (!known_metric(r.metric))
+      fail("unknown metric '" + r.metric + "' (expected one of " + known_metrics() + ")");
     if ((r.metric == "markers") == (r.condition == "-"))
       fail(r.metric == "markers" ? "markers rows need a condition (raw, MIW, WSk)"
                                  : r.metric + " rows take the condition '-'");
     const std::string v(f[6]);
     char* stop = nullptr;
     r.value = std::strtod(v.c_str(), &stop);
-    if (v.empty() || *stop != '\0' || !std::isfinite(r.value))
+    if (v.empty() || *stop != '\0' || !std::isfinite(r.value) ||
+        v.find_first_of("xXpP") != std::string::npos)  // strtod reads "0x10" as 16
       fail("value '" + v + "' is not a finite number");
     if (!seen.emplace(r.experiment, r.phase, r.run, r.epoch, r.condition, r.metric).second)
       fail("duplicate row for experiment " + r.experiment + " phase " + std::to_string(r.phase) +

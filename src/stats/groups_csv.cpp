@@ -55,7 +55,9 @@ std::vector<Sample> parse_groups_csv(std::string_view text, const std::string& n
     const std::string num(f2);
     char* stop = nullptr;
     const double v = std::strtod(num.c_str(), &stop);
-    if (num.empty() || stop != num.c_str() + num.size())
+    // strtod also reads hexadecimal ("0x10" is 16) and "inf"/"nan": a CSV value is decimal.
+    if (num.empty() || stop != num.c_str() + num.size() ||
+        num.find_first_of("xXpP") != std::string::npos)
       fail("value '" + num + "' of group '" + std::string(f1) + "' is not a number");
     if (!std::isfinite(v))
       fail("value '" + num + "' of group '" + std::string(f1) + "' is not a finite number");

@@ -89,7 +89,13 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
     throw InputError(path.string() + ": schema version " + std::to_string(info.schema_version) +
                      ", this build reads " + std::to_string(data::kSchemaVersion));
   static_assert(data::kImage == nn::kImage && data::kJoints == nn::kJoints);
-  const auto [begin, end] = part_range(info.samples, info.episode_samples, part);
+  const auto [begin, end] = [&] {
+    try {
+      return part_range(info.samples, info.episode_samples, part);
+    } catch (const InputError& e) {
+      throw InputError(path.string() + ": " + e.what());
+    }
+  }();
 
   SampleSet set;
   set.resize(end - begin);

@@ -81,3 +81,35 @@ TEST(Config, TableArrays) {
   const auto msg = error_of([&] { c.finish(); });
   EXPECT_NE(msg.find("phase[1].bogus"), std::string::npos) << msg;
 }
+
+// issue 13, item 8: a scalar where a table belongs used to make every key under it take its
+// default (--set dataset=1 dropped the file's samples and seed).
+TEST(Config, ScalarWhereATableBelongsIsRefused) {
+  const auto message = [](const std::string& text, const std::vector<std::string>& sets) {
+    try {
+      const Config c = Config::parse(text, "s.toml", sets);
+      c.get_int("dataset.samples", 25000, 1, 1000000);
+      return std::string("accepted");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(message("[dataset]\nsamples = 3\n", {"dataset=1"}),
+            "--set dataset=1: key 'dataset': expected a table (holding 'samples'), got 1");
+  EXPECT_EQ(message("dataset = 5\n", {}),
+            "s.toml:1: key 'dataset': expected a table (holding 'samples'), got 5");
+  EXPECT_EQ(message("[dataset]\nsamples = 3\n", {}), "accepted");
+}
+
+TEST(Config, SetValueWithANewlineIsNotCut) {
+  // Parsed as TOML it would be "3" plus a second key; it is one string, and so the wrong type.
+  const Config c = Config::parse("[dataset]\nseed = 1\n", "s.toml", {"dataset.seed=3\nx = 4"});
+  try {
+    c.get_int("dataset.seed", 0, 0, 100);
+    FAIL() << "a value with a newline was cut to its first line";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected an integer, got \"3\nx = 4\""),
+              std::string::npos)
+        << e.what();
+  }
+}

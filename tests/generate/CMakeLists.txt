@@ -5,5 +5,6 @@ efference_add_test(NAME test_generate SOURCES labels_test.cpp job_test.cpp pipel
 # Runs the efference binary (EFFERENCE_BINARY): bad input, determinism through the CLI,
 # preview and the bench's JSON keys.
 efference_add_test(NAME test_generate_cli SOURCES cli_test.cpp full_disk_cli_test.cpp
+                   validation_cli_test.cpp
                    LIBS efference_core LABELS unit)
 add_dependencies(test_generate_cli efference)
