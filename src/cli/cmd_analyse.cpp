@@ -6,6 +6,7 @@
 
 #include "cli/args.hpp"
 #include "core/error.hpp"
+#include "report/output_set.hpp"
 #include "report/report.hpp"
 
 namespace efference::cli {
@@ -42,11 +43,10 @@ Registrar analyse_cmd{
        for (const auto& f : p.all("METRICS.csv")) files_in.emplace_back(f);
        const auto rows = report::read_metrics_csvs(files_in);
        const report::Analysis a = report::analyse(rows, o);
-       const auto files = report::write_tables(a, p.get("out"));
-       const auto figures = report::write_figures(rows, p.get("out"));
+       const report::WrittenSet w = report::write_analysis(a, rows, p.get("out"));
        std::fputs(report::summary_text(a).c_str(), stdout);
-       std::printf("\nwrote %zu files under %s/tables and %zu under %s/figures\n", files.size(),
-                   p.get("out").c_str(), figures.size(), p.get("out").c_str());
+       std::printf("\nwrote %zu files under %s/tables and %zu under %s/figures\n", w.tables.size(),
+                   p.get("out").c_str(), w.figures.size(), p.get("out").c_str());
        return 0;
      }}};
 

@@ -11,6 +11,7 @@
 #include "core/version.hpp"
 #include "data/dataset.hpp"
 #include "generate/pipeline.hpp"
+#include "report/output_set.hpp"
 #include "report/report.hpp"
 #include "train/preflight.hpp"
 
@@ -90,8 +91,7 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   const auto analyse = [&] {
     const auto rows = report::read_metrics_csv(s.metrics);
     const report::Analysis a = report::analyse(rows, {});
-    report::write_tables(a, o.out / "analysis");
-    report::write_figures(rows, o.out / "analysis");
+    report::write_analysis(a, rows, o.out / "analysis");
     if (!o.quiet) std::fputs(report::summary_text(a).c_str(), stderr);
     s.analysed = true;
   };

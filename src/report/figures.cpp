@@ -1,6 +1,8 @@
 // The paper's per-epoch figures from the metrics rows: means over runs of each epoch, the
 // phases of exps 4-5 one after another on the x axis (Figs. 3, 4, 7, 9).
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "core/atomic_file.hpp"
@@ -54,9 +56,17 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
   std::vector<std::filesystem::path> written;
   const auto put = [&](const std::string& name, const PlotSpec& spec,
                        const std::vector<Series>& series) {
-    bool any = false;
-    for (const Series& s : series) any |= !s.x.empty();
+    bool any = false, finite = false;
+    for (const Series& s : series) {
+      any |= !s.x.empty();
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+        finite |= std::isfinite(s.x[i]) && std::isfinite(s.y[i]);
+    }
     if (!any) return;
+    if (!finite) {  // a figure that cannot be drawn is left out, not the whole analysis
+      std::fprintf(stderr, "note: %s not drawn: no finite value to plot\n", name.c_str());
+      return;
+    }
     write_file_atomic(f / name, line_plot_png(spec, series));
     written.push_back(f / name);
   };

@@ -1,4 +1,5 @@
-efference_add_test(NAME test_report SOURCES report_test.cpp figures_test.cpp LIBS efference_report)
+efference_add_test(NAME test_report SOURCES report_test.cpp figures_test.cpp output_set_test.cpp
+                   LIBS efference_report)
 # The figure test decodes the PNGs it checks.
 target_link_libraries(test_report PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

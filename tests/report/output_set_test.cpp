@@ -1,0 +1,72 @@
+// analyse's outputs as one set (issue 13, item 4): a figure that cannot be drawn is left out
+// with a note, and a failure while writing leaves the previous tables and figures as they
+// were, with no staging directory behind.
+#include "report/output_set.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "common/mounts.hpp"
+#include "common/scratch.hpp"
+#include "core/error.hpp"
+#include "synthetic_metrics.hpp"
+
+namespace efference::report {
+namespace {
+
+namespace fs = std::filesystem;
+using efference::testing::synthetic_metrics;
+
+std::map<std::string, std::string> contents(const fs::path& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file())
+      m[e.path().lexically_relative(dir).string()] = efference::testing::slurp(e.path());
+  return m;
+}
+
+TEST(OutputSet, AFigureWithoutFinitePointsIsSkippedNotFatal) {
+  efference::testing::TempDir dir("efference-report", "set");
+  const auto good = parse_metrics_csv(synthetic_metrics(), "m.csv");
+  write_analysis(analyse(good, {}), good, dir.path);
+  ASSERT_TRUE(fs::exists(dir.path / "figures" / "loss_exp1.png"));
+  // Losses of 1.7e308 are finite, their mean over runs is not: no loss figure can be drawn.
+  auto huge = good;
+  for (MetricRow& r : huge)
+    if (r.metric == "train_loss" || r.metric == "val_loss") r.value = 1.7e308;
+  const WrittenSet w = write_analysis(analyse(huge, {}), huge, dir.path);
+  EXPECT_FALSE(fs::exists(dir.path / "figures" / "loss_exp1.png"));  // not the old one either
+  EXPECT_TRUE(fs::exists(dir.path / "figures" / "markers_exp1.png"));
+  EXPECT_FALSE(w.tables.empty());
+  for (const auto& f : w.tables) EXPECT_TRUE(fs::exists(f)) << f;
+}
+
+TEST(OutputSet, AFailureLeavesThePreviousSetUntouched) {
+  efference::testing::TempDir dir("efference-report", "full");
+  const fs::path t = dir.path / "t";
+  auto m = efference::testing::Mount::tmpfs(t, "1m");
+  if (!m.ok()) GTEST_SKIP() << m.why();
+  const auto rows = parse_metrics_csv(synthetic_metrics(), "m.csv");
+  const Analysis a = analyse(rows, {});
+  write_analysis(a, rows, t);
+  const auto before = contents(t);
+  // Fill the disk: the next set cannot be staged.
+  {
+    std::ofstream fill(t / "fill", std::ios::binary);
+    const std::string block(64 * 1024, 'x');
+    while (fill.write(block.data(), static_cast<std::streamsize>(block.size()))) {
+    }
+  }
+  EXPECT_THROW(write_analysis(a, rows, t), IoError);
+  auto after = contents(t);
+  after.erase("fill");
+  EXPECT_EQ(after, before);
+  for (const auto& e : fs::directory_iterator(t))
+    EXPECT_EQ(e.path().filename().string().rfind(".analysis", 0), std::string::npos) << e.path();
+}
+
+}  // namespace
+}  // namespace efference::report
