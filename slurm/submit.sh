@@ -14,13 +14,20 @@
 #                       `cmake --preset portable` when the nodes' CPUs differ
 #     --set KEY=VALUE   passed to every step (repeatable)
 #     --samples N       passed to every step
+#     --signal-time S   seconds before a train task's time limit that it gets SIGTERM
+#                       (default 120: enough to finish the step at hand)
 # Prints the three job ids. Logs: OUT/slurm/<step>-<job>[_<task>].log.
+#
+# Pre-emption: train tasks are submitted with --requeue and --signal=B:TERM@S. On SIGTERM
+# (pre-emption, scontrol requeue, or S seconds before the time limit) efference keeps the
+# last complete epoch and exits 75; a task that exits 75 requeues itself, and the requeued
+# task continues with --resume.
 set -euo pipefail
-usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-0}"; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-0}"; }
 [ $# -ge 2 ] || usage 2
 job=$1 out=$2
 shift 2
-data=data reps="" cpus=1 partition="" bin=build/efference
+data=data reps="" cpus=1 partition="" bin=build/efference signal_time=120
 extra=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -29,6 +36,7 @@ while [ $# -gt 0 ]; do
     --cpus) cpus=$2; shift 2 ;;
     --partition) partition=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
+    --signal-time) signal_time=$2; shift 2 ;;
     --set|--samples) extra+=("$1" "$2"); shift 2 ;;
     -h|--help) usage 0 ;;
     *) echo "submit.sh: unknown option $1" >&2; usage 2 ;;
@@ -49,9 +57,17 @@ sb=(sbatch --parsable --cpus-per-task="$cpus" --chdir="$PWD")
 
 gen=$("${sb[@]}" --job-name=eff-generate --output="$out/slurm/generate-%j.log" \
   --wrap="$quoted --stage generate")
+# The batch shell gets the signal (B:) and passes it on; efference's exit 75 means "stopped
+# at an epoch boundary, run me again".
+train_cmd="$quoted --stage train --resume --runs \$SLURM_ARRAY_TASK_ID & pid=\$!
+trap 'kill -TERM \$pid 2>/dev/null' TERM
+wait \$pid; rc=\$?
+while kill -0 \$pid 2>/dev/null; do wait \$pid; rc=\$?; done
+if [ \$rc -eq 75 ]; then scontrol requeue \$SLURM_JOB_ID || true; fi
+exit \$rc"
 train=$("${sb[@]}" --job-name=eff-train --dependency=afterok:"$gen" --array=0-$((reps - 1)) \
-  --output="$out/slurm/train-%A_%a.log" \
-  --wrap="$quoted --stage train --resume --runs \$SLURM_ARRAY_TASK_ID")
+  --requeue --signal=B:TERM@"$signal_time" --output="$out/slurm/train-%A_%a.log" \
+  --open-mode=append --wrap="$train_cmd")
 analyse=$("${sb[@]}" --job-name=eff-analyse --dependency=afterok:"$train" \
   --output="$out/slurm/analyse-%j.log" --wrap="$quoted --stage analyse")
 echo "generate $gen"

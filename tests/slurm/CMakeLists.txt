@@ -5,3 +5,10 @@ add_test(NAME slurm.array_matches_local
                  $<TARGET_FILE:efference>)
 set_tests_properties(slurm.array_matches_local PROPERTIES LABELS "unit;slurm" SKIP_RETURN_CODE 77
                      TIMEOUT 300)
+# slurm/submit.sh's pre-emption path: a train task requeued with scontrol requeue stops on
+# SIGTERM, resumes, and the results are the bytes of a local run.
+add_test(NAME slurm.requeue_matches_local
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/requeue_matches_local.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:efference>)
+set_tests_properties(slurm.requeue_matches_local PROPERTIES LABELS "unit;slurm"
+                     SKIP_RETURN_CODE 77 TIMEOUT 300)
