@@ -1,5 +1,6 @@
 #include "train/loader.hpp"
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -32,27 +33,43 @@ void check_finite(const std::filesystem::path& path, const char* field, const st
                        " is not finite");
 }
 
-// Physical ranges (datasets/SCHEMA.md, "Ranges"): the simulator's joints stop at their
-// limits, give or take the solver's softness, and a flow magnitude beyond twice the 32x32
-// image's width means a broken file, not motion. Finite but absurd values (3e38 degrees,
+// Physical ranges (datasets/SCHEMA.md, "Ranges"). Finite but absurd values (3e38 degrees,
 // -1e30 flow) would otherwise train into NaN weights.
-constexpr float kJointMarginDeg = 30.0f;
+// Commands are babbling targets drawn within the joint limits. Measured joints are not held
+// there: contacts push the light finger links through their stops (39 degrees at the finger
+// adduction, -230 and +376 at the coupled distal joints of 1500 DS1 samples), but a hinge
+// reads at most half a turn, so a joint coupled with ratio r (src/sim/arm.cpp) reads at
+// most 180 / r degrees either way.
+constexpr float kCommandMarginDeg = 2.0f;
+constexpr std::array<float, kJoints> kHingeRatio{1, 1, 1,   1, 1,   1, 1,   1,
+                                                 1, 1, 0.5, 1, 0.5, 1, 0.5, 1.0f / 3};
 constexpr float kMaxFlowPixels = 64.0f;
 
-void check_joint_range(const std::filesystem::path& path, const char* field,
-                       const std::vector<float>& v, std::int64_t first) {
+void check_commands(const std::filesystem::path& path, const std::vector<float>& v,
+                    std::int64_t first) {
   for (std::size_t i = 0; i < v.size(); ++i) {
     const std::size_t j = i % kJoints;
-    const float lo = joint_min_deg()[j] - kJointMarginDeg,
-                hi = joint_max_deg()[j] + kJointMarginDeg;
-    if (!(v[i] >= lo && v[i] <= hi))
-      throw InputError(path.string() + ": /samples/" + field + " of sample " +
+    const float lo = joint_min_deg()[j], hi = joint_max_deg()[j];
+    if (!(v[i] >= lo - kCommandMarginDeg && v[i] <= hi + kCommandMarginDeg))
+      throw InputError(path.string() + ": /samples/commands of sample " +
                        std::to_string(first + static_cast<std::int64_t>(i / kJoints)) + ", joint " +
                        std::to_string(j) + ": " + std::to_string(v[i]) +
-                       " degrees is outside the joint's limits [" +
-                       std::to_string(lo + kJointMarginDeg) + ", " +
-                       std::to_string(hi - kJointMarginDeg) + "] by more than " +
-                       std::to_string(kJointMarginDeg) + " degrees");
+                       " degrees is outside the joint's limits [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "] (margin " + std::to_string(kCommandMarginDeg) + ")");
+  }
+}
+
+void check_joints(const std::filesystem::path& path, const std::vector<float>& v,
+                  std::int64_t first) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::size_t j = i % kJoints;
+    const float top = 180.0f / kHingeRatio[j] + 0.01f;
+    if (!(std::fabs(v[i]) <= top))
+      throw InputError(path.string() + ": /samples/joints of sample " +
+                       std::to_string(first + static_cast<std::int64_t>(i / kJoints)) + ", joint " +
+                       std::to_string(j) + ": " + std::to_string(v[i]) +
+                       " degrees is beyond what its hinge can read (+-" + std::to_string(top) +
+                       ")");
   }
 }
 
@@ -112,8 +129,8 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
     check_finite(path, "joints", s.joints, first, kJoints);
     check_finite(path, "commands", s.commands, first, kJoints);
     check_finite(path, "flow", s.flow, first, kPixels);
-    check_joint_range(path, "joints", s.joints, first);
-    check_joint_range(path, "commands", s.commands, first);
+    check_joints(path, s.joints, first);
+    check_commands(path, s.commands, first);
     check_flow_range(path, s.flow, first, info.flow_scale);
     const auto at = static_cast<std::size_t>(first - begin);
     std::copy(s.image.begin(), s.image.end(), set.image.begin() + at * kPixels);

@@ -170,7 +170,12 @@ TEST(Trainer, BadDatasetsGiveErrorsNamingTheFile) {
   testing::write_dataset(dir / "angle.h5", angle);
   const std::string a = load_error(dir / "angle.h5");
   EXPECT_NE(a.find("angle.h5: /samples/joints of sample 3, joint 2"), std::string::npos) << a;
-  EXPECT_NE(a.find("outside the joint's limits"), std::string::npos) << a;
+  EXPECT_NE(a.find("beyond what its hinge can read"), std::string::npos) << a;
+  SampleSet command = learnable_set(40, 1);
+  command.commands[5 * kJoints + 1] = -20.0f;  // shoulder roll: limits [0, 160.8]
+  testing::write_dataset(dir / "command.h5", command);
+  const std::string c = load_error(dir / "command.h5");
+  EXPECT_NE(c.find("command.h5: /samples/commands of sample 5, joint 1"), std::string::npos) << c;
   SampleSet flow = learnable_set(40, 1);
   flow.flow[7 * kPixels] = -1e30f;
   testing::write_dataset(dir / "flow.h5", flow);
