@@ -89,10 +89,13 @@ void write_file_atomic(const fs::path& target, std::string_view content) {
   AtomicFile f(target);
   {
     std::ofstream out(f.temp_path(), std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError("cannot create " + f.temp_path().string());
+    if (!out)
+      throw IoError("cannot create " + f.temp_path().string() + ": " + std::strerror(errno));
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
-    if (!out) throw IoError("write failed for " + f.temp_path().string());
+    if (!out)
+      throw IoError("cannot write " + target.string() + ": " + std::strerror(errno) +
+                    " (disk full?)");
   }
   f.commit();
 }
