@@ -1,11 +1,13 @@
 #include "train/loader.hpp"
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
 
 #include "core/error.hpp"
 #include "data/dataset.hpp"
+#include "train/joint_limits.hpp"
 
 namespace efference::train {
 
@@ -31,6 +33,58 @@ void check_finite(const std::filesystem::path& path, const char* field, const st
                        " is not finite");
 }
 
+// Physical ranges (datasets/SCHEMA.md, "Ranges"). Finite but absurd values (3e38 degrees,
+// -1e30 flow) would otherwise train into NaN weights.
+// Commands are babbling targets drawn within the joint limits. Measured joints are not held
+// there: contacts push the light finger links through their stops (39 degrees at the finger
+// adduction, -230 and +376 at the coupled distal joints of 1500 DS1 samples), but a hinge
+// reads at most half a turn, so a joint coupled with ratio r (src/sim/arm.cpp) reads at
+// most 180 / r degrees either way.
+constexpr float kCommandMarginDeg = 2.0f;
+constexpr std::array<float, kJoints> kHingeRatio{1, 1, 1,   1, 1,   1, 1,   1,
+                                                 1, 1, 0.5, 1, 0.5, 1, 0.5, 1.0f / 3};
+constexpr float kMaxFlowPixels = 64.0f;
+
+void check_commands(const std::filesystem::path& path, const std::vector<float>& v,
+                    std::int64_t first) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::size_t j = i % kJoints;
+    const float lo = joint_min_deg()[j], hi = joint_max_deg()[j];
+    if (!(v[i] >= lo - kCommandMarginDeg && v[i] <= hi + kCommandMarginDeg))
+      throw InputError(path.string() + ": /samples/commands of sample " +
+                       std::to_string(first + static_cast<std::int64_t>(i / kJoints)) + ", joint " +
+                       std::to_string(j) + ": " + std::to_string(v[i]) +
+                       " degrees is outside the joint's limits [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "] (margin " + std::to_string(kCommandMarginDeg) + ")");
+  }
+}
+
+void check_joints(const std::filesystem::path& path, const std::vector<float>& v,
+                  std::int64_t first) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::size_t j = i % kJoints;
+    const float top = 180.0f / kHingeRatio[j] + 0.01f;
+    if (!(std::fabs(v[i]) <= top))
+      throw InputError(path.string() + ": /samples/joints of sample " +
+                       std::to_string(first + static_cast<std::int64_t>(i / kJoints)) + ", joint " +
+                       std::to_string(j) + ": " + std::to_string(v[i]) +
+                       " degrees is beyond what its hinge can read (+-" + std::to_string(top) +
+                       ")");
+  }
+}
+
+void check_flow_range(const std::filesystem::path& path, const std::vector<float>& v,
+                      std::int64_t first, float flow_scale) {
+  const float top = kMaxFlowPixels / flow_scale;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!(v[i] >= 0.0f && v[i] <= top))
+      throw InputError(path.string() + ": /samples/flow of sample " +
+                       std::to_string(first + static_cast<std::int64_t>(i) / kPixels) + ": " +
+                       std::to_string(v[i]) + " is outside [0, " + std::to_string(top) +
+                       "] (a magnitude of at most " + std::to_string(kMaxFlowPixels) +
+                       " pixels, divided by flow_scale " + std::to_string(flow_scale) + ")");
+}
+
 }  // namespace
 
 std::pair<std::int64_t, std::int64_t> part_range(std::int64_t samples, std::int64_t episode_samples,
@@ -49,7 +103,13 @@ std::pair<std::int64_t, std::int64_t> part_range(std::int64_t samples, std::int6
 SampleSet load_part(const std::filesystem::path& path, Part part) {
   const data::DatasetInfo info = data::read_info(path);
   static_assert(data::kImage == nn::kImage && data::kJoints == nn::kJoints);
-  const auto [begin, end] = part_range(info.samples, info.episode_samples, part);
+  const auto [begin, end] = [&] {
+    try {
+      return part_range(info.samples, info.episode_samples, part);
+    } catch (const InputError& e) {
+      throw InputError(path.string() + ": " + e.what());
+    }
+  }();
 
   SampleSet set;
   set.resize(end - begin);
@@ -66,6 +126,9 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
     check_finite(path, "joints", s.joints, first, kJoints);
     check_finite(path, "commands", s.commands, first, kJoints);
     check_finite(path, "flow", s.flow, first, kPixels);
+    check_joints(path, s.joints, first);
+    check_commands(path, s.commands, first);
+    check_flow_range(path, s.flow, first, info.flow_scale);
     const auto at = static_cast<std::size_t>(first - begin);
     std::copy(s.image.begin(), s.image.end(), set.image.begin() + at * kPixels);
     std::copy(s.joints.begin(), s.joints.end(), set.joints.begin() + at * kJoints);
