@@ -41,4 +41,13 @@ class IoError : public Error {
   int exit_code() const override { return 74; }  // EX_IOERR
 };
 
+// The physics simulation diverged (a joint angle became non-finite). Neither the input nor
+// the program is at fault in a way the other codes name, and a scheduler that sees it can
+// tell a numerically unstable scenario from a bad job file.
+class PhysicsError : public Error {
+ public:
+  using Error::Error;
+  int exit_code() const override { return 3; }
+};
+
 }  // namespace efference

@@ -459,7 +459,7 @@ void World::advance_to(double t) {
   while (static_cast<double>(impl_->steps) / hz < t - 1e-9) impl_->tick();
   for (int j = 0; j < kNumJoints; ++j)
     if (!std::isfinite(dJointGetHingeAngle(impl_->joints[j])))
-      throw Error("World: physics diverged at t = " + std::to_string(time()));
+      throw PhysicsError("World: physics diverged at t = " + std::to_string(time()));
 }
 
 double World::time() const { return static_cast<double>(impl_->steps) / impl_->cfg.physics_hz; }

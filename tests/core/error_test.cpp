@@ -1,0 +1,60 @@
+// The error kinds and the exit codes main() returns for them (e.exit_code() through the
+// base class, as main catches them), which a batch scheduler records and the README lists.
+#include "core/error.hpp"
+
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <set>
+#include <string>
+
+#include "common/scratch.hpp"
+
+namespace efference {
+namespace {
+
+int code_of(const Error& e) { return e.exit_code(); }
+
+TEST(Errors, EachKindHasItsExitCode) {
+  EXPECT_EQ(code_of(UsageError("u")), 2);
+  EXPECT_EQ(code_of(ConfigError("c")), 2);
+  EXPECT_EQ(code_of(InputError("i")), 2);
+  EXPECT_EQ(code_of(PhysicsError("p")), 3);
+  EXPECT_EQ(code_of(IoError("o")), 74);
+}
+
+// Code that handles bad input (analyse skips a bad file, for one) must not take a diverged
+// simulation for it, and main's catch of Error must still see it.
+TEST(Errors, PhysicsDivergenceIsNeitherInputNorIo) {
+  auto thrown = [] { throw PhysicsError("World: physics diverged at t = 1.5"); };
+  EXPECT_THROW(
+      {
+        try {
+          thrown();
+        } catch (const InputError&) {
+          ADD_FAILURE() << "caught as InputError";
+        } catch (const IoError&) {
+          ADD_FAILURE() << "caught as IoError";
+        }
+      },
+      Error);
+}
+
+// The README's sentence "exit codes: 2 ..., 3 ..., 74 ..., 70 internal" names every code
+// main() can return for an error (70: any other exception).
+TEST(Errors, ReadmeListsEveryExitCode) {
+  const std::string readme = testing::slurp(std::string(EFFERENCE_SOURCE_DIR) + "/README.md");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(readme, m, std::regex("exit codes:([^.]*)\\.")));
+  std::set<int> listed;
+  const std::string sentence = m[1];
+  const std::regex number("\\b([0-9]+) ");
+  for (auto it = std::sregex_iterator(sentence.begin(), sentence.end(), number);
+       it != std::sregex_iterator(); ++it)
+    listed.insert(std::stoi((*it)[1]));
+  for (int code : {code_of(UsageError("")), code_of(PhysicsError("")), code_of(IoError("")), 70})
+    EXPECT_EQ(listed.count(code), 1u) << code << " not in: " << sentence;
+}
+
+}  // namespace
+}  // namespace efference
