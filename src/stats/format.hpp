@@ -1,7 +1,10 @@
 #pragma once
 // The output contract of `efference stats`: one JSON object per test (numbers with 17
 // significant digits, non-finite values as the strings "NaN", "Infinity", "-Infinity"), or
-// a short text report for people.
+// a short text report for people. Written here rather than with nlohmann-json, which the
+// bench commands use: its dump() prints the shortest round-trip form (0.1), not the 17
+// significant digits (0.10000000000000001) that this contract shares with the WRS2 reference
+// files (tests/data/stats-oracle).
 #include <string>
 
 #include "stats/stats.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 // Robust one-way tests on trimmed means (Wilcox; the R package WRS2): t1way, lincon, yuen.
-// Formulas follow ../shared/stats-oracle/README.md exactly; the WRS2 function each one
+// Formulas follow tests/data/stats-oracle/README.md exactly; the WRS2 function each one
 // reproduces is named beside it. p-values are computed in the upper tail (complement), so a
 // tiny p is reported accurately where WRS2 prints 0. A test whose preconditions fail throws
 // efference::InputError with WRS2's explanation (or a clearer one where WRS2 gives none).

@@ -1,4 +1,5 @@
-// `efference stats ...` end to end: the built binary (EFFERENCE_BINARY) on every oracle CSV,
+// `efference stats ...` end to end: the built binary (EFFERENCE_BINARY) on every oracle CSV
+// (tests/data/stats-oracle, and ../shared/stats-oracle's extra cases where it exists),
 // its JSON compared with WRS2's numbers; exit code 2 and a message on stderr for errors.
 // GCC 12 reports a false -Wrestrict in std::string operator+ at -O3 (GCC bug 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
@@ -12,7 +13,6 @@
 #include <sstream>
 #include <string>
 
-#include "mini_json.hpp"
 #include "oracle_cases.hpp"
 
 namespace efference::testing {
@@ -47,17 +47,19 @@ CliRun run(const std::string& args) {
 
 std::string opts(const OracleCase& c) {
   char b[64];
-  std::snprintf(b, sizeof b, " --tr %.17g --format json", c.json["tr"].number());
+  std::snprintf(b, sizeof b, " --tr %.17g --format json", number(c.json.at("tr")));
   return " " + quote(c.csv.string()) + b;
 }
 
-bool has_error(const Json& section) { return section.has("error") && !section["error"].is_null(); }
+bool has_error(const Json& section) {
+  return section.contains("error") && !section.at("error").is_null();
+}
 
 #define EXPECT_REL(a, b, tol) \
   EXPECT_PRED3([](double x, double y, double t) { return close_rel(x, y, t); }, a, b, tol)
 
 double tol_for(const OracleCase& c) {
-  return mean_conditioning(c.json["per_group"]) > 1e6 ? 1e-6 : 1e-12;
+  return mean_conditioning(c.json.at("per_group")) > 1e6 ? 1e-6 : 1e-12;
 }
 
 TEST(StatsCli, BinaryExists) { ASSERT_TRUE(std::filesystem::exists(EFFERENCE_BINARY)); }
@@ -66,19 +68,19 @@ TEST(StatsCli, T1wayOnEveryOracleCsv) {
   for (const OracleCase& c : load_oracle_cases()) {
     SCOPED_TRACE(c.name);
     const CliRun r = run("stats t1way" + opts(c));
-    const Json& o = c.json["t1way"];
+    const Json& o = c.json.at("t1way");
     if (has_error(o)) {
       EXPECT_EQ(r.code, 2);
-      EXPECT_NE(r.err.find(o["error"].str), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(o.at("error").get<std::string>()), std::string::npos) << r.err;
       continue;
     }
     ASSERT_EQ(r.code, 0) << r.err;
-    const Json j = parse_json(r.out);
+    const Json j = Json::parse(r.out);
     const double tol = tol_for(c);
-    EXPECT_REL(j["F"].number(), o["F"].number(), tol);
-    EXPECT_EQ(j["df1"].number(), o["df1"].number());
-    EXPECT_REL(j["df2"].number(), o["df2"].number(), 1e-12);
-    EXPECT_REL(j["p_value"].number(), o["p_value_upper_tail"].number(), tol);
+    EXPECT_REL(number(j.at("F")), number(o.at("F")), tol);
+    EXPECT_EQ(number(j.at("df1")), number(o.at("df1")));
+    EXPECT_REL(number(j.at("df2")), number(o.at("df2")), 1e-12);
+    EXPECT_REL(number(j.at("p_value")), number(o.at("p_value_upper_tail")), tol);
   }
 }
 
@@ -87,35 +89,35 @@ TEST(StatsCli, LinconOnEveryOracleCsv) {
     SCOPED_TRACE(c.name);
     for (const char* adjust : {"holm", "hochberg"}) {
       const CliRun r = run("stats lincon" + opts(c) + " --adjust " + adjust);
-      const Json& o = c.json["lincon"];
+      const Json& o = c.json.at("lincon");
       if (has_error(o)) {
         EXPECT_EQ(r.code, 2);
         EXPECT_FALSE(r.err.empty());
         continue;
       }
       ASSERT_EQ(r.code, 0) << r.err;
-      const Json j = parse_json(r.out);
-      const Json& want = o["comparisons"];
-      ASSERT_EQ(j["comparisons"].arr.size(), want.arr.size());
-      const bool mc = want.arr.size() > 28;  // WRS2's Monte Carlo crit: CI not comparable
+      const Json j = Json::parse(r.out);
+      const Json& want = o.at("comparisons");
+      ASSERT_EQ(j.at("comparisons").size(), want.size());
+      const bool mc = want.size() > 28;  // WRS2's Monte Carlo crit: CI not comparable
       const double tol = tol_for(c);
-      for (std::size_t i = 0; i < want.arr.size(); ++i) {
-        const Json &x = j["comparisons"][i], &e = want[i];
-        EXPECT_EQ(x["group1"].str, e["group1"].str);
-        EXPECT_EQ(x["group2"].str, e["group2"].str);
-        EXPECT_REL(x["psihat"].number(), e["psihat"].number(), tol);
-        EXPECT_REL(x["se"].number(), e["se"].number(), 1e-12);
-        EXPECT_REL(x["df"].number(), e["df"].number(), 1e-12);
+      for (std::size_t i = 0; i < want.size(); ++i) {
+        const Json &x = j.at("comparisons").at(i), &e = want.at(i);
+        EXPECT_EQ(x.at("group1").get<std::string>(), e.at("group1").get<std::string>());
+        EXPECT_EQ(x.at("group2").get<std::string>(), e.at("group2").get<std::string>());
+        EXPECT_REL(number(x.at("psihat")), number(e.at("psihat")), tol);
+        EXPECT_REL(number(x.at("se")), number(e.at("se")), 1e-12);
+        EXPECT_REL(number(x.at("df")), number(e.at("df")), 1e-12);
         if (!mc) {
           const double scale =
-              std::abs(e["psihat"].number()) + e["crit"].number() * e["se"].number();
-          EXPECT_LE(std::abs(x["ci_lower"].number() - e["ci_lower"].number()), tol * scale);
-          EXPECT_LE(std::abs(x["ci_upper"].number() - e["ci_upper"].number()), tol * scale);
+              std::abs(number(e.at("psihat"))) + number(e.at("crit")) * number(e.at("se"));
+          EXPECT_LE(std::abs(number(x.at("ci_lower")) - number(e.at("ci_lower"))), tol * scale);
+          EXPECT_LE(std::abs(number(x.at("ci_upper")) - number(e.at("ci_upper"))), tol * scale);
         }
-        EXPECT_REL(x["p_value"].number(), e["p_unadjusted_upper_tail"].number(), tol);
-        const double adj = std::string(adjust) == "holm" ? e["p_holm_from_upper_tail"].number()
-                                                         : e["p_hochberg"].number();
-        EXPECT_LE(std::abs(x["p_adjusted"].number() - adj), tol == 1e-12 ? 1e-14 : 1e-6);
+        EXPECT_REL(number(x.at("p_value")), number(e.at("p_unadjusted_upper_tail")), tol);
+        const double adj = std::string(adjust) == "holm" ? number(e.at("p_holm_from_upper_tail"))
+                                                         : number(e.at("p_hochberg"));
+        EXPECT_LE(std::abs(number(x.at("p_adjusted")) - adj), tol == 1e-12 ? 1e-14 : 1e-6);
       }
     }
   }
@@ -124,26 +126,26 @@ TEST(StatsCli, LinconOnEveryOracleCsv) {
 TEST(StatsCli, YuenOnEveryTwoGroupOracleCsv) {
   int n = 0;
   for (const OracleCase& c : load_oracle_cases()) {
-    if (!c.json.has("yuen")) continue;
+    if (!c.json.contains("yuen")) continue;
     SCOPED_TRACE(c.name);
     ++n;
     const CliRun r = run("stats yuen" + opts(c));
-    const Json& o = c.json["yuen"];
-    if (std::isnan(o["df"].number())) {
+    const Json& o = c.json.at("yuen");
+    if (std::isnan(number(o.at("df")))) {
       EXPECT_EQ(r.code, 2);
       EXPECT_NE(r.err.find("Winsorized variance 0"), std::string::npos) << r.err;
       continue;
     }
     ASSERT_EQ(r.code, 0) << r.err;
-    const Json j = parse_json(r.out);
+    const Json j = Json::parse(r.out);
     const double tol = tol_for(c);
-    for (const char* k : {"Tn", "diff"}) EXPECT_REL(j[k].number(), o[k].number(), tol);
-    EXPECT_REL(j["df"].number(), o["df"].number(), 1e-12);
-    EXPECT_REL(j["p_value"].number(), o["p_value_upper_tail"].number(), tol);
+    for (const char* k : {"Tn", "diff"}) EXPECT_REL(number(j.at(k)), number(o.at(k)), tol);
+    EXPECT_REL(number(j.at("df")), number(o.at("df")), 1e-12);
+    EXPECT_REL(number(j.at("p_value")), number(o.at("p_value_upper_tail")), tol);
     const double scale =
-        std::abs(o["diff"].number()) + (o["ci_upper"].number() - o["diff"].number());
-    EXPECT_LE(std::abs(j["ci_lower"].number() - o["ci_lower"].number()), tol * scale);
-    EXPECT_LE(std::abs(j["ci_upper"].number() - o["ci_upper"].number()), tol * scale);
+        std::abs(number(o.at("diff"))) + (number(o.at("ci_upper")) - number(o.at("diff")));
+    EXPECT_LE(std::abs(number(j.at("ci_lower")) - number(o.at("ci_lower"))), tol * scale);
+    EXPECT_LE(std::abs(number(j.at("ci_upper")) - number(o.at("ci_upper"))), tol * scale);
   }
   EXPECT_GT(n, 0);
 }
