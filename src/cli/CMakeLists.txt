@@ -8,3 +8,5 @@ foreach(m IN LISTS EFFERENCE_MODULES)
     target_link_libraries(efference PRIVATE efference_${m})
   endif()
 endforeach()
+# The bench commands read and write JSON.
+target_link_libraries(efference PRIVATE nlohmann_json::nlohmann_json)

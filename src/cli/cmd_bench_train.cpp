@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli/args.hpp"
@@ -8,16 +9,11 @@
 namespace efference::cli {
 namespace {
 
-// The first number after "key": in the peer's one-line JSON.
-double json_number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\"");
-  if (at == std::string::npos) throw InputError("peer output has no \"" + key + "\": " + json);
-  const auto colon = json.find(':', at);
-  return std::stod(json.substr(colon + 1));
-}
+using nlohmann::ordered_json;
 
-std::string run_peer(const std::string& script, int threads, const std::string& mode,
-                     long long samples) {
+// The peer prints one JSON object on stdout.
+ordered_json run_peer(const std::string& script, int threads, const std::string& mode,
+                      long long samples) {
   const std::string cmd = "/usr/bin/python3 '" + script + "' --threads " + std::to_string(threads) +
                           " --mode " + mode + " --samples " + std::to_string(samples);
   FILE* f = ::popen(cmd.c_str(), "r");
@@ -26,16 +22,21 @@ std::string run_peer(const std::string& script, int threads, const std::string& 
   char buf[4096];
   while (std::fgets(buf, sizeof buf, f)) out += buf;
   const int rc = ::pclose(f);
-  if (rc != 0 || out.find('{') == std::string::npos)
-    throw IoError("peer failed (exit " + std::to_string(rc) + "): " + cmd);
-  return out.substr(out.find('{'), out.rfind('}') - out.find('{') + 1);
+  if (rc != 0) throw IoError("peer failed (exit " + std::to_string(rc) + "): " + cmd);
+  ordered_json j = ordered_json::parse(out, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("samples_per_s") ||
+      !j["samples_per_s"].is_number() || !j.contains("flops_per_sample") ||
+      !j["flops_per_sample"].is_number())
+    throw IoError("peer printed no JSON object with samples_per_s and flops_per_sample (" + cmd +
+                  "): " + out);
+  return j;
 }
 
 int run_bench_train(const Args& args) {
   ArgParser p("efference bench train [options]",
               "Times the training step (model train_step + Adam update, batch 32) on synthetic\n"
               "data of the paper's shapes. --peer also runs the PyTorch peer\n"
-              "(shared/bench/torch_reference.py; as-coded <-> faithful, paper <-> lean) with the\n"
+              "(bench/torch_peer.py; as-coded <-> faithful, paper <-> lean) with the\n"
               "same threads and samples and reports ratio_vs_peer = ours / peer samples/s.");
   p.option("threads", "T", "OpenMP threads, 0 = all cores", "1");
   p.option("variant", "V", "paper | as-coded", "paper");
@@ -57,35 +58,48 @@ int run_bench_train(const Args& args) {
   const train::BenchResult r =
       train::bench_train(opts, samples, 32, static_cast<int>(p.get_int("warmup", 0, 100000)));
 
-  std::string peer_json;
+  ordered_json peer;
   double ratio = 0, peer_sps = 0, peer_flops = 0;
   const std::string mode = variant == "paper" ? "lean" : "faithful";
   if (p.flag_set("peer")) {
-    peer_json = run_peer(p.get("peer-script"), threads, mode, samples);
-    peer_sps = json_number(peer_json, "samples_per_s");
-    peer_flops = json_number(peer_json, "flops_per_sample");
+    peer = run_peer(p.get("peer-script"), threads, mode, samples);
+    peer_sps = peer["samples_per_s"].get<double>();
+    peer_flops = peer["flops_per_sample"].get<double>();
     ratio = r.samples_per_s / peer_sps;
+    // The ratio compares samples/s, which means something only for the same work.
+    if (peer_flops != r.flops_per_sample)
+      std::fprintf(stderr,
+                   "efference bench train: warning: the peer counts %.0f FLOP/sample, efference "
+                   "%.0f; the ratio compares different work\n",
+                   peer_flops, r.flops_per_sample);
   }
   if (format == "json") {
-    std::printf(
-        "{\"bench\": \"train\", \"variant\": \"%s\", \"threads\": %d, \"batch\": 32, "
-        "\"samples\": %lld, \"seconds\": %.6g, \"samples_per_s\": %.6g, "
-        "\"flops_per_sample\": %.6g, \"gflops\": %.6g, \"params\": %zu, \"peak_rss_mb\": %.1f",
-        variant.c_str(), threads, static_cast<long long>(r.samples), r.seconds, r.samples_per_s,
-        r.flops_per_sample, r.gflops, r.params, r.peak_rss_mb);
-    if (!peer_json.empty())
-      std::printf(
-          ", \"peer_mode\": \"%s\", \"peer_samples_per_s\": %.6g, "
-          "\"peer_flops_per_sample\": %.6g, \"ratio_vs_peer\": %.4g, \"peer\": %s",
-          mode.c_str(), peer_sps, peer_flops, ratio, peer_json.c_str());
-    std::printf("}\n");
+    ordered_json j = {{"bench", "train"},
+                      {"variant", variant},
+                      {"threads", threads},
+                      {"batch", 32},
+                      {"samples", r.samples},
+                      {"seconds", r.seconds},
+                      {"samples_per_s", r.samples_per_s},
+                      {"flops_per_sample", r.flops_per_sample},
+                      {"gflops", r.gflops},
+                      {"params", r.params},
+                      {"peak_rss_mb", r.peak_rss_mb}};
+    if (!peer.is_null()) {
+      j["peer_mode"] = mode;
+      j["peer_samples_per_s"] = peer_sps;
+      j["peer_flops_per_sample"] = peer_flops;
+      j["ratio_vs_peer"] = ratio;
+      j["peer"] = peer;
+    }
+    std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf(
         "train step, %s, %d threads, batch 32, %lld samples: %.1f samples/s, "
         "%.3g MFLOP/sample, %.2f GFLOP/s, peak RSS %.0f MB\n",
         variant.c_str(), threads, static_cast<long long>(r.samples), r.samples_per_s,
         r.flops_per_sample / 1e6, r.gflops, r.peak_rss_mb);
-    if (!peer_json.empty())
+    if (!peer.is_null())
       std::printf("peer (pytorch %s): %.1f samples/s, %.3g MFLOP/sample; ratio %.3g\n",
                   mode.c_str(), peer_sps, peer_flops / 1e6, ratio);
   }

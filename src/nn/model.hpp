@@ -36,8 +36,8 @@ inline constexpr float kMaskThreshold = 0.001f;
 //                new masks -> aux heads) and se(main_decoder(fuse(f0, regul(w)))) with
 //                constant w. Dropout masks: (seed, sample index, pass 1 = A / 2 = B, layer).
 //  paper():    Shared, Paper, aux_weight_gradient, no custom pass (one dropout pass).
-//  as_coded(): Separate, AsCoded, no aux weight gradient, custom pass (= train_step_faithful
-//              of shared/bench/torch_reference.py).
+//  as_coded(): Separate, AsCoded, no aux weight gradient, custom pass (= the faithful step
+//              of bench/torch_peer.py).
 enum class AuxDecoder { Shared, Separate };
 enum class Regulariser { Paper, AsCoded, None };
 // The decoders' last activation in training. Relu is the paper's and the code's: it dies in

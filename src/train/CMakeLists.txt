@@ -2,9 +2,9 @@
 # when those modules exist; the loop, optimizer, checkpoints and in-memory data need neither.
 add_library(efference_train adam.cpp checkpoint.cpp joint_limits.cpp samples.cpp metrics.cpp
             loop.cpp loader.cpp trainer.cpp job.cpp bench.cpp)
-# The PyTorch peer of `efference bench train --peer`, found beside the source tree.
+# The PyTorch peer of `efference bench train --peer`, in the source tree it was built from.
 set_source_files_properties(bench.cpp PROPERTIES COMPILE_DEFINITIONS
-  EFFERENCE_PEER_SCRIPT="${PROJECT_SOURCE_DIR}/../shared/bench/torch_reference.py")
+  EFFERENCE_PEER_SCRIPT="${PROJECT_SOURCE_DIR}/bench/torch_peer.py")
 target_link_libraries(efference_train PUBLIC efference_core efference_config)
 foreach(dep nn data)
   if(TARGET efference_${dep})

@@ -21,7 +21,7 @@ BenchResult bench_train(const nn::ModelOptions& opts, std::int64_t samples, int 
                         int warmup = 10);
 
 double peak_rss_mb();
-// shared/bench/torch_reference.py beside the source tree this binary was built from.
+// bench/torch_peer.py of the source tree this binary was built from.
 std::string default_peer_script();
 
 }  // namespace efference::train

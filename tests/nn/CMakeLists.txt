@@ -6,6 +6,8 @@ efference_add_test(NAME test_nn_gradcheck SOURCES gradcheck_layers_test.cpp
 # never asserted).
 add_executable(nn_bench nn_bench.cpp)
 target_link_libraries(nn_bench PRIVATE efference_nn)
-# Against the PyTorch peer (runs /usr/bin/python3 with torch; a few seconds).
-efference_add_test(NAME test_nn_torch SOURCES torch_peer_test.cpp LIBS efference_nn
-                   LABELS golden)
+# Against the PyTorch peer bench/torch_peer.py (runs /usr/bin/python3 with torch; a few
+# seconds), and `efference bench train --peer`.
+efference_add_test(NAME test_nn_torch SOURCES torch_peer_test.cpp
+                   LIBS efference_nn nlohmann_json::nlohmann_json LABELS golden)
+add_dependencies(test_nn_torch efference)
