@@ -3,6 +3,7 @@
 // output is alive, so most images are attenuated and detected again).
 #include <chrono>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "attenuate/epoch_detector.hpp"
 #include "cli/args.hpp"
@@ -40,19 +41,26 @@ int run(const Args& args) {
   std::int64_t edited = 0;
   for (auto e : d.edited) edited += e;
   const double n = static_cast<double>(images.count);
-  if (format == "json")
-    std::printf(
-        "{\"bench\":\"detect\",\"threads\":%d,\"images\":%lld,\"width\":%d,\"height\":%d,"
-        "\"raw_seconds\":%.4f,\"raw_images_per_s\":%.1f,\"epoch_seconds\":%.4f,"
-        "\"edited_images\":%lld,\"edited_images_per_s\":%.1f}\n",
-        threads, static_cast<long long>(images.count), images.width, images.height, raw_s,
-        n / raw_s, epoch_s, static_cast<long long>(edited), static_cast<double>(edited) / epoch_s);
-  else
+  if (format == "json") {
+    const nlohmann::ordered_json j = {
+        {"bench", "detect"},
+        {"threads", threads},
+        {"images", images.count},
+        {"width", images.width},
+        {"height", images.height},
+        {"raw_seconds", raw_s},
+        {"raw_images_per_s", n / raw_s},
+        {"epoch_seconds", epoch_s},
+        {"edited_images", edited},
+        {"edited_images_per_s", static_cast<double>(edited) / epoch_s}};
+    std::printf("%s\n", j.dump().c_str());
+  } else {
     std::printf(
         "bench detect: %lld test images (%dx%d) on %d thread(s): raw %.1f images/s; one "
         "epoch's measure %.2f s (%lld attenuated images, %.1f images/s)\n",
         static_cast<long long>(images.count), images.width, images.height, threads, n / raw_s,
         epoch_s, static_cast<long long>(edited), static_cast<double>(edited) / epoch_s);
+  }
   return 0;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "cli/args.hpp"
 #include "config/config.hpp"
@@ -66,13 +67,18 @@ int run_bench_generate(const Args& args) {
   const double n = static_cast<double>(stages.samples);
   auto rate = [n](double s) { return s > 0 ? n / s : 0.0; };
   if (format == "json") {
-    std::printf(
-        "{\"bench\": \"generate\", \"scenarios\": \"%s\", \"threads\": %d, \"samples\": %.0f, "
-        "\"wall_s\": %.3f, \"samples_per_s\": %.1f, \"sim_samples_per_s\": %.1f, "
-        "\"render_samples_per_s\": %.1f, \"flow_samples_per_s\": %.1f, "
-        "\"label_samples_per_s\": %.1f, \"write_samples_per_s\": %.1f}\n",
-        names.c_str(), threads, n, wall, rate(wall), rate(stages.sim_s), rate(stages.render_s),
-        rate(stages.flow_s), rate(stages.label_s), rate(stages.write_s));
+    const nlohmann::ordered_json j = {{"bench", "generate"},
+                                      {"scenarios", names},
+                                      {"threads", threads},
+                                      {"samples", stages.samples},
+                                      {"wall_s", wall},
+                                      {"samples_per_s", rate(wall)},
+                                      {"sim_samples_per_s", rate(stages.sim_s)},
+                                      {"render_samples_per_s", rate(stages.render_s)},
+                                      {"flow_samples_per_s", rate(stages.flow_s)},
+                                      {"label_samples_per_s", rate(stages.label_s)},
+                                      {"write_samples_per_s", rate(stages.write_s)}};
+    std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("bench generate: %s, %d threads, %.0f samples in %.2f s\n", names.c_str(), threads,
                 n, wall);

@@ -2,6 +2,7 @@
 // MIW), with the analytic FLOP count of torch_reference.py for comparison with the peer.
 #include <chrono>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "cli/args.hpp"
@@ -48,18 +49,20 @@ int run(const Args& args) {
   }
   const double dt = std::chrono::duration<double>(clock::now() - t0).count();
   const double sps = static_cast<double>(done) / dt, fps = model.predict_flops_per_sample();
-  if (format == "json")
-    std::printf(
-        "{\"bench\":\"infer\",\"preset\":\"%s\",\"threads\":%d,\"batch\":%d,\"samples\":%lld,"
-        "\"seconds\":%.4f,\"samples_per_s\":%.1f,\"flops_per_sample\":%.0f,\"gflops\":%.3f,"
-        "\"workspace_mb\":%.1f}\n",
-        preset.c_str(), threads, batch, done, dt, sps, fps, sps * fps / 1e9,
-        model.workspace_bytes() / 1048576.0);
-  else
+  if (format == "json") {
+    const nlohmann::ordered_json j = {
+        {"bench", "infer"},          {"preset", preset},
+        {"threads", threads},        {"batch", batch},
+        {"samples", done},           {"seconds", dt},
+        {"samples_per_s", sps},      {"flops_per_sample", fps},
+        {"gflops", sps * fps / 1e9}, {"workspace_mb", model.workspace_bytes() / 1048576.0}};
+    std::printf("%s\n", j.dump().c_str());
+  } else {
     std::printf(
         "bench infer: %lld samples in %.3f s on %d thread(s): %.1f samples/s, %.2f GFLOP/s"
         " (%.0f FLOP/sample)\n",
         done, dt, threads, sps, sps * fps / 1e9, fps);
+  }
   return 0;
 }
 

@@ -5,5 +5,6 @@ efference_add_test(NAME test_generate SOURCES labels_test.cpp job_test.cpp pipel
                    LIBS efference_generate efference_data LABELS unit)
 # Runs the efference binary (EFFERENCE_BINARY): bad input, determinism through the CLI,
 # preview and the bench's JSON keys.
-efference_add_test(NAME test_generate_cli SOURCES cli_test.cpp LIBS efference_core LABELS unit)
+efference_add_test(NAME test_generate_cli SOURCES cli_test.cpp
+                   LIBS efference_core nlohmann_json::nlohmann_json LABELS unit)
 add_dependencies(test_generate_cli efference)

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "common/scratch.hpp"
@@ -135,9 +136,16 @@ TEST(BenchGenerateCli, JsonHasThePerStageRates) {
   TempDir dir("bench");
   const Result r = efference("bench generate --threads 2 --samples 20 --format json", dir.path);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* k : {"\"samples_per_s\"", "\"sim_samples_per_s\"", "\"render_samples_per_s\"",
-                        "\"flow_samples_per_s\"", "\"threads\": 2", "\"samples\": 60"})
-    EXPECT_NE(r.out.find(k), std::string::npos) << k << " missing in " << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("threads"), 2);
+  EXPECT_EQ(j.at("samples"), 60);  // DS1, DS2, DS3
+  EXPECT_EQ(j.at("scenarios"), "DS1,DS2,DS3");
+  for (const char* k :
+       {"samples_per_s", "sim_samples_per_s", "render_samples_per_s", "flow_samples_per_s"})
+    EXPECT_GT(j.at(k).get<double>(), 0) << k << " in " << r.out;
+  // Stages short enough that a timer may read 0 s report a rate of 0.
+  for (const char* k : {"label_samples_per_s", "write_samples_per_s"})
+    EXPECT_TRUE(j.at(k).is_number()) << k << " in " << r.out;
 }
 
 }  // namespace
