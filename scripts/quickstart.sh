@@ -11,7 +11,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake --preset default >/dev/null
-cmake --build --preset default -j "$(nproc)"
+# Only the program: the test targets are scripts/test.sh's.
+cmake --build --preset default -j "$(nproc)" --target efference
 
 # DS1 is the training collection; DS2 and DS3 are only tested on (their last 5%), so they
 # are generated smaller. About 1,900 training steps per run: fewer leave the model close to
