@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -103,17 +104,19 @@ int run(const Args& args) {
   }
 
   if (format == "json") {
-    std::printf("{\"bench\":\"flow\",\"threads\":1,\"shift_32x32\":[%.2f,%.2f],\"results\":[",
-                kShiftX, kShiftY);
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      const Result& r = results[i];
-      std::printf(
-          "%s{\"width\":%d,\"height\":%d,\"estimator\":\"%s\",\"frames\":%lld,\"seconds\":%.4f,"
-          "\"frames_per_s\":%.3f,\"first_frame_s\":%.4f,\"magnitude_error\":%.4f}",
-          i ? "," : "", r.width, r.height, r.estimator, r.frames, r.seconds, r.frames / r.seconds,
-          r.first_frame_s, r.magnitude_error);
-    }
-    std::printf("]}\n");
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (const Result& r : results)
+      rows.push_back({{"width", r.width},
+                      {"height", r.height},
+                      {"estimator", r.estimator},
+                      {"frames", r.frames},
+                      {"seconds", r.seconds},
+                      {"frames_per_s", r.frames / r.seconds},
+                      {"first_frame_s", r.first_frame_s},
+                      {"magnitude_error", r.magnitude_error}});
+    const nlohmann::ordered_json j = {
+        {"bench", "flow"}, {"threads", 1}, {"shift_32x32", {kShiftX, kShiftY}}, {"results", rows}};
+    std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("bench flow: 1 thread, texture shifted by (%.1f, %.1f) px at 32x32\n", kShiftX,
                 kShiftY);
