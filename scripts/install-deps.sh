@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libhdf5-dev hdf5-tools libopencv-dev libode-dev libapriltag-dev
   libsuitesparse-dev libboost-math-dev libtomlplusplus-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev clang-format
+  libgtest-dev libgmock-dev libbenchmark-dev clang-format clang-tidy
   python3-numpy python3-h5py python3-opencv python3-torch python3-matplotlib
   slurm-wlm munge
 )

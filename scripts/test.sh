@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the default test suite: a Release build with
 # -march=${EFFERENCE_ISA:-native}, then the same tests under ASan+UBSan. Long checks carry
-# the ctest label "slow" and run only with EFFERENCE_SLOW=1.
+# the ctest label "slow" and run only with EFFERENCE_SLOW=1. The Release run includes the
+# format check and clang-tidy over src/ (ctest labels unit and lint; .clang-format,
+# .clang-tidy).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh

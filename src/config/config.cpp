@@ -36,7 +36,7 @@ std::string describe(const toml::node& n) {
 
 std::string region(const toml::source_region& r, const std::string& fallback) {
   if (r.path && r.path->rfind("--set", 0) == 0) return *r.path;
-  const std::string file = r.path ? *r.path : fallback;
+  std::string file = r.path ? *r.path : fallback;  // not const: returned by move
   if (r.begin.line == 0) return file;
   return file + ":" + std::to_string(r.begin.line);
 }

@@ -37,7 +37,6 @@ std::size_t type_size(Type t) {
     case Type::U8:
       return 1;
     case Type::I32:
-      return 4;
     case Type::F32:
       return 4;
     case Type::F64:

@@ -158,7 +158,9 @@ void for_each_screen_triangle(const Target& t, const CamVertex tri[3], Fn&& fn) 
 
 inline std::uint8_t to_byte(double v) {
   v = std::clamp(v, 0.0, 1.0);
-  return static_cast<std::uint8_t>(v * 255.0 + 0.5);
+  // v is in [0, 1], where truncating v * 255 + 0.5 rounds half up; lround could differ at
+  // the last bit and change the rendered bytes.
+  return static_cast<std::uint8_t>(v * 255.0 + 0.5);  // NOLINT(bugprone-incorrect-roundings)
 }
 
 }  // namespace
@@ -171,7 +173,7 @@ namespace {
 // pixel, its edge values and the edges' x and y slopes.
 template <class Fn>
 void scan(const Target& t, const Triangle& s, Fn&& fn) {
-  int x0, x1, y0, y1;
+  int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
   s.bounds(t.width, t.height, x0, x1, y0, y1);
   double ax[3], ay[3];
   s.slopes(ax, ay);

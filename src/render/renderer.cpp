@@ -32,7 +32,7 @@ const RoundMesh& round_mesh() {
     RoundMesh m;
     // Rings from the top pole down: top pole, kRings rings of the top cap (the last one on
     // the equator), kRings rings of the bottom cap (the first on the equator), bottom pole.
-    auto add = [&](Vector3d d, double c) {
+    auto add = [&](const Vector3d& d, double c) {
       m.dir.push_back(d);
       m.cap.push_back(c);
       return static_cast<int>(m.dir.size()) - 1;

@@ -17,11 +17,12 @@ std::array<Link, kNumJoints> make_links() {
   const V K = W + V(0, 0, -0.068);            // knuckles
   const V T0 = W + V(0.028, -0.008, -0.022);  // thumb base, on the front of the palm
   const V T1 = T0 + V(0.020, 0, 0), T2 = T1 + V(0.022, 0, 0);
-  const V I = K + V(0.019, 0, 0), M = K, P = K + V(-0.019, 0, 0);
+  const V I = K + V(0.019, 0, 0), P = K + V(-0.019, 0, 0);
+  const V& M = K;  // the middle finger's knuckle is the hand's
   const V X = V::UnitX(), Y = V::UnitY(), Z = V::UnitZ();
   const V down(0, 0, -1);
-  auto cap = [](const char* n, int parent, V anchor, V axis, double ratio, V a, V b, double r,
-                double mass, double fmax) {
+  auto cap = [](const char* n, int parent, const V& anchor, const V& axis, double ratio, const V& a,
+                const V& b, double r, double mass, double fmax) {
     return Link{n, parent, anchor, axis, ratio, Shape::Capsule, a, b, r, mass, fmax};
   };
   return {{

@@ -54,6 +54,7 @@ void check_alpha(double alpha) {
 
 std::vector<GroupSummary> summarize_all(const std::vector<Sample>& groups, double tr) {
   std::vector<GroupSummary> out;
+  out.reserve(groups.size());
   for (const Sample& s : groups) out.push_back(summarize(s, tr));
   return out;
 }

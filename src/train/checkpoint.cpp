@@ -120,8 +120,8 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   Reader head(name, bytes.data(), bytes.size());
   if (bytes.size() < kHeader || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     head.bad("not an efference checkpoint (bad magic)");
-  std::uint32_t version, order;
-  std::uint64_t payload;
+  std::uint32_t version = 0, order = 0;
+  std::uint64_t payload = 0;
   std::memcpy(&version, bytes.data() + 8, 4);
   std::memcpy(&order, bytes.data() + 12, 4);
   std::memcpy(&payload, bytes.data() + 16, 8);
@@ -134,7 +134,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     head.bad("truncated or padded: " + std::to_string(bytes.size()) + " bytes, header says " +
              std::to_string(kHeader + payload + 8));
   const std::string_view body(bytes.data() + kHeader, payload);
-  std::uint64_t sum;
+  std::uint64_t sum = 0;
   std::memcpy(&sum, bytes.data() + kHeader + payload, 8);
   if (sum != fnv1a(body)) head.bad("checksum mismatch (corrupt file)");
 

@@ -69,7 +69,7 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
     check_finite(path, "joints", s.joints, first, kJoints);
     check_finite(path, "commands", s.commands, first, kJoints);
     check_finite(path, "flow", s.flow, first, kPixels);
-    const auto at = static_cast<std::size_t>(first - begin);
+    const auto at = static_cast<std::ptrdiff_t>(first - begin);
     std::copy(s.image.begin(), s.image.end(), set.image.begin() + at * kPixels);
     std::copy(s.joints.begin(), s.joints.end(), set.joints.begin() + at * kJoints);
     std::copy(s.commands.begin(), s.commands.end(), set.commands.begin() + at * kJoints);

@@ -16,3 +16,8 @@ set_tests_properties(cli.unknown_option_message PROPERTIES LABELS unit)
 # Every tracked C++ file is formatted with the repository's .clang-format.
 add_test(NAME format.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/cmake/check_format.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(format.clang_format PROPERTIES LABELS unit)
+# clang-tidy with the repository's .clang-tidy finds nothing in src/ (this build's compile
+# commands). Label lint; noasan, since the sanitizer build would only repeat it.
+add_test(NAME lint.clang_tidy
+  COMMAND bash ${PROJECT_SOURCE_DIR}/cmake/check_tidy.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(lint.clang_tidy PROPERTIES LABELS "lint;noasan" TIMEOUT 1200)
