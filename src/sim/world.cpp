@@ -297,7 +297,7 @@ void World::Impl::build() {
     dBodyID b = dBodyCreate(world.get());
     dMass m;
     Vector3d centre;
-    dGeomID g;
+    dGeomID g = nullptr;
     if (L[j].shape == arm::Shape::Capsule) {
       const Vector3d d = L[j].b - L[j].a;
       const double len = d.norm();
