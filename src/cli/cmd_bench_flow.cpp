@@ -87,7 +87,10 @@ int run(const Args& args) {
   vision::pin_opencv_threads();
 
   std::vector<Result> results;
-  for (const auto& [w, h] : {std::pair{32, 32}, std::pair{320, 240}}) {
+  for (const auto& size : {std::pair{32, 32}, std::pair{320, 240}}) {
+    // Plain locals, not a structured binding: the lambdas below capture them, and clang 14
+    // (so clang-tidy) does not yet implement C++20's capture of structured bindings.
+    const int w = size.first, h = size.second;
     const double scale = w / 32.0, dx = kShiftX * scale, dy = kShiftY * scale;
     const double truth = std::hypot(dx, dy);
     const auto a = flow::shifted_texture(w, h, 0, 0, scale);

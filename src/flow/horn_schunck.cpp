@@ -54,7 +54,7 @@ LinearSystem horn_schunck_system(const GrayImage& prev, const GrayImage& next,
         builder.add(iv, iv + 2, -a2);
       }
       if (y < h - 1) {
-        const auto down = static_cast<std::int64_t>(2 * w);
+        const auto down = 2 * static_cast<std::int64_t>(w);
         builder.add(iu, iu + down, -a2);
         builder.add(iv, iv + down, -a2);
       }

@@ -327,6 +327,7 @@ std::vector<std::filesystem::path> find_metrics_files(const std::filesystem::pat
     throw InputError(dir.string() + ": no metrics.csv in it or in its subdirectories");
   std::sort(rel.begin(), rel.end(), natural_less);
   std::vector<fs::path> out;
+  out.reserve(rel.size());
   for (const auto& r : rel) out.push_back(dir / r);
   return out;
 }
@@ -337,6 +338,7 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   const PaperNumbers paper = read_paper_numbers(paper_path);
   const std::vector<std::filesystem::path> files = find_metrics_files(dir);
   std::vector<std::string> inputs;
+  inputs.reserve(files.size());
   for (const auto& f : files) inputs.push_back(f.lexically_relative(dir).generic_string());
   AnalyseOptions ao = opt.analyse;
   ao.alpha = paper.alpha;  // `holds` compares significance at the paper's level

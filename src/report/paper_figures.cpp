@@ -29,6 +29,7 @@ FigureRun draw_paper_figures(const std::vector<std::filesystem::path>& metrics,
   std::vector<std::string> args = {python, s.string(), "--out", dir.string()};
   for (const auto& m : metrics) args.push_back(m.string());
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
