@@ -49,7 +49,7 @@ TEST(Loop, LearnsALearnableFlowFarBelowTheMeanPredictor) {
   EXPECT_LT(last, 0.2 * baseline);
   // 570 = 17 full batches + one of 26, kept: 18 steps per epoch.
   EXPECT_EQ(r.adam_steps, 6u * 18u);
-  EXPECT_EQ(r.metrics.size(), 6u * 10u);
+  EXPECT_EQ(r.metrics.size(), 6u * 12u);  // the 12 rows of epoch_rows() per epoch
   EXPECT_DOUBLE_EQ(value(r.metrics, 0, 0, "miw_motor"), 0.5);
   EXPECT_DOUBLE_EQ(value(r.metrics, 0, 0, "val_aux_motor"), 3 * value(r.metrics, 0, 0, "val_main"));
 }
@@ -92,7 +92,7 @@ TEST(Loop, KillAndResumeEndsBitwiseIdentical) {
   EXPECT_EQ(read_file(dir / "straight" / kMetricsFile), read_file(dir / "killed" / kMetricsFile));
   EXPECT_EQ(read_file(dir / "straight" / kCheckpointFile),
             read_file(dir / "killed" / kCheckpointFile));
-  EXPECT_EQ(rc.metrics.size(), 4u * 11u);  // 10 trainer rows + 1 hook row per epoch
+  EXPECT_EQ(rc.metrics.size(), 4u * 13u);  // 12 trainer rows + 1 hook row per epoch
 
   // Resuming a finished run trains nothing and returns the same rows.
   LinearFlowModel d(3);
