@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -86,7 +87,10 @@ int run(const Args& args) {
   vision::pin_opencv_threads();
 
   std::vector<Result> results;
-  for (const auto& [w, h] : {std::pair{32, 32}, std::pair{320, 240}}) {
+  for (const auto& size : {std::pair{32, 32}, std::pair{320, 240}}) {
+    // Plain locals, not a structured binding: the lambdas below capture them, and clang 14
+    // (so clang-tidy) does not yet implement C++20's capture of structured bindings.
+    const int w = size.first, h = size.second;
     const double scale = w / 32.0, dx = kShiftX * scale, dy = kShiftY * scale;
     const double truth = std::hypot(dx, dy);
     const auto a = flow::shifted_texture(w, h, 0, 0, scale);
@@ -103,17 +107,19 @@ int run(const Args& args) {
   }
 
   if (format == "json") {
-    std::printf("{\"bench\":\"flow\",\"threads\":1,\"shift_32x32\":[%.2f,%.2f],\"results\":[",
-                kShiftX, kShiftY);
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      const Result& r = results[i];
-      std::printf(
-          "%s{\"width\":%d,\"height\":%d,\"estimator\":\"%s\",\"frames\":%lld,\"seconds\":%.4f,"
-          "\"frames_per_s\":%.3f,\"first_frame_s\":%.4f,\"magnitude_error\":%.4f}",
-          i ? "," : "", r.width, r.height, r.estimator, r.frames, r.seconds, r.frames / r.seconds,
-          r.first_frame_s, r.magnitude_error);
-    }
-    std::printf("]}\n");
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (const Result& r : results)
+      rows.push_back({{"width", r.width},
+                      {"height", r.height},
+                      {"estimator", r.estimator},
+                      {"frames", r.frames},
+                      {"seconds", r.seconds},
+                      {"frames_per_s", r.frames / r.seconds},
+                      {"first_frame_s", r.first_frame_s},
+                      {"magnitude_error", r.magnitude_error}});
+    const nlohmann::ordered_json j = {
+        {"bench", "flow"}, {"threads", 1}, {"shift_32x32", {kShiftX, kShiftY}}, {"results", rows}};
+    std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("bench flow: 1 thread, texture shifted by (%.1f, %.1f) px at 32x32\n", kShiftX,
                 kShiftY);

@@ -49,4 +49,13 @@ class Interrupted : public Error {
   int exit_code() const override { return 75; }  // EX_TEMPFAIL: try again
 };
 
+// The physics simulation diverged (a joint angle became non-finite). Neither the input nor
+// the program is at fault in a way the other codes name, and a scheduler that sees it can
+// tell a numerically unstable scenario from a bad job file.
+class PhysicsError : public Error {
+ public:
+  using Error::Error;
+  int exit_code() const override { return 3; }
+};
+
 }  // namespace efference

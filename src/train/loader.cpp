@@ -129,7 +129,7 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
     check_joints(path, s.joints, first);
     check_commands(path, s.commands, first);
     check_flow_range(path, s.flow, first, info.flow_scale);
-    const auto at = static_cast<std::size_t>(first - begin);
+    const auto at = static_cast<std::ptrdiff_t>(first - begin);
     std::copy(s.image.begin(), s.image.end(), set.image.begin() + at * kPixels);
     std::copy(s.joints.begin(), s.joints.end(), set.joints.begin() + at * kJoints);
     std::copy(s.commands.begin(), s.commands.end(), set.commands.begin() + at * kJoints);
