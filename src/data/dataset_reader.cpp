@@ -166,8 +166,8 @@ DatasetInfo read_info(const std::filesystem::path& path) {
   if (info.schema_version < kOldestReadableSchema || info.schema_version > kSchemaVersion)
     bad(file, "attribute schema_version",
         "this build reads schema versions " + std::to_string(kOldestReadableSchema) + " to " +
-            std::to_string(kSchemaVersion) + ", file has " +
-            std::to_string(info.schema_version) + " (regenerate the dataset)");
+            std::to_string(kSchemaVersion) + ", file has " + std::to_string(info.schema_version) +
+            " (regenerate the dataset)");
   info.scenario = read_string_attr(r, file, "scenario");
   if (info.scenario != "DS1" && info.scenario != "DS2" && info.scenario != "DS3")
     bad(file, "attribute scenario", "expected DS1, DS2 or DS3, got \"" + info.scenario + "\"");
