@@ -36,7 +36,8 @@ std::vector<std::string_view> split(std::string_view line) {
 
 const char* const kMetrics[] = {"train_loss",     "val_loss",        "markers",       "val_main",
                                 "val_aux_visual", "val_aux_proprio", "val_aux_motor", "miw_visual",
-                                "miw_proprio",    "miw_motor",       "main_active"};
+                                "miw_proprio",    "miw_motor",       "main_active",   "main_masked",
+                                "flow_iou"};
 
 bool known_metric(std::string_view m) {
   for (const char* k : kMetrics)
