@@ -74,8 +74,9 @@ void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
   }
   for (std::int64_t i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);
-    const int crops = static_cast<int>(
-        std::count(raw_found_.begin() + u * nb, raw_found_.begin() + (u + 1) * nb, 1));
+    const auto first = raw_found_.begin() + static_cast<std::ptrdiff_t>(u * nb);
+    const int crops =
+        static_cast<int>(std::count(first, first + static_cast<std::ptrdiff_t>(nb), 1));
     raw_agree_ += crops == raw_whole_[u];
   }
   if (static_cast<double>(raw_agree_) < kMinCropAgreement * static_cast<double>(n))

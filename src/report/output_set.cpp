@@ -23,6 +23,7 @@ void rename_or_throw(const fs::path& from, const fs::path& to) {
 std::vector<fs::path> moved(const std::vector<fs::path>& files, const fs::path& from,
                             const fs::path& to) {
   std::vector<fs::path> out;
+  out.reserve(files.size());
   for (const auto& f : files) out.push_back(to / f.lexically_relative(from));
   return out;
 }
