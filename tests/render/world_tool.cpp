@@ -4,6 +4,9 @@
 //   world_tool stats FRAMES [DS1|DS3]
 //   world_tool detect FRAMES [DS1|DS3]
 //   world_tool bench SAMPLES [DS1|DS3]
+//   world_tool boards 1                          board pixels, sizes, heights, margins
+//   world_tool handpos FRAMES                    the palm's world position per frame
+//   world_tool aim FRAMES DS1 LX LY LZ FOV       hand in view for another camera aim
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
