@@ -2,14 +2,19 @@
 
 #include "core/error.hpp"
 #include "data/dataset.hpp"
-#include "train/loader.hpp"
+#include "data/split.hpp"
 
 namespace efference::attenuate {
 
 DetectionImages load_detection_images(const std::filesystem::path& dataset) {
   const data::DatasetInfo info = data::read_info(dataset);
-  const auto [begin, end] =
-      train::part_range(info.samples, info.episode_samples, train::Part::Test);
+  const auto [begin, end] = [&] {
+    try {
+      return data::part_range(info, data::Part::Test);
+    } catch (const InputError& e) {
+      throw InputError(dataset.string() + ": " + e.what());
+    }
+  }();
   const data::Samples s = data::read_samples(dataset, begin, end - begin, true);
   const data::Background bg = data::read_background(dataset);
   DetectionImages d;

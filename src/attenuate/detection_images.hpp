@@ -17,7 +17,7 @@ struct DetectionImages {
   }
 };
 
-// The test part, the same samples as the trainer's test set (train::part_range). Throws
+// The test part, the same samples as the trainer's test set (data::part_range). Throws
 // InputError naming the file if the schema or shapes are not as expected.
 DetectionImages load_detection_images(const std::filesystem::path& dataset);
 

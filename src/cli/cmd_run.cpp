@@ -22,8 +22,9 @@ int run_run(const Args& args) {
   p.option("data", "DIR", "where datasets are kept, as <name>-<config hash>.h5", "data");
   p.option("samples", "N", "samples of every dataset (overrides the job and scenarios)");
   p.option("test-samples", "N",
-           "samples of the datasets the job only tests on (its last 5% is the test set); "
-           "overrides --samples for those");
+           "collection size of the datasets the job only tests on (only their last 5%, the test "
+           "set, is generated); overrides --samples for those. Leave it to --samples to "
+           "test on the same arm movements as the training collection's test part");
   p.option("reps", "N", "runs (overrides [run] reps)");
   p.option("runs", "A:B",
            "train only runs A..B-1 (one array task's slice); the merge and the "

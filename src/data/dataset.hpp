@@ -13,7 +13,7 @@
 
 namespace efference::data {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 // Version 1 is version 2 without the optional /samples/flow_true: still read, as a file
 // generated with dataset.flow_true = false.
 inline constexpr int kOldestReadableSchema = 1;
@@ -37,6 +37,12 @@ struct DatasetInfo {
   float flow_scale = 0.0f;           // Farneback magnitude was divided by this
   // Added with schema version 2: the file holds /samples/flow_true and flow_true_valid.
   bool flow_true = false;
+  // Added with schema version 3: the file holds samples [first_sample, first_sample +
+  // samples) of a collection of collection_samples, and with test_only only its test part
+  // (data/split.hpp). Older files: 0, samples, false.
+  std::int64_t first_sample = 0;
+  std::int64_t collection_samples = 0;
+  bool test_only = false;
 };
 
 // A contiguous block of samples, row-major arrays as in the schema.
@@ -84,6 +90,8 @@ class DatasetWriter {
                 const Background& background, const WriterOptions& options);
   ~DatasetWriter();  // without close(): the temporary is removed
   void append(const Samples& block);
+  // Rows [skip, block.count) of the block only (a test-only file's first episode).
+  void append(const Samples& block, std::int64_t skip);
   void close();                          // writes the sample count, flushes, renames into place
   std::int64_t samples_written() const;  // appended so far (staged or on disk)
 

@@ -183,6 +183,20 @@ DatasetInfo read_info(const std::filesystem::path& path) {
       read_num_attr<double>(r, file, "sample_period_s", H5T_NATIVE_DOUBLE, H5T_FLOAT);
   info.flow_scale = read_num_attr<float>(r, file, "flow_scale", H5T_NATIVE_FLOAT, H5T_FLOAT);
   if (info.samples < 0) bad(file, "attribute samples", "negative");
+  info.collection_samples = info.samples;
+  if (info.schema_version >= 3) {
+    info.test_only =
+        read_num_attr<std::int32_t>(r, file, "test_only", H5T_NATIVE_INT32, H5T_INTEGER) != 0;
+    info.first_sample =
+        read_num_attr<std::int64_t>(r, file, "first_sample", H5T_NATIVE_INT64, H5T_INTEGER);
+    info.collection_samples =
+        read_num_attr<std::int64_t>(r, file, "collection_samples", H5T_NATIVE_INT64, H5T_INTEGER);
+    if (info.first_sample < 0 || info.first_sample + info.samples > info.collection_samples)
+      bad(file, "attribute first_sample",
+          "samples [" + std::to_string(info.first_sample) + ", " +
+              std::to_string(info.first_sample + info.samples) +
+              ") do not lie in a collection of " + std::to_string(info.collection_samples));
+  }
   if (!std::isfinite(info.sample_period_s) || !(info.sample_period_s > 0))
     bad(file, "attribute sample_period_s", "expected a positive number");
   if (!std::isfinite(info.flow_scale) || !(info.flow_scale > 0))

@@ -152,6 +152,9 @@ DatasetWriter::DatasetWriter(const std::filesystem::path& path, const DatasetInf
   write_attr(root, name, "episode_samples", H5T_STD_I64LE, &info.episode_samples);
   write_attr(root, name, "sample_period_s", H5T_IEEE_F64LE, &info.sample_period_s);
   write_attr(root, name, "flow_scale", H5T_IEEE_F32LE, &info.flow_scale);
+  const std::int32_t test_only = info.test_only ? 1 : 0;
+  write_attr(root, name, "test_only", H5T_STD_I32LE, &test_only);
+  write_attr(root, name, "first_sample", H5T_STD_I64LE, &info.first_sample);
 
   h5::Handle gcpl = no_times_plist(H5P_GROUP_CREATE);
   h5::Handle bg =
@@ -219,8 +222,13 @@ DatasetWriter::~DatasetWriter() {
   impl_->file.reset();
 }
 
-void DatasetWriter::append(const Samples& block) {
+void DatasetWriter::append(const Samples& block) { append(block, 0); }
+
+void DatasetWriter::append(const Samples& block, std::int64_t skip) {
   Impl& m = *impl_;
+  if (skip < 0 || skip > block.count)
+    throw InputError(m.name + ": cannot skip " + std::to_string(skip) + " rows of a block of " +
+                     std::to_string(block.count));
   if (m.closed) throw IoError(m.name + ": append after close");
   if (block.count == 0) return;
   const bool hi_ok = block.hi_width == m.info.hi_width && block.hi_height == m.info.hi_height;
@@ -237,11 +245,12 @@ void DatasetWriter::append(const Samples& block) {
       throw InputError(m.name + ": /samples/" + f.name +
                        ": the block carries it, the file was opened without it");
   for (Impl::Column& c : m.columns) {
-    const auto* p = static_cast<const unsigned char*>(schema::data(block, *c.field));
-    c.pending.insert(c.pending.end(), p, p + static_cast<long>(block.count) * c.row_bytes);
+    const auto* p = static_cast<const unsigned char*>(schema::data(block, *c.field)) +
+                    static_cast<std::size_t>(skip) * c.row_bytes;
+    c.pending.insert(c.pending.end(), p, p + static_cast<long>(block.count - skip) * c.row_bytes);
     m.flush(c, false);
   }
-  m.appended += block.count;
+  m.appended += block.count - skip;
 }
 
 std::int64_t DatasetWriter::samples_written() const { return impl_->appended; }
@@ -251,6 +260,10 @@ void DatasetWriter::close() {
   if (m.closed) return;
   for (Impl::Column& c : m.columns) m.flush(c, true);
   write_attr(m.file.get(), m.name, "samples", H5T_STD_I64LE, &m.appended);
+  // A whole collection unless the caller said it writes a part of a larger one.
+  const std::int64_t collection =
+      m.info.collection_samples > 0 ? m.info.collection_samples : m.info.first_sample + m.appended;
+  write_attr(m.file.get(), m.name, "collection_samples", H5T_STD_I64LE, &collection);
   // Flush while every dataset is still open: a dataset's close writes its cached chunks, and
   // one that fails there (disk full) is left half-closed, out of reach of abandon().
   h5::check_rc(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), Kind::Io, m.name, "file",

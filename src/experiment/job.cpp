@@ -34,9 +34,13 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
                         std::filesystem::current_path().string() + ")");
     std::vector<std::string> overrides = d.get_strings("set", {});
     std::optional<std::int64_t> n = samples;
-    if (test_samples && !trained.count(spec.name)) n = test_samples;
+    const bool tested_only = !trained.count(spec.name);
+    if (test_samples && tested_only) n = test_samples;
     if (!n && d.has("samples")) n = d.get_int("samples", 25000, 1, 100'000'000);
     if (n) overrides.push_back("dataset.samples=" + std::to_string(*n));
+    // Only its test part is ever read: the episodes before it are not simulated. The test
+    // samples are the ones the whole collection would hold (episodes are seeded by index).
+    if (tested_only) overrides.push_back("dataset.test_only=true");
     spec.job = generate::load_job(config::Config::load(scenario, overrides));
     spec.file = data_dir / (spec.name + "-" + spec.job.hash + ".h5");
     files[spec.name] = spec.file;

@@ -94,8 +94,9 @@ void EpisodeGenerator::run(const Episode& ep, data::Samples& out, StageTimes& ti
   const int w = job_.world.image_width, h = job_.world.image_height;
   const std::size_t hpx = static_cast<std::size_t>(w) * h, px = kS * kS;
   out.resize(ep.count, w, h, true, job_.dataset.flow_true);
-  sim::World world(job_.world, derive_seed(job_.dataset.seed, "episode",
-                                           {static_cast<std::uint64_t>(ep.index)}));
+  const auto index = static_cast<std::uint64_t>(ep.index);
+  sim::World world(job_.world, derive_seed(job_.dataset.seed, "episode", {index}),
+                   derive_seed(job_.dataset.motion_seed, "episode", {index}));
   sim::JointVector joints{}, command{};
   double t_frame = 0;
   for (std::int64_t k = 0; k <= ep.count; ++k) {

@@ -2,6 +2,9 @@
 
 #include <limits>
 
+#include "core/error.hpp"
+#include "data/split.hpp"
+
 namespace efference::generate {
 
 Job load_job(const config::Config& cfg) {
@@ -11,11 +14,18 @@ Job load_job(const config::Config& cfg) {
   d.samples = cfg.get_int("dataset.samples", d.samples, 1, 100'000'000);
   d.seed = static_cast<std::uint64_t>(cfg.get_int("dataset.seed", static_cast<std::int64_t>(d.seed),
                                                   0, std::numeric_limits<std::int64_t>::max()));
+  d.motion_seed = static_cast<std::uint64_t>(cfg.get_int("dataset.motion_seed",
+                                                         static_cast<std::int64_t>(d.seed), 0,
+                                                         std::numeric_limits<std::int64_t>::max()));
   d.episode_samples = cfg.get_int("dataset.episode_samples", d.episode_samples, 1, 1'000'000);
   d.sample_period_s = cfg.get_double("dataset.sample_period_s", d.sample_period_s, 0.01, 10.0);
   d.warmup_s = cfg.get_double("dataset.warmup_s", d.warmup_s, 0.0, 3600.0);
   d.deflate_level = static_cast<int>(cfg.get_int("dataset.deflate_level", d.deflate_level, 0, 9));
   d.flow_true = cfg.get_bool("dataset.flow_true", d.flow_true);
+  d.test_only = cfg.get_bool("dataset.test_only", d.test_only);
+  if (d.test_only && d.samples < 2)
+    throw ConfigError(cfg.where("dataset.samples") +
+                      ": test_only needs a collection of at least 2 samples to split");
 
   vision::FarnebackParams& f = job.farneback;
   job.flow_scale = static_cast<float>(cfg.get_double("flow.scale", job.flow_scale, 1e-6, 1e6));
@@ -42,6 +52,10 @@ Episode episode(const DatasetParams& d, std::int64_t e) {
   ep.first = e * d.episode_samples;
   ep.count = std::min(d.episode_samples, d.samples - ep.first);
   return ep;
+}
+
+std::int64_t first_stored_sample(const DatasetParams& d) {
+  return d.test_only ? data::split_index(d.samples, d.episode_samples) : 0;
 }
 
 }  // namespace efference::generate

@@ -14,11 +14,13 @@ namespace efference::generate {
 struct DatasetParams {
   std::int64_t samples = 25000;        // [dataset] samples
   std::uint64_t seed = 1;              // [dataset] seed
+  std::uint64_t motion_seed = 1;       // [dataset] motion_seed: the arm's babbling (= seed)
   std::int64_t episode_samples = 500;  // [dataset] episode_samples: samples per episode
   double sample_period_s = 0.2;        // [dataset] sample_period_s: 5 Hz as in the paper
   double warmup_s = 0.0;               // [dataset] warmup_s: simulated before frame 0
   int deflate_level = 1;               // [dataset] deflate_level (fastest; 4 is ~15% smaller)
   bool flow_true = false;              // [dataset] flow_true: store /samples/flow_true
+  bool test_only = false;              // [dataset] test_only: only the test part's episodes
 };
 
 struct Job {
@@ -41,5 +43,9 @@ struct Episode {
 };
 std::int64_t num_episodes(const DatasetParams& d);
 Episode episode(const DatasetParams& d, std::int64_t e);
+
+// The samples [first, samples) a file holds: all, or with test_only the collection's test
+// part (data::split_index), whose episodes alone are simulated.
+std::int64_t first_stored_sample(const DatasetParams& d);
 
 }  // namespace efference::generate

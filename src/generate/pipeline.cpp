@@ -46,26 +46,34 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   info.sample_period_s = job.dataset.sample_period_s;
   info.flow_scale = job.flow_scale;
   info.flow_true = job.dataset.flow_true;
+  // A test-only file holds the collection's test part: the episodes that cover it are
+  // simulated whole (same states as in the full collection), and rows before it dropped.
+  const std::int64_t first = first_stored_sample(job.dataset);
+  info.test_only = job.dataset.test_only;
+  info.first_sample = first;
+  info.collection_samples = job.dataset.samples;
   data::WriterOptions wopt;
   wopt.deflate_level = job.dataset.deflate_level;
   // Checks the directory before any episode runs.
   data::DatasetWriter writer(out, info, background.images, wopt);
 
   const std::int64_t n_episodes = num_episodes(job.dataset);
+  const std::int64_t first_episode = first / job.dataset.episode_samples;
+  const std::int64_t stored = job.dataset.samples - first;
   const int threads = std::max(1, options.threads);
   const std::int64_t capacity = options.reorder_capacity > 0
                                     ? options.reorder_capacity
                                     : static_cast<std::int64_t>(threads) + 1;
   sim::ensure_ode_thread();  // installs the message counter before any world steps
   const sim::OdeMessages ode_before = sim::ode_messages();
-  Progress progress("generate " + info.scenario, static_cast<std::uint64_t>(job.dataset.samples),
-                    "samples", options.quiet);
+  Progress progress("generate " + info.scenario, static_cast<std::uint64_t>(stored), "samples",
+                    options.quiet);
 
-  std::atomic<std::int64_t> next_episode{0};
+  std::atomic<std::int64_t> next_episode{first_episode};
   std::mutex mu;
   std::condition_variable cv;
   std::map<std::int64_t, data::Samples> ready;  // finished, waiting for earlier episodes
-  std::int64_t next_write = 0;
+  std::int64_t next_write = first_episode;
   bool abort = false;
   std::exception_ptr error;
   StageTimes total;
@@ -95,9 +103,11 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
         while (!ready.empty() && ready.begin()->first == next_write) {
           auto node = ready.extract(ready.begin());
           const auto t0 = Clock::now();
-          writer.append(node.mapped());
+          const Episode ep = episode(job.dataset, node.key());
+          const std::int64_t skip = std::max<std::int64_t>(0, first - ep.first);
+          writer.append(node.mapped(), skip);
           local.write_s += std::chrono::duration<double>(Clock::now() - t0).count();
-          progress.add(static_cast<std::uint64_t>(node.mapped().count));
+          progress.add(static_cast<std::uint64_t>(node.mapped().count - skip));
           ++next_write;
         }
         cv.notify_all();
@@ -118,7 +128,7 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   progress.finish();
   RunResult r;
   r.stages = total;
-  r.samples = job.dataset.samples;
+  r.samples = stored;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   const sim::OdeMessages ode_after = sim::ode_messages();
   r.ode_messages = ode_after.count - ode_before.count;

@@ -137,6 +137,15 @@ WorldConfig load_world_config(const config::Config& cfg) {
   w.max_balls = static_cast<int>(cfg.get_int("world.max_balls", balls, 0, 100));
   w.ball_radius_m = cfg.get_double("world.ball_radius_m", 0.03, 0.005, 0.1);
   w.ball_drop_height_m = cfg.get_double("world.ball_drop_height_m", 1.0, 0.1, 3.0);
+  const auto range = [&](const char* key, std::array<double, 2> def, double lo, double hi) {
+    const std::vector<double> v = cfg.get_doubles(key, {def[0], def[1]}, 2);
+    if (!(v[0] >= lo && v[0] <= v[1] && v[1] <= hi))
+      throw ConfigError(cfg.where(key) + ": expected [a, b] with " + std::to_string(lo) +
+                        " <= a <= b <= " + std::to_string(hi));
+    return std::array<double, 2>{v[0], v[1]};
+  };
+  w.drop_along_m = range("world.drop_along_m", w.drop_along_m, 0.0, 1.5);
+  w.drop_across_m = range("world.drop_across_m", w.drop_across_m, -1.0, 1.0);
   w.max_joint_speed_deg_s = cfg.get_double("world.max_joint_speed_deg_s", 60.0, 1.0, 1000.0);
   w.image_width = static_cast<int>(cfg.get_int("camera.width", 320, 160, 1920));
   w.image_height = static_cast<int>(cfg.get_int("camera.height", 240, 120, 1440));
@@ -214,8 +223,8 @@ struct World::Impl {
   std::uint64_t redrop_cursor = 0;
   double dt = 0.01;
 
-  Impl(const WorldConfig& c, std::uint64_t seed)
-      : cfg(c), babble_rng(seed, "world.babble"), ball_rng(seed, "world.balls") {}
+  Impl(const WorldConfig& c, std::uint64_t seed, std::uint64_t babble_seed)
+      : cfg(c), babble_rng(babble_seed, "world.babble"), ball_rng(seed, "world.balls") {}
 
   void build();
   void tick();
@@ -363,8 +372,8 @@ void World::Impl::servo() {
 }
 
 void World::Impl::drop(Ball& b) {
-  const double along = ball_rng.uniform(layout::kDropAlong0, layout::kDropAlong1);
-  const double across = ball_rng.uniform(layout::kDropAcross0, layout::kDropAcross1);
+  const double along = ball_rng.uniform(cfg.drop_along_m[0], cfg.drop_along_m[1]);
+  const double across = ball_rng.uniform(cfg.drop_across_m[0], cfg.drop_across_m[1]);
   const Eigen::Vector2d xy = layout::from_heading(along, across);
   b.gray = static_cast<float>(ball_rng.uniform(0.1, 1.0));
   dBodySetPosition(b.body, xy.x(), xy.y(), cfg.ball_drop_height_m);
@@ -442,10 +451,13 @@ void World::Impl::tick() {
   }
 }
 
-World::World(const WorldConfig& cfg, std::uint64_t episode_seed) {
+World::World(const WorldConfig& cfg, std::uint64_t episode_seed)
+    : World(cfg, episode_seed, episode_seed) {}
+
+World::World(const WorldConfig& cfg, std::uint64_t episode_seed, std::uint64_t babble_seed) {
   validate(cfg);
   ensure_ode_thread();
-  auto impl = std::make_unique<Impl>(cfg, episode_seed);
+  auto impl = std::make_unique<Impl>(cfg, episode_seed, babble_seed);
   impl->build();
   impl_ = impl.release();
 }

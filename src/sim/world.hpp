@@ -9,6 +9,8 @@
 //                                                 is re-dropped instead of a new one
 //   ball_radius_m          0.03   [0.005, 0.1]
 //   ball_drop_height_m     1.0    [0.1, 3]     above the floor
+//   drop_along_m           [0.2, 0.6]    [0, 1.5]   drop region in the head's horizontal
+//   drop_across_m          [-0.25, 0.25] [-1, 1]    frame (layout.hpp): U(a, b) each
 //   max_joint_speed_deg_s  60     [1, 1000]    servo speed bound (joint units)
 //   [camera]
 //   width                  320    [160, 1920]  detection image
@@ -27,6 +29,7 @@
 
 #include "config/config.hpp"
 #include "scene/scene.hpp"
+#include "sim/layout.hpp"
 
 namespace efference::sim {
 
@@ -45,6 +48,8 @@ struct WorldConfig {
   int max_balls = 0;             // DS2 10, DS3 30
   double ball_radius_m = 0.03;
   double ball_drop_height_m = 1.0;
+  std::array<double, 2> drop_along_m{layout::kDropAlong0, layout::kDropAlong1};
+  std::array<double, 2> drop_across_m{layout::kDropAcross0, layout::kDropAcross1};
   double max_joint_speed_deg_s = 60.0;  // servo speed bound
   int image_width = 320;                // detection image ([camera] width/height)
   int image_height = 240;
@@ -75,6 +80,9 @@ OdeMessages ode_messages();
 class World {
  public:
   World(const WorldConfig& cfg, std::uint64_t episode_seed);
+  // The arm's babbling drawn from its own seed: scenarios given the same babble seed move
+  // the arm alike, and differ by their balls (generate's [dataset] motion_seed).
+  World(const WorldConfig& cfg, std::uint64_t episode_seed, std::uint64_t babble_seed);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;

@@ -87,25 +87,12 @@ void check_flow_range(const std::filesystem::path& path, const std::vector<float
 
 }  // namespace
 
-std::pair<std::int64_t, std::int64_t> part_range(std::int64_t samples, std::int64_t episode_samples,
-                                                 Part part) {
-  // Episode boundaries follow from the fixed episode length, so the split needs no read.
-  std::vector<std::int32_t> episode;
-  if (episode_samples > 0) {
-    episode.resize(static_cast<std::size_t>(samples));
-    for (std::int64_t i = 0; i < samples; ++i)
-      episode[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i / episode_samples);
-  }
-  const std::int64_t cut = split_index(samples, episode);
-  return part == Part::Train ? std::pair{std::int64_t{0}, cut} : std::pair{cut, samples};
-}
-
 SampleSet load_part(const std::filesystem::path& path, Part part) {
   const data::DatasetInfo info = data::read_info(path);
   static_assert(data::kImage == nn::kImage && data::kJoints == nn::kJoints);
   const auto [begin, end] = [&] {
     try {
-      return part_range(info.samples, info.episode_samples, part);
+      return data::part_range(info, part);
     } catch (const InputError& e) {
       throw InputError(path.string() + ": " + e.what());
     }

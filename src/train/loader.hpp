@@ -6,17 +6,14 @@
 #include <utility>
 #include <vector>
 
+#include "data/split.hpp"
 #include "train/loop.hpp"
 #include "train/samples.hpp"
 
 namespace efference::train {
 
-enum class Part { Train, Test };  // first 95% / last 5% of a collection (split_index)
-
-// [begin, end) of a part in a collection of `samples` (episodes of `episode_samples`; 0 =
-// unknown, the cut is then not moved to an episode boundary).
-std::pair<std::int64_t, std::int64_t> part_range(std::int64_t samples, std::int64_t episode_samples,
-                                                 Part part);
+// The train/test split has one home, data/split.hpp.
+using data::Part;
 
 // Throws InputError naming the file for a schema version, shape or value (NaN/Inf) that is
 // not as expected. Joints and commands are left in degrees.

@@ -70,22 +70,6 @@ void scale_inputs(SampleSet& set, Scaling scaling) {
   }
 }
 
-std::int64_t split_index(std::int64_t n, std::span<const std::int32_t> episode) {
-  if (n < 2)
-    throw InputError("a collection needs at least 2 samples to split, has " + std::to_string(n));
-  const std::int64_t n_test =
-      std::max<std::int64_t>(1, std::llround(kTestFraction * static_cast<double>(n)));
-  const std::int64_t target = n - n_test;
-  if (static_cast<std::int64_t>(episode.size()) != n) return target;
-  std::int64_t best = target, best_dist = n_test / 2 + 1;
-  for (std::int64_t b = 1; b < n; ++b) {
-    if (episode[static_cast<std::size_t>(b)] == episode[static_cast<std::size_t>(b - 1)]) continue;
-    const std::int64_t d = std::abs(b - target);
-    if (d < best_dist) best = b, best_dist = d;
-  }
-  return best;
-}
-
 std::vector<std::int64_t> epoch_permutation(std::int64_t n, std::uint64_t run_seed, int phase,
                                             int epoch) {
   std::vector<std::int64_t> p(static_cast<std::size_t>(n));

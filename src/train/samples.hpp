@@ -13,7 +13,6 @@
 namespace efference::train {
 
 inline constexpr int kPixels = nn::kImage * nn::kImage;  // 1024
-inline constexpr double kTestFraction = 0.05;            // Table I footnote: 95% / 5%
 
 enum class Scaling {
   Limits,   // joints and commands by the joint limits: fixed, no data enters the scaler
@@ -45,13 +44,6 @@ struct MinMax {
 
 // Scales joints and commands of `set` as `scaling` says (as-coded fits on `set` itself).
 void scale_inputs(SampleSet& set, Scaling scaling);
-
-// The first index of the test part of a collection of n samples: the last 5%, moved to the
-// nearest episode boundary when one lies within half that distance (episode = per-sample
-// episode index, may be empty). A contiguous tail, not a random 5%: with a random split every
-// test frame would have its temporal neighbours (nearly the same image and joints) in the
-// training set; the tail shares at most one adjacent pair with it, none at an episode cut.
-std::int64_t split_index(std::int64_t n, std::span<const std::int32_t> episode = {});
 
 // Deterministic permutation of [0, n) for one epoch of one phase of a run.
 std::vector<std::int64_t> epoch_permutation(std::int64_t n, std::uint64_t run_seed, int phase,

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <cctype>
 #include <set>
 #include <string>
 
@@ -44,14 +44,24 @@ TEST(Errors, PhysicsDivergenceIsNeitherInputNorIo) {
 // main() can return for an error (70: any other exception).
 TEST(Errors, ReadmeListsEveryExitCode) {
   const std::string readme = testing::slurp(std::string(EFFERENCE_SOURCE_DIR) + "/README.md");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(readme, m, std::regex("exit codes:([^.]*)\\.")));
+  // Plain parsing, not <regex>: GCC 12's regex headers trip -Wmaybe-uninitialized under
+  // the sanitizer build.
+  const std::size_t from = readme.find("exit codes:");
+  ASSERT_NE(from, std::string::npos);
+  const std::size_t to = readme.find('.', from);
+  ASSERT_NE(to, std::string::npos);
+  const std::string sentence = readme.substr(from + 11, to - from - 11);
   std::set<int> listed;
-  const std::string sentence = m[1];
-  const std::regex number("\\b([0-9]+) ");
-  for (auto it = std::sregex_iterator(sentence.begin(), sentence.end(), number);
-       it != std::sregex_iterator(); ++it)
-    listed.insert(std::stoi((*it)[1]));
+  for (std::size_t i = 0; i < sentence.size(); ++i) {
+    const bool starts = std::isdigit(static_cast<unsigned char>(sentence[i])) &&
+                        (i == 0 || !std::isalnum(static_cast<unsigned char>(sentence[i - 1])));
+    if (!starts) continue;
+    std::size_t j = i;
+    while (j < sentence.size() && std::isdigit(static_cast<unsigned char>(sentence[j]))) ++j;
+    if (j < sentence.size() && sentence[j] == ' ')
+      listed.insert(std::stoi(sentence.substr(i, j - i)));
+    i = j;
+  }
   for (int code : {code_of(UsageError("")), code_of(PhysicsError("")), code_of(IoError("")), 70})
     EXPECT_EQ(listed.count(code), 1u) << code << " not in: " << sentence;
 }

@@ -10,6 +10,7 @@
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "data/dataset.hpp"
+#include "data/split.hpp"
 #include "generate/pipeline.hpp"
 #include "render/renderer.hpp"
 
@@ -183,6 +184,57 @@ TEST(Pipeline, BallsOnlyInDs2AndDs3AndDs3FlowExceedsDs1) {
   EXPECT_GT(s2.ball_cells, 0);
   EXPECT_GT(s3.ball_cells, s2.ball_cells);
   EXPECT_GT(s3.mean_flow, s1.mean_flow);
+}
+
+// A test-only file holds exactly the rows the whole collection has in its test part, and
+// says which rows they are; the trainer reads all of it as test part and none as train part.
+TEST(Pipeline, TestOnlyFileIsTheWholeCollectionsTestPart) {
+  TempDir dir("tonly");
+  // 110 samples in episodes of 20: 5% is 6 samples, so the cut (104) lies inside the last
+  // episode (100..109), which must be simulated from its start.
+  const Job whole = small_job("DS2", {"dataset.warmup_s=19.0"}, 110);
+  const Job tail = small_job("DS2", {"dataset.warmup_s=19.0", "dataset.test_only=true"}, 110);
+  EXPECT_NE(whole.hash, tail.hash);
+  run(whole, dir.path / "whole.h5", 2);
+  const RunResult r = run(tail, dir.path / "tail.h5", 2);
+  const data::DatasetInfo w = data::read_info(dir.path / "whole.h5");
+  const data::DatasetInfo t = data::read_info(dir.path / "tail.h5");
+  const auto [begin, end] = data::part_range(w, data::Part::Test);
+  ASSERT_EQ(begin, 104);
+  EXPECT_EQ(r.samples, end - begin);
+  EXPECT_TRUE(t.test_only);
+  EXPECT_FALSE(w.test_only);
+  EXPECT_EQ(t.first_sample, begin);
+  EXPECT_EQ(t.collection_samples, 110);
+  EXPECT_EQ(w.collection_samples, 110);
+  EXPECT_EQ(t.samples, end - begin);
+  EXPECT_EQ(data::part_range(t, data::Part::Test), (std::pair<std::int64_t, std::int64_t>{0, 6}));
+  EXPECT_THROW(data::part_range(t, data::Part::Train), InputError);
+  const data::Samples a = data::read_samples(dir.path / "whole.h5", begin, end - begin, true);
+  const data::Samples b = data::read_samples(dir.path / "tail.h5", 0, t.samples, true);
+  EXPECT_EQ(a.image, b.image);
+  EXPECT_EQ(a.image_hi, b.image_hi);
+  EXPECT_EQ(a.joints, b.joints);
+  EXPECT_EQ(a.flow, b.flow);
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.episode, b.episode);
+}
+
+// motion_seed gives two scenarios the same babbling: the commands (the babbling targets)
+// are identical, while the balls' seed stays the scenario's own.
+TEST(Pipeline, SharedMotionSeedGivesTheSameCommands) {
+  TempDir dir("motion");
+  run(small_job("DS1", {"dataset.warmup_s=19.0"}, 100), dir.path / "ds1.h5", 1);
+  run(small_job("DS2", {"dataset.warmup_s=19.0", "dataset.seed=6", "dataset.motion_seed=5"}, 100),
+      dir.path / "paired.h5", 1);
+  run(small_job("DS2", {"dataset.warmup_s=19.0", "dataset.seed=6"}, 100), dir.path / "own.h5", 1);
+  const data::Samples d1 = data::read_samples(dir.path / "ds1.h5", 0, 100, false);
+  const data::Samples paired = data::read_samples(dir.path / "paired.h5", 0, 100, false);
+  const data::Samples own = data::read_samples(dir.path / "own.h5", 0, 100, false);
+  EXPECT_EQ(d1.commands, paired.commands);
+  EXPECT_NE(d1.commands, own.commands);
+  EXPECT_GT(stats_of(dir.path / "paired.h5").ball_cells, 0);
 }
 
 TEST(Pipeline, UnwritableOutputFailsBeforeAnyWork) {

@@ -10,26 +10,6 @@
 namespace efference::train {
 namespace {
 
-TEST(Split, LastFivePercentIsTheTestPart) {
-  EXPECT_EQ(split_index(25000), 23750);  // 1,250 test samples (Table I footnote)
-  EXPECT_EQ(split_index(600), 570);
-  EXPECT_EQ(split_index(2), 1);  // never an empty part
-  EXPECT_THROW(split_index(1), InputError);
-}
-
-TEST(Split, SnapsToANearbyEpisodeBoundary) {
-  auto episodes = [](std::int64_t n, std::int64_t len) {
-    std::vector<std::int32_t> e(static_cast<std::size_t>(n));
-    for (std::int64_t i = 0; i < n; ++i)
-      e[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i / len);
-    return e;
-  };
-  EXPECT_EQ(split_index(25000, episodes(25000, 1250)), 23750);   // already a boundary
-  EXPECT_EQ(split_index(25000, episodes(25000, 1000)), 24000);   // 250 away, within 625
-  EXPECT_EQ(split_index(25000, episodes(25000, 5000)), 23750);   // 20000 is too far
-  EXPECT_EQ(split_index(25000, episodes(25000, 25000)), 23750);  // one episode
-}
-
 TEST(Shuffle, PermutationIsDeterministicAndDiffersPerEpochAndPhase) {
   const auto a = epoch_permutation(1000, 7, 0, 0);
   EXPECT_EQ(a, epoch_permutation(1000, 7, 0, 0));
