@@ -16,6 +16,8 @@
 #     --samples N       passed to every step
 #     --signal-time S   seconds before a train task's time limit that it gets SIGTERM
 #                       (default 120: enough to finish the step at hand)
+#     --after ID        start the generate step only after job ID succeeded (jobs that
+#                       share datasets: slurm/submit-paper.sh chains their generate steps)
 # Prints the three job ids. Logs: OUT/slurm/<step>-<job>[_<task>].log.
 #
 # Pre-emption: train tasks are submitted with --requeue and --signal=B:TERM@S. On SIGTERM
@@ -23,11 +25,11 @@
 # last complete epoch and exits 75; a task that exits 75 requeues itself, and the requeued
 # task continues with --resume.
 set -euo pipefail
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-0}"; }
+usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit "${1:-0}"; }
 [ $# -ge 2 ] || usage 2
 job=$1 out=$2
 shift 2
-data=data reps="" cpus=1 partition="" bin=build/efference signal_time=120
+data=data reps="" cpus=1 partition="" bin=build/efference signal_time=120 after=""
 extra=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -37,6 +39,7 @@ while [ $# -gt 0 ]; do
     --partition) partition=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     --signal-time) signal_time=$2; shift 2 ;;
+    --after) after=$2; shift 2 ;;
     --set|--samples) extra+=("$1" "$2"); shift 2 ;;
     -h|--help) usage 0 ;;
     *) echo "submit.sh: unknown option $1" >&2; usage 2 ;;
@@ -55,7 +58,9 @@ quoted=$(printf '%q ' "$bin" run "${common[@]}")
 sb=(sbatch --parsable --cpus-per-task="$cpus" --chdir="$PWD")
 [ -n "$partition" ] && sb+=(--partition="$partition")
 
-gen=$("${sb[@]}" --job-name=eff-generate --output="$out/slurm/generate-%j.log" \
+gen_dep=()
+[ -n "$after" ] && gen_dep=(--dependency=afterok:"$after")
+gen=$("${sb[@]}" "${gen_dep[@]}" --job-name=eff-generate --output="$out/slurm/generate-%j.log" \
   --wrap="$quoted --stage generate")
 # The batch shell gets the signal (B:) and passes it on; efference's exit 75 means "stopped
 # at an epoch boundary, run me again".

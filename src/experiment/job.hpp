@@ -48,8 +48,9 @@ struct ExperimentJob {
 };
 
 // `samples` (from --samples) overrides every dataset's size; `test_samples` (--test-samples)
-// that of the datasets no training phase uses (a job's test collection, of which only the
-// last 5% is read). Errors name the file and line
+// that of the datasets no training phase uses. Those are generated as their test part alone
+// (dataset.test_only), which pairs with a training collection of the same size and
+// motion_seed. Errors name the file and line
 // (an unknown dataset name in [train], a duplicate name, a bad scenario file or key).
 ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesystem::path& data_dir,
                                   std::optional<std::int64_t> samples = std::nullopt,

@@ -30,11 +30,20 @@ def main():
         a = f.attrs
         for k in ["schema_version", "scenario", "seed", "config", "config_hash",
                   "efference_version", "library_versions", "samples", "episode_samples",
-                  "sample_period_s", "flow_scale"]:
+                  "sample_period_s", "flow_scale", "test_only", "first_sample",
+                  "collection_samples"]:
             if k not in a:
                 fail("missing root attribute " + k)
-        if int(a["schema_version"]) != 2:
+        if int(a["schema_version"]) != 3:
             fail("schema_version %r" % a["schema_version"])
+        first, whole = int(a["first_sample"]), int(a["collection_samples"])
+        if int(a["test_only"]) not in (0, 1):
+            fail("test_only %r" % a["test_only"])
+        if first < 0 or first + int(a["samples"]) > whole:
+            fail("first_sample %d + samples %d beyond collection_samples %d"
+                 % (first, int(a["samples"]), whole))
+        if not int(a["test_only"]) and (first != 0 or whole != int(a["samples"])):
+            fail("a whole collection with first_sample %d, collection_samples %d" % (first, whole))
         if a["scenario"] not in ("DS1", "DS2", "DS3"):
             fail("scenario %r" % a["scenario"])
         if not isinstance(a["config"], str) or not a["config"]:

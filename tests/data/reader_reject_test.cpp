@@ -96,8 +96,11 @@ TEST(DatasetReader, RejectsSchemaAndShapeFaults) {
     std::function<void(hid_t)> damage;
   };
   const std::vector<Case> cases = {
-      // Version 1 files lack nothing version 2 requires, but the version is the contract.
-      {"schema_version", [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, 3); }},
+      // A version this build does not know, though nothing else is amiss.
+      {"schema_version",
+       [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, kSchemaVersion + 1); }},
+      // Rows that cannot lie in the collection the file says it is part of.
+      {"first_sample", [](hid_t f) { set_int_attr(f, "first_sample", H5T_STD_I64LE, 1000000); }},
       {"samples", [](hid_t f) { set_int_attr(f, "samples", H5T_STD_I64LE, 3); }},
       {"/samples/joints", [](hid_t f) { H5Ldelete(f, "/samples/joints", H5P_DEFAULT); }},
       {"/samples/marker_visible",

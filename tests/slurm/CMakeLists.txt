@@ -12,3 +12,9 @@ add_test(NAME slurm.requeue_matches_local
                  $<TARGET_FILE:efference>)
 set_tests_properties(slurm.requeue_matches_local PROPERTIES LABELS "unit;slurm"
                      SKIP_RETURN_CODE 77 TIMEOUT 300)
+# slurm/submit-paper.sh: all seven experiments and the comparison in one call, against a
+# stand-in sbatch (no cluster).
+add_test(NAME slurm.paper_submits_all
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_submits_all.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:efference>)
+set_tests_properties(slurm.paper_submits_all PROPERTIES LABELS "unit;slurm" TIMEOUT 60)
