@@ -15,12 +15,12 @@ cmake --preset default >/dev/null
 cmake --build --preset default -j "$(nproc)" --target efference
 
 # DS1 is the training collection; DS2 and DS3 are only tested on, so only their test part
-# (the last 5%) is generated, with the same arm movements as DS1's test part. About 1,900
-# training steps per run: fewer leave the model close to the mean-flow predictor
-# (src/nn/VARIANTS.md).
-samples=${QUICK_SAMPLES:-8000}
+# (the last 5%) is generated, with the same arm movements as DS1's test part. About 2,850
+# training steps per run on 32 episodes: with fewer, or on fewer episodes, more runs stay
+# near the mean-flow predictor (src/nn/VARIANTS.md, "Populations").
+samples=${QUICK_SAMPLES:-16000}
 reps=${QUICK_REPS:-2}
-epochs=${QUICK_EPOCHS:-8}
+epochs=${QUICK_EPOCHS:-6}
 variant=${QUICK_VARIANT:-as-coded}
 output=${QUICK_OUTPUT:-leaky}
 out=out/quickstart
