@@ -13,10 +13,13 @@
 
 namespace efference::data {
 
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 // Version 1 is version 2 without the optional /samples/flow_true: still read, as a file
-// generated with dataset.flow_true = false.
+// generated with dataset.flow_true = false; version 3 is version 4 without the optional
+// /samples/flow_direction.
 inline constexpr int kOldestReadableSchema = 1;
+// The trainer needs version 3's attributes (a file's test part depends on them).
+inline constexpr int kOldestTrainableSchema = 3;
 inline constexpr int kImage = 32;
 inline constexpr int kJoints = 16;
 inline constexpr int kMarkers = 9;
@@ -34,7 +37,7 @@ struct DatasetInfo {
   // Added by the data module (root attributes too):
   std::int64_t episode_samples = 0;  // samples per independent episode
   double sample_period_s = 0.0;      // time between frames i and i+1
-  float flow_scale = 0.0f;           // Farneback magnitude was divided by this
+  float flow_scale = 0.0f;           // the flow magnitude was divided by this
   // Added with schema version 2: the file holds /samples/flow_true and flow_true_valid.
   bool flow_true = false;
   // Added with schema version 3: the file holds samples [first_sample, first_sample +
@@ -43,6 +46,8 @@ struct DatasetInfo {
   std::int64_t first_sample = 0;
   std::int64_t collection_samples = 0;
   bool test_only = false;
+  // Added with schema version 4: the file holds /samples/flow_direction.
+  bool flow_direction = false;
 };
 
 // A contiguous block of samples, row-major arrays as in the schema.
@@ -61,10 +66,13 @@ struct Samples {
   // Schema version 2, only in files generated with [dataset] flow_true (else empty):
   std::vector<float> flow_true;               // (N,32,32,2) true motion (u, v), 32x32 pixels
   std::vector<std::uint8_t> flow_true_valid;  // (N,32,32) 1 observable, 0 (motion 0) not
+  // Schema version 4, only in files generated with [flow] direction (else empty):
+  std::vector<float> flow_direction;  // (N,32,32) radians in [-pi, pi], 0 where no motion
   void append(const Samples& other);
   // Sizes every array for n samples (image_hi only if with_hi, the flow_true arrays only
-  // if with_flow_true); contents unspecified.
-  void resize(std::int64_t n, int hi_w, int hi_h, bool with_hi = true, bool with_flow_true = false);
+  // if with_flow_true, flow_direction only if with_direction); contents unspecified.
+  void resize(std::int64_t n, int hi_w, int hi_h, bool with_hi = true, bool with_flow_true = false,
+              bool with_direction = false);
 };
 
 struct Background {

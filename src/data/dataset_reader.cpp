@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <numbers>
 
 #include "core/error.hpp"
 #include "data/dataset.hpp"
@@ -214,6 +215,12 @@ DatasetInfo read_info(const std::filesystem::path& path) {
   if (info.flow_true != (H5Lexists(r, "/samples/flow_true_valid", H5P_DEFAULT) > 0))
     bad(file, "/samples/flow_true_valid",
         info.flow_true ? "missing (flow_true is there)" : "present without /samples/flow_true");
+  // Version 4's optional direction; a file of an older version that holds it is damaged.
+  info.flow_direction = H5Lexists(r, "/samples/flow_direction", H5P_DEFAULT) > 0;
+  if (info.flow_direction && info.schema_version < 4)
+    bad(file, "/samples/flow_direction",
+        "present in a schema version " + std::to_string(info.schema_version) +
+            " file (added with version 4)");
   for (const schema::Field& fld : schema::sample_fields()) {
     if (!schema::present(fld, info)) continue;
     const std::string obj = std::string("/samples/") + fld.name;
@@ -283,6 +290,13 @@ Samples read_samples(const std::filesystem::path& path, std::int64_t first, std:
   reject_non_finite(s.time, file, "/samples/time", 1, first);
   reject_non_finite(s.marker_visible, file, "/samples/marker_visible", kMarkers, first);
   reject_non_finite(s.flow_true, file, "/samples/flow_true", 2 * kImage * kImage, first);
+  // atan2's range; NaN fails the comparison too.
+  for (std::size_t i = 0; i < s.flow_direction.size(); ++i)
+    if (!(std::abs(s.flow_direction[i]) <= std::numbers::pi_v<float>))
+      bad(file, "/samples/flow_direction",
+          "value " + std::to_string(s.flow_direction[i]) + " in sample " +
+              std::to_string(first + static_cast<std::int64_t>(i / (kImage * kImage))) +
+              " (expected radians in [-pi, pi])");
   auto sample_of = [first](std::size_t cell) {
     return std::to_string(first + static_cast<std::int64_t>(cell / (kImage * kImage)));
   };

@@ -22,10 +22,12 @@ void Samples::append(const Samples& other) {
   cat(episode, other.episode);
   cat(flow_true, other.flow_true);
   cat(flow_true_valid, other.flow_true_valid);
+  cat(flow_direction, other.flow_direction);
   count += other.count;
 }
 
-void Samples::resize(std::int64_t n, int hi_w, int hi_h, bool with_hi, bool with_flow_true) {
+void Samples::resize(std::int64_t n, int hi_w, int hi_h, bool with_hi, bool with_flow_true,
+                     bool with_direction) {
   const auto un = static_cast<std::size_t>(n);
   const std::size_t px = static_cast<std::size_t>(kImage) * kImage;
   count = n;
@@ -42,6 +44,7 @@ void Samples::resize(std::int64_t n, int hi_w, int hi_h, bool with_hi, bool with
   episode.resize(un);
   flow_true.resize(with_flow_true ? un * px * 2 : 0);
   flow_true_valid.resize(with_flow_true ? un * px : 0);
+  flow_direction.resize(with_direction ? un * px : 0);
 }
 
 }  // namespace efference::data

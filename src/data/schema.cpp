@@ -72,6 +72,7 @@ const std::vector<Field>& sample_fields() {
       {"episode", Type::I32, {}},
       {"flow_true", Type::F32, {kImage, kImage, 2}, false, true},
       {"flow_true_valid", Type::U8, {kImage, kImage}, false, true},
+      {"flow_direction", Type::F32, {kImage, kImage}, false, false, true},
   };
   return f;
 }
@@ -101,6 +102,7 @@ auto visit(S& s, const Field& f, Fn&& fn) {
   if (n == "source") return fn(s.source);
   if (n == "flow_true") return fn(s.flow_true);
   if (n == "flow_true_valid") return fn(s.flow_true_valid);
+  if (n == "flow_direction") return fn(s.flow_direction);
   return fn(s.episode);
 }
 }  // namespace

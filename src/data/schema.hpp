@@ -20,6 +20,7 @@ struct Field {
   std::vector<hsize_t> shape;  // per sample; {kHi, kHi} marks the detection resolution
   bool hi = false;             // shape is (H,W) of the detection image
   bool flow_true = false;      // present only in files with DatasetInfo::flow_true
+  bool direction = false;      // present only in files with DatasetInfo::flow_direction
 };
 
 // The file (little-endian standard) and memory (native) HDF5 types of `t`.
@@ -31,12 +32,12 @@ const char* type_name(Type t);
 // All fields of /samples in schema order (those a file holds: see Field::flow_true).
 const std::vector<Field>& sample_fields();
 
-// Per-sample dims with the detection resolution filled in.
 // Whether a file described by `info` holds f.
 inline bool present(const Field& f, const DatasetInfo& info) {
-  return !f.flow_true || info.flow_true;
+  return (!f.flow_true || info.flow_true) && (!f.direction || info.flow_direction);
 }
 
+// Per-sample dims with the detection resolution filled in.
 std::vector<hsize_t> dims(const Field& f, int hi_w, int hi_h);
 std::size_t values_per_sample(const Field& f, int hi_w, int hi_h);
 

@@ -88,12 +88,43 @@ EpisodeGenerator::EpisodeGenerator(const Job& job, const BackgroundRender& backg
     : job_(job),
       background_(background),
       renderer_(job.world.image_width, job.world.image_height),
-      camera_(sim::World::camera(job.world)) {}
+      camera_(sim::World::camera(job.world)),
+      variational_(job.variational) {}
+
+void flow_target(const Job& job, flow::VariationalFlow& variational, const std::uint8_t* prev,
+                 const std::uint8_t* next, std::vector<float>& u, std::vector<float>& v, float* mag,
+                 float* dir) {
+  constexpr std::size_t px = kS * kS;
+  if (job.flow_method == FlowMethod::Farneback && !dir) {
+    // The default path, unchanged: the files of the shipped scenarios keep their bytes.
+    vision::flow_magnitude(prev, next, kS, kS, job.farneback, job.flow_scale, mag);
+    return;
+  }
+  flow::FlowField f;
+  if (job.flow_method == FlowMethod::Farneback) {
+    u.resize(px);
+    v.resize(px);
+    vision::farneback_flow(prev, next, kS, kS, job.farneback, u.data(), v.data());
+    f.width = f.height = kS;
+    f.u = u;
+    f.v = v;
+  } else {
+    f = variational.estimate(prev, next, kS, kS);
+  }
+  const std::vector<float> m = flow::magnitude(f, job.flow_scale);
+  std::copy(m.begin(), m.end(), mag);
+  if (dir) {
+    const std::vector<float> d = flow::direction(f);
+    // A flow too small for its square to be a float has magnitude 0 but an angle; no
+    // magnitude, no direction, so the pair stays consistent.
+    for (std::size_t c = 0; c < px; ++c) dir[c] = mag[c] == 0.0f ? 0.0f : d[c];
+  }
+}
 
 void EpisodeGenerator::run(const Episode& ep, data::Samples& out, StageTimes& times) {
   const int w = job_.world.image_width, h = job_.world.image_height;
   const std::size_t hpx = static_cast<std::size_t>(w) * h, px = kS * kS;
-  out.resize(ep.count, w, h, true, job_.dataset.flow_true);
+  out.resize(ep.count, w, h, true, job_.dataset.flow_true, job_.flow_direction);
   const auto index = static_cast<std::uint64_t>(ep.index);
   sim::World world(job_.world, derive_seed(job_.dataset.seed, "episode", {index}),
                    derive_seed(job_.dataset.motion_seed, "episode", {index}));
@@ -120,8 +151,8 @@ void EpisodeGenerator::run(const Episode& ep, data::Samples& out, StageTimes& ti
 
     const auto i = static_cast<std::size_t>(k - 1);
     t0 = Clock::now();
-    vision::flow_magnitude(small_[prev].data(), small_[cur].data(), kS, kS, job_.farneback,
-                           job_.flow_scale, &out.flow[i * px]);
+    flow_target(job_, variational_, small_[prev].data(), small_[cur].data(), flow_u_, flow_v_,
+                &out.flow[i * px], job_.flow_direction ? &out.flow_direction[i * px] : nullptr);
     times.flow_s += since(t0);
 
     t0 = Clock::now();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "data/dataset.hpp"
+#include "flow/variational_flow.hpp"
 #include "generate/job.hpp"
 #include "render/renderer.hpp"
 #include "render/true_motion.hpp"
@@ -55,6 +56,16 @@ class EpisodeGenerator {
   std::vector<std::uint8_t> small_[2];
   std::vector<std::uint8_t> moved_;
   render::MotionField motion_, motion_small_;
+  flow::VariationalFlow variational_;  // one per thread: it keeps each level's analysis
+  std::vector<float> flow_u_, flow_v_;
 };
+
+// The training target of the pair (prev, next) of 32x32 frames by the job's method:
+// |flow| / flow_scale into mag (32x32), and with dir atan2(v, u) (flow::direction) into it,
+// 0 where mag is 0.
+// Farneback's magnitude is vision::flow_magnitude's, bit for bit.
+void flow_target(const Job& job, flow::VariationalFlow& variational, const std::uint8_t* prev,
+                 const std::uint8_t* next, std::vector<float>& u, std::vector<float>& v, float* mag,
+                 float* dir);
 
 }  // namespace efference::generate

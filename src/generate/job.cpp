@@ -27,6 +27,10 @@ Job load_job(const config::Config& cfg) {
     throw ConfigError(cfg.where("dataset.samples") +
                       ": test_only needs a collection of at least 2 samples to split");
 
+  const std::string method =
+      cfg.get_string("flow.method", "farneback", {"farneback", "variational"});
+  job.flow_method = method == "variational" ? FlowMethod::Variational : FlowMethod::Farneback;
+  job.flow_direction = cfg.get_bool("flow.direction", job.flow_direction);
   vision::FarnebackParams& f = job.farneback;
   job.flow_scale = static_cast<float>(cfg.get_double("flow.scale", job.flow_scale, 1e-6, 1e6));
   f.pyr_scale = cfg.get_double("flow.pyr_scale", f.pyr_scale, 0.1, 0.9);
@@ -35,11 +39,20 @@ Job load_job(const config::Config& cfg) {
   f.iterations = static_cast<int>(cfg.get_int("flow.iterations", f.iterations, 1, 100));
   f.poly_n = static_cast<int>(cfg.get_int("flow.poly_n", f.poly_n, 5, 7));
   f.poly_sigma = cfg.get_double("flow.poly_sigma", f.poly_sigma, 0.1, 10.0);
+  // Read whatever the method, so a file's configuration stays valid when only the method
+  // is switched; the other parameters keep their defaults (src/flow/variational_flow.hpp).
+  flow::VariationalParams& v = job.variational;
+  v.alpha = cfg.get_double("flow.alpha", v.alpha, 1e-4, 10.0);
+  v.warps = static_cast<int>(cfg.get_int("flow.warps", v.warps, 1, 20));
   cfg.finish();
   job.source = cfg.source_name();
   job.canonical = cfg.canonical();
   job.hash = cfg.hash_hex();
   return job;
+}
+
+const char* flow_method_name(FlowMethod m) {
+  return m == FlowMethod::Variational ? "variational" : "farneback";
 }
 
 std::int64_t num_episodes(const DatasetParams& d) {

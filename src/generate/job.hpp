@@ -6,6 +6,7 @@
 #include <string>
 
 #include "config/config.hpp"
+#include "flow/variational_flow.hpp"
 #include "sim/world.hpp"
 #include "vision/flow.hpp"
 
@@ -23,13 +24,23 @@ struct DatasetParams {
   bool test_only = false;              // [dataset] test_only: only the test part's episodes
 };
 
+// Which estimator's magnitude /samples/flow holds ([flow] method).
+enum class FlowMethod {
+  Farneback,    // "farneback", the default: OpenCV with the reference's parameters
+  Variational,  // "variational": Horn-Schunck coarse to fine on CHOLMOD (src/flow)
+};
+const char* flow_method_name(FlowMethod m);
+
 struct Job {
   sim::WorldConfig world;
   DatasetParams dataset;
-  vision::FarnebackParams farneback;  // [flow] pyr_scale, levels, ...
-  float flow_scale = 52.0f;           // [flow] scale
-  std::string source;                 // the scenario file (for messages)
-  std::string canonical;              // effective configuration text, stored in the file
+  FlowMethod flow_method = FlowMethod::Farneback;  // [flow] method
+  vision::FarnebackParams farneback;               // [flow] pyr_scale, levels, ...
+  flow::VariationalParams variational;             // [flow] alpha, warps
+  bool flow_direction = false;                     // [flow] direction: /samples/flow_direction
+  float flow_scale = 52.0f;                        // [flow] scale
+  std::string source;                              // the scenario file (for messages)
+  std::string canonical;  // effective configuration text, stored in the file
   std::string hash;
 };
 

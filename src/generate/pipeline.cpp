@@ -14,6 +14,7 @@
 #include "core/stop.hpp"
 #include "core/version.hpp"
 #include "data/dataset.hpp"
+#include "flow/cholmod_solver.hpp"
 #include "sim/world.hpp"
 #include "vision/flow.hpp"
 
@@ -30,6 +31,9 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
     throw IoError("cannot write " + out.string() + ": it is a directory");
   vision::pin_opencv_threads();
   data::register_hdf5_version();
+  // Always, not only when the variational method first builds a solver: library_versions is
+  // captured below, and the bytes of a file must not depend on what ran before in the process.
+  register_library_version("cholmod", flow::cholmod_version());
   sim::ensure_ode_thread();
   const BackgroundRender background = render_background(job);
 
@@ -46,6 +50,7 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   info.sample_period_s = job.dataset.sample_period_s;
   info.flow_scale = job.flow_scale;
   info.flow_true = job.dataset.flow_true;
+  info.flow_direction = job.flow_direction;
   // A test-only file holds the collection's test part: the episodes that cover it are
   // simulated whole (same states as in the full collection), and rows before it dropped.
   const std::int64_t first = first_stored_sample(job.dataset);

@@ -18,9 +18,11 @@ void preflight(const TrainJob& job, const JobOptions& opts) {
   for (const auto& phase : job.phases) files.insert(files.end(), phase.begin(), phase.end());
   for (const auto& f : files) {
     const data::DatasetInfo info = data::read_info(f);
-    if (info.schema_version != data::kSchemaVersion)
+    if (info.schema_version < data::kOldestTrainableSchema)
       throw InputError(f.string() + ": schema version " + std::to_string(info.schema_version) +
-                       ", this build reads " + std::to_string(data::kSchemaVersion));
+                       ", this build trains on versions " +
+                       std::to_string(data::kOldestTrainableSchema) + " to " +
+                       std::to_string(data::kSchemaVersion) + " (regenerate the dataset)");
   }
   if (!opts.resume || opts.out.empty()) return;
   for (int rep : slice_runs(opts)) {

@@ -33,4 +33,21 @@ void flow_magnitude(const std::uint8_t* prev, const std::uint8_t* next, int w, i
   }
 }
 
+void farneback_flow(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
+                    const FarnebackParams& p, float* u, float* v) {
+  assert(w > 0 && h > 0);
+  const cv::Mat a(h, w, CV_8UC1, const_cast<std::uint8_t*>(prev));
+  const cv::Mat b(h, w, CV_8UC1, const_cast<std::uint8_t*>(next));
+  thread_local cv::Mat flow;
+  cv::calcOpticalFlowFarneback(a, b, flow, p.pyr_scale, p.levels, p.winsize, p.iterations, p.poly_n,
+                               p.poly_sigma, p.flags);
+  for (int y = 0; y < h; ++y) {
+    const auto* f = flow.ptr<cv::Point2f>(y);
+    for (int x = 0; x < w; ++x) {
+      u[y * w + x] = f[x].x;
+      v[y * w + x] = f[x].y;
+    }
+  }
+}
+
 }  // namespace efference::vision

@@ -22,6 +22,11 @@ struct FarnebackParams {
 void flow_magnitude(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
                     const FarnebackParams& params, float scale, float* out);
 
+// The flow field itself: u, v (h,w) in pixels, x right and y down. flow_magnitude's output
+// is sqrt(u^2 + v^2) * (1 / scale) of these, in float.
+void farneback_flow(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
+                    const FarnebackParams& params, float* u, float* v);
+
 // cv::setNumThreads(1), OpenCL off, and records OpenCV's version for provenance.
 void pin_opencv_threads();
 

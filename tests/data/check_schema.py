@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Independent check of an efference dataset with h5py (not our reader).
 
-usage: check_schema.py FILE.h5 [--samples N] [--hi WxH] [--flow-true]
+usage: check_schema.py FILE.h5 [--samples N] [--hi WxH] [--flow-true] [--flow-direction]
 (--flow-true: the file must hold /samples/flow_true and flow_true_valid; without it, it
-must not)
+must not; --flow-direction likewise for /samples/flow_direction)
 Exits non-zero with a message on the first mismatch."""
 import sys
 
@@ -33,7 +33,7 @@ def main():
                   "sample_period_s", "flow_scale"]:
             if k not in a:
                 fail("missing root attribute " + k)
-        if int(a["schema_version"]) != 2:
+        if int(a["schema_version"]) != 4:
             fail("schema_version %r" % a["schema_version"])
         if a["scenario"] not in ("DS1", "DS2", "DS3"):
             fail("scenario %r" % a["scenario"])
@@ -68,6 +68,11 @@ def main():
             for name in ["samples/flow_true", "samples/flow_true_valid"]:
                 if name in f:
                     fail(name + " present without --flow-true")
+        with_dir = "--flow-direction" in args
+        if with_dir:
+            expect["samples/flow_direction"] = ((n, 32, 32), np.float32)
+        elif "samples/flow_direction" in f:
+            fail("samples/flow_direction present without --flow-direction")
         for name, (shape, dtype) in expect.items():
             if name not in f:
                 fail("missing dataset " + name)
@@ -103,6 +108,12 @@ def main():
                     fail("flow_true_valid value > 1")
                 if np.any(ft[valid == 0] != 0):
                     fail("non-zero flow_true in an invalid cell")
+            if with_dir:
+                d = f["samples/flow_direction"][...]
+                if not np.all(np.abs(d) <= np.float32(np.pi)):
+                    fail("samples/flow_direction outside [-pi, pi] or NaN")
+                if np.any(d[f["samples/flow"][...] == 0] != 0):
+                    fail("non-zero direction where the magnitude is 0")
     print("check_schema.py: %s ok (%d samples, hi %dx%d)" % (path, n, hi[1], hi[0]))
 
 

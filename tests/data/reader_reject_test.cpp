@@ -96,8 +96,9 @@ TEST(DatasetReader, RejectsSchemaAndShapeFaults) {
     std::function<void(hid_t)> damage;
   };
   const std::vector<Case> cases = {
-      // Version 1 files lack nothing version 2 requires, but the version is the contract.
-      {"schema_version", [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, 3); }},
+      // A version this build does not know yet (older ones are read, tests above).
+      {"schema_version",
+       [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, kSchemaVersion + 1); }},
       {"samples", [](hid_t f) { set_int_attr(f, "samples", H5T_STD_I64LE, 3); }},
       {"/samples/joints", [](hid_t f) { H5Ldelete(f, "/samples/joints", H5P_DEFAULT); }},
       {"/samples/marker_visible",
@@ -164,6 +165,37 @@ TEST(DatasetReader, RejectsDamagedTrueMotion) {
     if (c.damage) edit(p, c.damage);
     expect_rejected(p, c.what);
   }
+}
+
+// Schema version 4's direction: an angle outside [-pi, pi] (or NaN) is refused, and so is
+// the dataset in a file that says it is of version 3 (which had none). A version 3 file
+// without it is read.
+TEST(DatasetReader, DirectionInRangeAndOnlyFromVersion4) {
+  TempDir dir("rej-dir");
+  Samples s = make_samples(0, 4, kW, kH);
+  s.flow_direction.assign(static_cast<std::size_t>(s.count) * kImage * kImage, 0.5f);
+  DatasetInfo info = make_info(kW, kH);
+  info.flow_direction = true;
+  auto write = [&](const std::string& name, const Samples& samples) {
+    const auto p = dir.path / name;
+    DatasetWriter w(p, info, make_background(kW, kH));
+    w.append(samples);
+    w.close();
+    return p;
+  };
+  const auto good = write("good.h5", s);
+  EXPECT_EQ(read_samples(good).flow_direction, s.flow_direction);
+  Samples bad = s;
+  bad.flow_direction[100] = 3.2f;
+  expect_rejected(write("range.h5", bad), "/samples/flow_direction");
+  bad.flow_direction[100] = std::nanf("");
+  expect_rejected(write("nan.h5", bad), "/samples/flow_direction");
+  edit(good, [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, 3); });
+  expect_rejected(good, "/samples/flow_direction");
+  const auto v3 = write_valid(dir.path, make_samples(0, 4, kW, kH));
+  edit(v3, [](hid_t f) { set_int_attr(f, "schema_version", H5T_STD_I32LE, 3); });
+  EXPECT_EQ(read_info(v3).schema_version, 3);
+  EXPECT_FALSE(read_info(v3).flow_direction);
 }
 
 TEST(DatasetReader, RejectsSourceOutOfRange) {

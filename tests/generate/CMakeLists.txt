@@ -1,8 +1,8 @@
 # Labels and source masks are pure functions and always build; the rest needs the world
 # and the renderer.
 efference_add_test(NAME test_generate SOURCES labels_test.cpp job_test.cpp pipeline_test.cpp
-                   flow_true_test.cpp
-                   LIBS efference_generate efference_data LABELS unit)
+                   flow_true_test.cpp flow_method_test.cpp
+                   LIBS efference_generate efference_data efference_flow efference_render LABELS unit)
 # Runs the efference binary (EFFERENCE_BINARY): bad input, determinism through the CLI,
 # preview and the bench's JSON keys.
 efference_add_test(NAME test_generate_cli SOURCES cli_test.cpp full_disk_cli_test.cpp
