@@ -36,7 +36,7 @@ include(cmake/Testing.cmake)
 
 # One library target per module; a module joins the build when its folder has a CMakeLists.
 set(EFFERENCE_MODULES core config scene sim render markers vision data generate nn train attenuate
-    experiment stats report flow)
+    experiment stats report flow floweval)
 foreach(m IN LISTS EFFERENCE_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})
