@@ -43,10 +43,9 @@ TEST(CompareCli, RebuildsTheCommittedReproductions) {
   for (const auto& entry : fs::directory_iterator(root)) {
     if (!fs::is_directory(entry.path() / "compare")) continue;
     const fs::path out = t.path / entry.path().filename();
-    const auto r = testing::run_cli(
-        "compare " + entry.path().string() + " --paper " + paper + " --out " + out.string() +
-            " --no-figures",
-        t.path);
+    const auto r = testing::run_cli("compare " + entry.path().string() + " --paper " + paper +
+                                        " --out " + out.string() + " --no-figures",
+                                    t.path);
     ASSERT_EQ(r.code, 0) << entry.path() << ": " << r.err;
     for (const char* f : {"compare.md", "compare.csv", "compare.tex"})
       EXPECT_TRUE(testing::slurp(out / f) == testing::slurp(entry.path() / "compare" / f))

@@ -4,7 +4,8 @@
 # generate steps chained so that the shared datasets are made once, the comparison after
 # every analyse step. No cluster needed.
 #   paper_submits_all.sh SOURCE_DIR EFFERENCE_BINARY
-set -euo pipefail
+# No pipefail: `grep | grep -q` may end the first grep with SIGPIPE when it matches early.
+set -eu
 src=$1 bin=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
