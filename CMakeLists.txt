@@ -34,23 +34,16 @@ enable_testing()
 include(GoogleTest)
 include(cmake/Testing.cmake)
 
-# One library target per module; a module joins the build when its folder has a CMakeLists.
-set(EFFERENCE_MODULES core config scene sim render markers vision data generate nn train attenuate
-    experiment stats report flow)
+# One library target per module, in dependency order; tests/<module>/ mirrors src/<module>/.
+# flow is no pipeline stage: `bench flow` compares its variational flow with Farneback.
+set(EFFERENCE_MODULES core config robot scene sim render markers vision data generate nn metrics
+    train attenuate experiment stats report flow)
 foreach(m IN LISTS EFFERENCE_MODULES)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
-    add_subdirectory(src/${m})
-  endif()
+  add_subdirectory(src/${m})
 endforeach()
 add_subdirectory(src/cli)
-foreach(m IN LISTS EFFERENCE_MODULES)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${m}/CMakeLists.txt)
+foreach(m IN LISTS EFFERENCE_MODULES ITEMS cli slurm)
+  if(NOT m STREQUAL "scene")  # header only, nothing to test
     add_subdirectory(tests/${m})
   endif()
 endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/CMakeLists.txt)
-  add_subdirectory(tests/cli)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/CMakeLists.txt)
-  add_subdirectory(tests/slurm)
-endif()

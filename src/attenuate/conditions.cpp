@@ -1,6 +1,9 @@
 #include "attenuate/conditions.hpp"
 
+#include <cassert>
+
 #include "core/error.hpp"
+#include "metrics/metrics.hpp"
 
 namespace efference::attenuate {
 
@@ -8,6 +11,7 @@ const std::vector<std::array<float, 3>>& weight_sets() {
   static const std::vector<std::array<float, 3>> ws = {{0.6f, 0.3f, 0.1f}, {0.5f, 0.3f, 0.2f},
                                                        {0.3f, 0.4f, 0.3f}, {0.45f, 0.1f, 0.45f},
                                                        {0.2f, 0.3f, 0.5f}, {0.1f, 0.3f, 0.6f}};
+  assert(ws.size() == static_cast<std::size_t>(metrics::kWeightSets));
   return ws;
 }
 
@@ -24,7 +28,7 @@ Condition parse_condition(const std::string& name, const std::string& where) {
 
 std::vector<Condition> paper_conditions() {
   std::vector<Condition> c;
-  for (const char* n : {"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"})
+  for (const std::string& n : metrics::condition_names())
     c.push_back(parse_condition(n, "paper_conditions"));
   return c;
 }

@@ -41,7 +41,7 @@ Registrar analyse_cmd{
          throw UsageError("--alpha must be in (0, 1), got " + p.get("alpha"));
        std::vector<std::filesystem::path> files_in;
        for (const auto& f : p.all("METRICS.csv")) files_in.emplace_back(f);
-       const auto rows = report::read_metrics_csvs(files_in);
+       const auto rows = metrics::read_csvs(files_in);
        const report::Analysis a = report::analyse(rows, o);
        const report::WrittenSet w = report::write_analysis(a, rows, p.get("out"));
        std::fputs(report::summary_text(a).c_str(), stdout);

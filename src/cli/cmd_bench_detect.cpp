@@ -23,10 +23,6 @@ double since(clock::time_point t) {
   return std::chrono::duration<double>(clock::now() - t).count();
 }
 
-nn::ModelOptions preset(const std::string& variant) {
-  return variant == "paper" ? nn::ModelOptions::paper() : nn::ModelOptions::as_coded();
-}
-
 struct LiveModel {
   nn::Model model{nn::ModelOptions::paper(), 1};
   std::string source, variant;
@@ -47,8 +43,8 @@ double main_active(nn::Model& model, const train::SampleSet& test) {
 // A checkpoint's weights, in whichever preset's layout they fit.
 LiveModel load_checkpoint(const std::filesystem::path& path) {
   const train::Checkpoint c = train::read_checkpoint(path);
-  for (const char* v : {"paper", "as-coded"}) {
-    LiveModel m{nn::Model(preset(v), 1), path.string(), v};
+  for (const char* v : nn::kVariants) {
+    LiveModel m{nn::Model(nn::ModelOptions::variant(v), 1), path.string(), v};
     if (train::layout_hash(m.model) != c.layout_hash || m.model.num_params() != c.params.size())
       continue;
     std::copy(c.params.begin(), c.params.end(), m.model.params().begin());
@@ -63,9 +59,10 @@ LiveModel load_checkpoint(const std::filesystem::path& path) {
 LiveModel train_live(const std::filesystem::path& data, const train::TrainData& sets,
                      const std::string& variant, std::uint64_t seed, int max_epochs, double lo,
                      double hi) {
-  LiveModel m{nn::Model(preset(variant), 1), "trained on " + data.string(), variant};
+  LiveModel m{nn::Model(nn::ModelOptions::variant(variant), 1), "trained on " + data.string(),
+              variant};
   train::RunSpec spec;
-  spec.model = preset(variant);
+  spec.model = nn::ModelOptions::variant(variant);
   spec.seed = seed;
   spec.epochs = max_epochs;
   struct Alive {};  // train_run has no early stop: the hook ends it by throwing

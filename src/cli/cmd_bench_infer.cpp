@@ -31,7 +31,7 @@ int run(const Args& args) {
   if (format != "text" && format != "json")
     throw UsageError("--format: expected text or json, got '" + format + "'");
 
-  nn::Model model(preset == "paper" ? nn::ModelOptions::paper() : nn::ModelOptions::as_coded(), 1);
+  nn::Model model(nn::ModelOptions::variant(preset), 1);
   Rng rng(1, "bench.infer");
   std::vector<float> img(static_cast<std::size_t>(batch) * 1024), j(batch * 16), c(batch * 16),
       out(static_cast<std::size_t>(batch) * 1024), miw(batch * 3);

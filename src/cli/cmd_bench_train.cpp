@@ -1,5 +1,3 @@
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -12,35 +10,6 @@ namespace efference::cli {
 namespace {
 
 using nlohmann::ordered_json;
-
-// The peer prints one JSON object on stdout.
-ordered_json run_peer(const std::string& script, int threads, const std::string& mode,
-                      long long samples) {
-  const std::string cmd = "/usr/bin/python3 '" + script + "' --threads " + std::to_string(threads) +
-                          " --mode " + mode + " --samples " + std::to_string(samples);
-  FILE* f = ::popen(cmd.c_str(), "r");
-  if (!f) throw IoError("cannot run " + cmd);
-  std::string out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, f)) out += buf;
-  const int rc = ::pclose(f);
-  if (rc != 0) {
-    // pclose returns a wait status (exit 2 reads as 512): say what happened to the peer.
-    const std::string how = rc == -1        ? "could not be waited for"
-                            : WIFEXITED(rc) ? "exited with " + std::to_string(WEXITSTATUS(rc))
-                            : WIFSIGNALED(rc)
-                                ? "was killed by signal " + std::to_string(WTERMSIG(rc))
-                                : "failed";
-    throw IoError("peer " + how + ": " + cmd);
-  }
-  ordered_json j = ordered_json::parse(out, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("samples_per_s") ||
-      !j["samples_per_s"].is_number() || !j.contains("flops_per_sample") ||
-      !j["flops_per_sample"].is_number())
-    throw IoError("peer printed no JSON object with samples_per_s and flops_per_sample (" + cmd +
-                  "): " + out);
-  return j;
-}
 
 int run_bench_train(const Args& args) {
   ArgParser p("efference bench train [options]",
@@ -64,17 +33,18 @@ int run_bench_train(const Args& args) {
   if (format != "text" && format != "json")
     throw UsageError("--format: expected text or json, got " + format);
   const long long samples = p.get_int("samples", 32, 100'000'000);
-  const auto opts = variant == "paper" ? nn::ModelOptions::paper() : nn::ModelOptions::as_coded();
+  const auto opts = nn::ModelOptions::variant(variant);
   const train::BenchResult r =
       train::bench_train(opts, samples, 32, static_cast<int>(p.get_int("warmup", 0, 100000)));
 
   ordered_json peer;
   double ratio = 0, peer_sps = 0, peer_flops = 0;
-  const std::string mode = variant == "paper" ? "lean" : "faithful";
+  const std::string mode = train::peer_mode(variant);
   if (p.flag_set("peer")) {
-    peer = run_peer(p.get("peer-script"), threads, mode, samples);
-    peer_sps = peer["samples_per_s"].get<double>();
-    peer_flops = peer["flops_per_sample"].get<double>();
+    const train::PeerResult pr = train::run_peer(p.get("peer-script"), threads, mode, samples);
+    peer = ordered_json::parse(pr.json);
+    peer_sps = pr.samples_per_s;
+    peer_flops = pr.flops_per_sample;
     ratio = r.samples_per_s / peer_sps;
     // The ratio compares samples/s, which means something only for the same work.
     if (peer_flops != r.flops_per_sample)

@@ -8,7 +8,8 @@
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "core/stop.hpp"
-#include "core/version.hpp"
+#include "experiment/train_stage.hpp"
+#include "metrics/metrics.hpp"
 #include "train/job.hpp"
 #include "train/preflight.hpp"
 
@@ -57,49 +58,19 @@ int run_train(const Args& args) {
   OutputLock lock(opt.out, slice ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive,
                   "efference train " + p.get("JOB.toml"));
   if (slice) lock.lock_runs(train::slice_runs(opt));
-  const auto record_config = [&] {
-    write_file_atomic(opt.out / "train_config.toml", "# efference " + efference_version() +
-                                                         "\n# config hash " + job.config_hash +
-                                                         "\n" + cfg.canonical());
-  };
+  const std::string record = experiment::provenance(job.config_hash, cfg.canonical());
+  const auto record_file = opt.out / "train_config.toml";
   if (p.flag_set("merge")) {
     const auto rows = train::collect_metrics(job, opt.out, opt.reps);
-    record_config();
-    train::write_metrics_csv(opt.out / train::kMetricsFile, rows);
+    write_file_atomic(record_file, record);
+    metrics::write_csv(opt.out / train::kMetricsFile, rows);
     if (!opt.quiet)
       std::fprintf(stderr, "merged %d runs into %s\n", opt.reps,
                    (opt.out / train::kMetricsFile).c_str());
     return 0;
   }
-  train::preflight(job, opt);
-  record_config();
-  const auto detection = attenuate::make_job_detection(detect, job.test);
-  if (detection && !opt.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
-  if (detection) opt.hook_progress = detection->progress_units(job.model);
-  const auto results = train::run_job(
-      job, opt, detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{});
-  std::size_t dead = 0;
-  for (std::size_t i = 0; i < results.size(); ++i) {
-    const auto& rows = results[i].loop.metrics;
-    const std::size_t r = i + static_cast<std::size_t>(opt.first_rep);
-    double val = 0, active = 1;
-    bool have_val = false, have_active = false;
-    for (auto it = rows.rbegin(); it != rows.rend() && !(have_val && have_active); ++it) {
-      if (it->metric == "val_loss" && !have_val) val = it->value, have_val = true;
-      if (it->metric == "main_active" && !have_active) active = it->value, have_active = true;
-    }
-    dead += active <= 0;
-    if (!opt.quiet && have_val)
-      std::fprintf(stderr,
-                   "run %zu: final val_loss %.6g, output active on %.1f%% of pixels%s (%s)\n", r,
-                   val, 100 * active, active > 0 ? "" : ", dead",
-                   train::run_dir(opt.out, job.experiment, static_cast<int>(r)).c_str());
-  }
-  if (dead > 0)
-    std::fprintf(stderr,
-                 "note: %zu of %zu runs end with a dead output (predicts no flow anywhere; "
-                 "src/nn/VARIANTS.md, \"Learning on DS1\")\n",
-                 dead, results.size());
+  experiment::print_run_summary(experiment::train_stage(job, detect, opt, record_file, record), job,
+                                opt);
   return 0;
 }
 

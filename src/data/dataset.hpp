@@ -1,7 +1,4 @@
 #pragma once
-// CONTRACT (written before the implementation; the data module implements it and may add
-// to it, but the trainer and attenuation code against exactly this).
-//
 // One HDF5 file per dataset; schema in datasets/SCHEMA.md (kSchemaVersion). Writing goes
 // to a temporary name and is renamed on close(): a killed generation leaves no file that
 // looks complete.
@@ -11,14 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "robot/robot.hpp"
+
 namespace efference::data {
 
 inline constexpr int kSchemaVersion = 3;
 // Version 1 is version 2 without the optional /samples/flow_true: still read, as a file
 // generated with dataset.flow_true = false.
 inline constexpr int kOldestReadableSchema = 1;
-inline constexpr int kImage = 32;
-inline constexpr int kJoints = 16;
+using robot::kImage;
+using robot::kJoints;
 inline constexpr int kMarkers = 9;
 
 struct DatasetInfo {
@@ -31,7 +30,7 @@ struct DatasetInfo {
   std::string library_versions;
   std::int64_t samples = 0;
   int hi_width = 0, hi_height = 0;
-  // Added by the data module (root attributes too):
+  // Root attributes too:
   std::int64_t episode_samples = 0;  // samples per independent episode
   double sample_period_s = 0.0;      // time between frames i and i+1
   float flow_scale = 0.0f;           // Farneback magnitude was divided by this

@@ -4,12 +4,12 @@
 #include <optional>
 #include <tuple>
 
-#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "core/stop.hpp"
 #include "core/version.hpp"
 #include "data/dataset.hpp"
+#include "experiment/train_stage.hpp"
 #include "generate/pipeline.hpp"
 #include "report/output_set.hpp"
 #include "report/report.hpp"
@@ -89,30 +89,23 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   s.metrics = o.out / train::kMetricsFile;
   s.tables = o.out / "analysis" / "tables";
   const auto analyse = [&] {
-    const auto rows = report::read_metrics_csv(s.metrics);
+    const auto rows = metrics::read_csv(s.metrics);
     const report::Analysis a = report::analyse(rows, {});
     report::write_analysis(a, rows, o.out / "analysis");
     if (!o.quiet) std::fputs(report::summary_text(a).c_str(), stderr);
     s.analysed = true;
   };
   if (o.stage == Stage::Analyse) {
-    train::write_metrics_csv(s.metrics, train::collect_metrics(job.train, o.out, s.reps));
+    metrics::write_csv(s.metrics, train::collect_metrics(job.train, o.out, s.reps));
     analyse();
     return s;
   }
   for (const DatasetSpec& d : job.datasets) (ensure_dataset(d, o) ? s.generated : s.reused)++;
   if (o.stage == Stage::Generate) return s;
 
-  train::preflight(job.train, t);
-  write_file_atomic(o.out / "job.toml", "# efference " + efference_version() + "\n# config hash " +
-                                            job.config_hash + "\n" + job.canonical);
-  const auto detection = attenuate::make_job_detection(job.detect, job.train.test);
-  if (detection && !o.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
-  if (detection) t.hook_progress = detection->progress_units(job.train.model);
-  s.trained = static_cast<int>(
-      train::run_job(job.train, t,
-                     detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{})
-          .size());
+  s.trained = static_cast<int>(train_stage(job.train, job.detect, t, o.out / "job.toml",
+                                           provenance(job.config_hash, job.canonical))
+                                   .size());
   // A slice leaves the merge and the statistics to --stage analyse.
   if (o.stage == Stage::All && s.trained == s.reps) analyse();
   return s;

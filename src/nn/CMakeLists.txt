@@ -1,5 +1,6 @@
-add_library(efference_nn kernels.cpp dense.cpp reference_kernels.cpp net.cpp model.cpp)
+add_library(efference_nn kernels.cpp dense.cpp reference_kernels.cpp layout.cpp blocks.cpp net.cpp
+            flops.cpp model.cpp)
 target_include_directories(efference_nn PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(efference_nn PUBLIC efference_core OpenMP::OpenMP_CXX PRIVATE Eigen3::Eigen)
+target_link_libraries(efference_nn PUBLIC efference_core efference_robot OpenMP::OpenMP_CXX PRIVATE Eigen3::Eigen)
 # Eigen's own OpenMP GEMM would make results depend on the thread count.
 target_compile_definitions(efference_nn PRIVATE EIGEN_DONT_PARALLELIZE)

@@ -22,8 +22,8 @@ using MMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
 
 // Small-batch dense layers (S <= a shard, a few rows): a GEMM library packs the whole
 // (in, out) kernel on every call, which costs as much as the product itself at 8 rows.
-// These loops stream the kernel once, vectorised over `out`; Eigen is kept for the
-// products whose output is the kernel-shaped dK.
+// These loops stream the kernel once, vectorised over `out`, for Y = XK and for the
+// rank-S update dK += X^T dY; Eigen computes only the input gradient dX = dY K^T.
 namespace {
 using simd::loadu;
 using simd::storeu;
@@ -87,13 +87,6 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
     }
   }
 }
-
-template <class T>
-using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-template <class T>
-using CMap = Eigen::Map<const RowMat<T>, 0, Eigen::OuterStride<>>;
-template <class T>
-using MMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
 
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,

@@ -27,7 +27,7 @@ template <class T, int CB, int NV>
 void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
-  const int S = plane_size(n), q0 = interior_first(n);
+  const int ps = plane_size(n), q0 = interior_first(n);
   const int L = round_up(interior_span(n), VL * NV);
   int off[9];
   tap_offsets(n, off);
@@ -39,7 +39,7 @@ void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T*
         for (int v = 0; v < NV; ++v) acc[j][v] = V{} + bj;
       }
       for (int ci = 0; ci < cin; ++ci) {
-        const T* src = in + static_cast<std::size_t>(ci) * S + q;
+        const T* src = in + static_cast<std::size_t>(ci) * ps + q;
         const T* wc = w + (static_cast<std::size_t>(co0) * cin + ci) * 9;
         for (int t = 0; t < 9; ++t) {
           V x[NV];
@@ -51,7 +51,7 @@ void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T*
         }
       }
       for (int j = 0; j < CB; ++j) {
-        T* dst = out + static_cast<std::size_t>(co0 + j) * S + q;
+        T* dst = out + static_cast<std::size_t>(co0 + j) * ps + q;
         for (int v = 0; v < NV; ++v) {
           V a = acc[j][v];
           if (relu) a = a > V{} ? a : V{};
@@ -78,24 +78,24 @@ void conv_dispatch(const T* in, int cin, int cout, int n, const T* w, const T* b
 
 template <class T>
 void zero_border(T* planes, int count, int n) {
-  const int P = pitch(n), S = plane_size(n);
+  const int P = pitch(n), ps = plane_size(n);
   for (int c = 0; c < count; ++c) {
-    T* p = planes + static_cast<std::size_t>(c) * S;
+    T* p = planes + static_cast<std::size_t>(c) * ps;
     std::fill(p, p + P, T(0));
     for (int y = 1; y <= n; ++y) {
       p[y * P] = T(0);
       p[y * P + n + 1] = T(0);
     }
-    std::fill(p + (n + 1) * P, p + S, T(0));
+    std::fill(p + (n + 1) * P, p + ps, T(0));
   }
 }
 
 template <class T>
 void pack_planes(const T* src, int count, int n, T* dst) {
-  const int P = pitch(n), S = plane_size(n);
+  const int P = pitch(n), ps = plane_size(n);
   for (int c = 0; c < count; ++c) {
-    T* p = dst + static_cast<std::size_t>(c) * S;
-    std::fill(p, p + S, T(0));
+    T* p = dst + static_cast<std::size_t>(c) * ps;
+    std::fill(p, p + ps, T(0));
     for (int y = 0; y < n; ++y)
       std::copy(src + (static_cast<std::size_t>(c) * n + y) * n,
                 src + (static_cast<std::size_t>(c) * n + y) * n + n, p + (y + 1) * P + 1);
@@ -104,9 +104,9 @@ void pack_planes(const T* src, int count, int n, T* dst) {
 
 template <class T>
 void unpack_planes(const T* src, int count, int n, T* dst) {
-  const int P = pitch(n), S = plane_size(n);
+  const int P = pitch(n), ps = plane_size(n);
   for (int c = 0; c < count; ++c) {
-    const T* p = src + static_cast<std::size_t>(c) * S;
+    const T* p = src + static_cast<std::size_t>(c) * ps;
     for (int y = 0; y < n; ++y)
       std::copy(p + (y + 1) * P + 1, p + (y + 1) * P + 1 + n,
                 dst + (static_cast<std::size_t>(c) * n + y) * n);
@@ -427,12 +427,14 @@ void softmax_sigmoid_backward(const T* dw, const T* s, const T* w, int S, T* da)
   }
 }
 
+// Not inlined: inside a caller's expression GCC would contract its products with the
+// caller's sums (FMA), and the step's bytes would depend on where it is called from.
 template <class T>
-T reg_target(T x) {
+[[gnu::noinline]] T reg_target(T x) {
   return T(1) / (T(1) + std::exp(-std::exp(-x * x)));
 }
 template <class T>
-T reg_target_deriv(T x) {
+[[gnu::noinline]] T reg_target_deriv(T x) {
   const T e = std::exp(-x * x);
   const T s = T(1) / (T(1) + std::exp(-e));
   return s * (T(1) - s) * e * (T(-2) * x);
@@ -440,12 +442,15 @@ T reg_target_deriv(T x) {
 
 template <class T>
 void regulariser_ascoded_forward(const T* w, int B, T beta, T* out) {
+  // The per-sample terms are stored before they are summed, so no FMA fuses a term with
+  // the running sum: the bytes do not depend on how the compiler contracts the loop.
+  for (int i = 0; i < 3 * B; ++i) {
+    const T r = w[i] - reg_target(w[i]);
+    out[i] = beta * r * r;
+  }
   for (int k = 0; k < 3; ++k) {
     T sum = 0;
-    for (int b = 0; b < B; ++b) {
-      const T r = w[3 * b + k] - reg_target(w[3 * b + k]);
-      sum += beta * r * r;
-    }
+    for (int b = 0; b < B; ++b) sum += out[3 * b + k];
     for (int b = 0; b < B; ++b) out[3 * b + k] = w[3 * b + k] - sum / T(B);
   }
 }

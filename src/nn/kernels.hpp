@@ -107,8 +107,9 @@ T reg_target(T x);
 template <class T>
 T reg_target_deriv(T x);
 
-// Whole-batch forms of the regularisers on w (B,3) (the training step computes the same in
-// sharded phases). AsCoded: out = w - mean_b(beta (w - t(w))^2), t(x) = sigmoid(exp(-x^2)).
+// The regularisers on the gate outputs w (B,3) of a whole batch: the training step runs
+// them between its sharded phases, so the gradient checks test what training runs. AsCoded: out = w
+// - mean_b(beta (w - t(w))^2), t(x) = sigmoid(exp(-x^2)).
 template <class T>
 void regulariser_ascoded_forward(const T* w, int B, T beta, T* out);
 template <class T>

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "nn/net.hpp"
 
@@ -25,6 +26,12 @@ ModelOptions ModelOptions::as_coded() {
   return o;
 }
 
+ModelOptions ModelOptions::variant(const std::string& name) {
+  if (name == kVariants[0]) return paper();
+  if (name == kVariants[1]) return as_coded();
+  throw InputError("variant '" + name + "': expected paper or as-coded");
+}
+
 struct Model::Impl {
   ModelOptions opts;
   ParamLayout layout;
@@ -45,10 +52,9 @@ Model::Model(const ModelOptions& opts, std::uint64_t init_seed)
   auto init = [&](std::size_t off, double fan_in, double fan_out, std::uint64_t index) {
     Rng rng(init_seed, "nn.init", {index});
     const double lim = std::sqrt(6.0 / (fan_in + fan_out));
-    const auto& t = L.tensors;
-    for (const auto& tt : t)
-      if (tt.offset == off)
-        for (std::size_t i = 0; i < tt.size; ++i)
+    for (const auto& t : L.tensors)
+      if (t.offset == off)
+        for (std::size_t i = 0; i < t.size; ++i)
           impl_->params[off + i] = static_cast<float>(rng.uniform(-lim, lim));
   };
   std::uint64_t idx = 0;

@@ -1,7 +1,4 @@
 #pragma once
-// CONTRACT (written before the implementation; the nn module implements it and may add to
-// it, but the trainer codes against exactly this).
-//
 // The gated multi-modal forward model of the paper (Fig. 1, eqs. 1-2) with hand-written
 // forward and backward passes. Parameters live in one flat float buffer with views into it;
 // gradients mirror it, so Adam, reduction and checkpoints are one loop each.
@@ -12,11 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "robot/robot.hpp"
+
 namespace efference::nn {
 
-inline constexpr int kImage = 32;   // network image side
-inline constexpr int kJoints = 16;  // proprioception and motor command width
-inline constexpr int kFeature = 256;
+using robot::kImage;
+using robot::kJoints;
+inline constexpr int kFeature = 256;  // width of each modality's features
 // The reference's binarisation of a flow magnitude: attenuation masks pixels above it.
 inline constexpr float kMaskThreshold = 0.001f;
 
@@ -58,7 +57,11 @@ struct ModelOptions {
   double dropout = 0.4;
   static ModelOptions paper();
   static ModelOptions as_coded();
+  // The presets by the names job files and bench commands use (kVariants); throws
+  // InputError naming the name otherwise.
+  static ModelOptions variant(const std::string& name);
 };
+inline constexpr const char* kVariants[] = {"paper", "as-coded"};
 
 // One batch, row-major, already scaled: images / 255, joints and commands in [0, 1].
 struct Batch {
@@ -77,7 +80,7 @@ struct LossTerms {
   double total = 0;                 // value whose gradient is returned
   std::array<double, 3> miw_sum{};  // sum over the batch of the fusion weights (v, p, m)
   int count = 0;                    // samples
-  // Added by nn: SE of the custom-fusion term (as-coded only; included in `total`). miw_sum
+  // SE of the custom-fusion term (as-coded only; included in `total`). miw_sum
   // holds the weights of the aux term: the dropout-off gate's with custom_fusion_pass, the
   // training pass's gate output otherwise (evaluate: the dropout-off gate's).
   double custom_se = 0;
@@ -124,7 +127,7 @@ class Model {
   // FLOPs of one training sample's forward+backward (for the benchmark).
   double train_flops_per_sample() const;
   double predict_flops_per_sample() const;
-  // Added by nn: bytes held by the training/prediction workspaces (allocated on first use).
+  // Bytes held by the training/prediction workspaces (allocated on first use).
   std::size_t workspace_bytes() const;
 
  private:

@@ -11,6 +11,23 @@
 
 namespace efference::nn {
 
+// The shapes of Fig. 1.
+using robot::kPixels;
+inline constexpr int kModalities = 3;                  // visual, proprio, motor
+inline constexpr int kFused = kModalities * kFeature;  // [visual | proprio | motor] features
+inline constexpr int kVisualConvs = 5;
+inline constexpr int kVisualChannels[kVisualConvs + 1] = {1, 8, 8, 16, 16, 32};
+inline constexpr int kVisualMap = kImage / 8;  // side of the last pooled map (three pools)
+inline constexpr int kVisualFlat = kVisualMap * kVisualMap * kVisualChannels[kVisualConvs];
+inline constexpr int kVectorLayers = 4;  // dense layers of the proprio and motor branches
+inline constexpr int kVectorWidths[kVectorLayers + 1] = {kJoints, 2 * kJoints, 4 * kJoints,
+                                                         8 * kJoints, kFeature};
+inline constexpr int kGateHidden = 16;
+inline constexpr int kDecoderSide = kImage / 2;  // the decoder's dense output as one plane
+inline constexpr int kDecoderHidden = kDecoderSide * kDecoderSide;
+inline constexpr int kDecoderChannels = 8;
+inline constexpr int kDecoders = 4;  // main, aux visual, aux proprio, aux motor
+
 // Offsets of the parameter tensors in the flat buffer. Conv kernels (cout, cin, 3, 3) as
 // PyTorch; dense kernels (in, out) as Keras; the visual dense reads the 4x4x32 map in Keras'
 // NHWC flatten order, so weights map 1:1 onto both frameworks.
@@ -27,11 +44,11 @@ struct ParamLayout {
     Dense fc;
     Conv c1, c2;
   };
-  Conv vconv[5];
+  Conv vconv[kVisualConvs];
   Dense vfc;
-  Dense vec[2][4];  // [proprio, motor][layer]
+  Dense vec[2][kVectorLayers];  // [proprio, motor][layer]
   Dense g1, g2;
-  Decoder dec[4];  // main, aux visual, aux proprio, aux motor (aliases of main when Shared)
+  Decoder dec[kDecoders];  // aux heads alias the main decoder when Shared
   std::vector<Model::Tensor> tensors;
   std::size_t total = 0;
   explicit ParamLayout(AuxDecoder aux);
@@ -40,19 +57,16 @@ struct ParamLayout {
 template <class T>
 struct BatchT {
   int size = 0;
-  const T* image = nullptr;     // (B, 32, 32)
-  const T* joints = nullptr;    // (B, 16)
-  const T* commands = nullptr;  // (B, 16)
-  const T* flow = nullptr;      // (B, 32, 32)
+  const T* image = nullptr;     // (B, kImage, kImage)
+  const T* joints = nullptr;    // (B, kJoints)
+  const T* commands = nullptr;  // (B, kJoints)
+  const T* flow = nullptr;      // (B, kImage, kImage)
 };
 
 // Fixed shard count of the data-parallel training step (independent of the thread count).
 inline constexpr int kShards = 4;
 // Samples per work item in evaluate() and predict().
 inline constexpr int kChunk = 8;
-
-template <class T>
-struct ShardWork;
 
 template <class T>
 class Engine {
@@ -84,7 +98,7 @@ class Engine {
 extern template class Engine<float>;
 extern template class Engine<double>;
 
-// Per-sample FLOPs (2 x multiply-accumulates, as torch_reference.py analytic_macs).
+// Per-sample FLOPs (2 x multiply-accumulates, as bench/torch_peer.py counts them).
 double train_flops(const ModelOptions& opts);
 double predict_flops();
 

@@ -1,7 +1,4 @@
 #pragma once
-// CONTRACT (written before the implementation; the render module implements it and may add
-// to it, but other modules code against exactly this).
-//
 // A small deterministic CPU rasterizer: no GPU, no global state, the same bytes on every
 // thread. Draws scene primitives with Lambert shading and AprilTag tag36h11 textures on
 // the boards, and an object-id buffer for ground truth.
@@ -18,7 +15,7 @@ struct Frame {
   int width = 0, height = 0;
   std::vector<std::uint8_t> gray;  // row-major, height x width
   std::vector<std::uint16_t> ids;  // object id per pixel (scene::kId*)
-  // Added by the render module: 1/z of the surface each pixel shows (z along the optical
+  // 1/z of the surface each pixel shows (z along the optical
   // axis, metres), 0 where no primitive covers it; true motion back-projects through it.
   std::vector<float> inv_depth;
 };
@@ -34,7 +31,7 @@ class Renderer {
  private:
   int width_, height_;
   std::vector<float> depth_;
-  // Added by the render module: tag36h11 textures (10x10 cells incl. the white ring, 0/255),
+  // tag36h11 textures (10x10 cells incl. the white ring, 0/255),
   // cached per tag id; scratch for per-primitive vertices so rendering does not allocate.
   std::map<int, std::vector<std::uint8_t>> tags_;
   std::vector<double> scratch_;
@@ -51,8 +48,6 @@ class Renderer {
   std::vector<std::uint16_t> cache_ids_;
   std::vector<float> cache_depth_;
 };
-
-// --- Added by the render module -------------------------------------------------------
 
 // Gray level of pixels that no primitive covers (id kIdNone).
 inline constexpr std::uint8_t kSkyGray = 40;

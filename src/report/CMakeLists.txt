@@ -1,7 +1,7 @@
-add_library(efference_report metrics_csv.cpp analyse.cpp tables.cpp plot.cpp figures.cpp
+add_library(efference_report analyse.cpp tables.cpp plot.cpp figures.cpp
             paper_numbers.cpp paper_check.cpp compare.cpp compare_format.cpp paper_figures.cpp
             output_set.cpp)
-target_link_libraries(efference_report PUBLIC efference_stats efference_core
+target_link_libraries(efference_report PUBLIC efference_metrics efference_stats efference_core
                       PRIVATE efference_config ${OpenCV_LIBS})
 target_include_directories(efference_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # `efference compare` draws the paper's figures with this script of the source tree.

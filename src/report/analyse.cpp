@@ -14,14 +14,7 @@
 namespace efference::report {
 namespace {
 
-// Numeric experiment ids sort as numbers ("10" after "9").
-bool exp_less(const std::string& a, const std::string& b) {
-  char* ea = nullptr;
-  char* eb = nullptr;
-  const long na = std::strtol(a.c_str(), &ea, 10), nb = std::strtol(b.c_str(), &eb, 10);
-  if (*ea == '\0' && *eb == '\0' && na != nb) return na < nb;
-  return a < b;
-}
+using metrics::experiment_less;
 
 GroupStats describe(const stats::Sample& s, double tr) {
   GroupStats g;
@@ -75,11 +68,6 @@ void run_tests(TestBlock& b, const std::vector<stats::Sample>& groups, const Ana
 
 }  // namespace
 
-const std::vector<std::string>& compared_conditions() {
-  static const std::vector<std::string> c = {"MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"};
-  return c;
-}
-
 std::string val_loss_group(const std::string& experiment) { return "exp" + experiment; }
 
 std::string significance_mark(double p) {
@@ -102,30 +90,17 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
   // markers: (experiment, phase) -> condition -> (run, epoch) -> value.
   using Key = std::pair<std::string, int>;
   auto key_less = [](const Key& x, const Key& y) {
-    if (x.first != y.first) return exp_less(x.first, y.first);
+    if (x.first != y.first) return experiment_less(x.first, y.first);
     return x.second < y.second;
   };
   std::map<Key, std::map<std::string, std::vector<double>>, decltype(key_less)> markers(key_less);
-  std::map<std::string, std::vector<double>, decltype(&exp_less)> val(&exp_less);
+  std::map<std::string, std::vector<double>, decltype(&experiment_less)> val(&experiment_less);
   for (const MetricRow& r : rows) {
     if (r.metric == "markers") markers[{r.experiment, r.phase}][r.condition].push_back(r.value);
     if (r.metric == "val_loss") val[r.experiment].push_back(r.value);
   }
-  // main_active per (experiment, phase, run): epoch -> value.
-  std::map<std::tuple<std::string, int, int>, std::map<int, double>> active;
-  for (const MetricRow& r : rows)
-    if (r.metric == "main_active") active[{r.experiment, r.phase, r.run}][r.epoch] = r.value;
-  for (const auto& [k, by_epoch] : active) {
-    if (by_epoch.rbegin()->second > 0) continue;
-    DeadRun d{std::get<0>(k), std::get<1>(k), std::get<2>(k), 0, static_cast<int>(by_epoch.size())};
-    for (const auto& [e, v] : by_epoch) d.dead_epochs += v <= 0;
-    a.dead_runs.push_back(d);
-  }
-  std::stable_sort(a.dead_runs.begin(), a.dead_runs.end(), [](const DeadRun& x, const DeadRun& y) {
-    if (x.experiment != y.experiment) return exp_less(x.experiment, y.experiment);
-    return std::pair(x.phase, x.run) < std::pair(y.phase, y.run);
-  });
-  const std::vector<std::string>& conds = compared_conditions();
+  a.dead_runs = metrics::dead_runs(rows);
+  const std::vector<std::string>& conds = metrics::attenuated_conditions();
   for (const auto& [key, by_cond] : markers) {
     TestBlock b;
     b.what = "markers";
@@ -153,7 +128,8 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
     }
     for (const auto& [c, v] : by_cond)
       if (c != "raw" && std::find(conds.begin(), conds.end(), c) == conds.end())
-        a.notes.push_back(where + ": condition " + c + " is not one of MIW, WS0..WS5; ignored");
+        a.notes.push_back(where + ": condition " + c + " is not one of MIW, WS0..WS" +
+                          std::to_string(metrics::kWeightSets - 1) + "; ignored");
     run_tests(b, groups, opt, a.notes, where);
     a.markers.push_back(std::move(b));
   }

@@ -179,7 +179,7 @@ class Builder {
 
   // The group the others are compared with: MIW, or the first experiment of a val_loss test.
   static std::string reference(const PaperTest& t) {
-    if (t.what == "markers") return compared_conditions().front();
+    if (t.what == "markers") return metrics::attenuated_conditions().front();
     return val_loss_group(t.experiment.substr(0, t.experiment.find(',')));
   }
 
@@ -342,7 +342,7 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   for (const auto& f : files) inputs.push_back(f.lexically_relative(dir).generic_string());
   AnalyseOptions ao = opt.analyse;
   ao.alpha = paper.alpha;  // `holds` compares significance at the paper's level
-  const std::vector<MetricRow> rows = read_metrics_csvs(files);
+  const std::vector<MetricRow> rows = metrics::read_csvs(files);
   CompareOutcome res;
   res.table = compare(paper, analyse(rows, ao), inputs);
   AtomicDir tmp(out);

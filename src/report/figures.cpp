@@ -77,10 +77,10 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
         {mean_series(c, "train_loss", "-", "loss", 0),
          mean_series(c, "val_loss", "-", "val_loss", 1)});
     std::vector<Series> m;
-    m.reserve(8);
-    const char* conds[] = {"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"};
-    for (int k = 0; k < 8; ++k)
-      m.push_back(mean_series(c, "markers", conds[k], k == 0 ? "raw (baseline)" : conds[k], k));
+    const auto& conds = metrics::condition_names();
+    for (std::size_t k = 0; k < conds.size(); ++k)
+      m.push_back(mean_series(c, "markers", conds[k], k == 0 ? "raw (baseline)" : conds[k],
+                              static_cast<int>(k)));
     put("markers_exp" + e + ".png",
         {"Exp. " + e + ": markers detected per image, mean over runs", x, "markers"}, m);
     put("miw_exp" + e + ".png",

@@ -51,7 +51,7 @@ std::optional<bool> claim(const config::Config& c, const std::string& key) {
 
 // The group names analyse gives a test's groups (its TestBlock::groups labels).
 std::vector<std::string> group_names(const std::string& what, const std::string& experiment) {
-  if (what == "markers") return compared_conditions();
+  if (what == "markers") return metrics::attenuated_conditions();
   std::vector<std::string> out;
   std::size_t start = 0;
   for (;;) {

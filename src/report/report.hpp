@@ -7,25 +7,14 @@
 #include <string_view>
 #include <vector>
 
+#include "metrics/metrics.hpp"
 #include "stats/stats.hpp"
 
 namespace efference::report {
 
-struct MetricRow {
-  std::string experiment;  // "1".."7" in the paper's numbering
-  int phase = 0, run = 0, epoch = 0;
-  std::string condition;  // raw, MIW, WS0..WS5, or "-" for losses
-  std::string metric;     // train_loss, val_loss, markers
-  double value = 0;
-};
-
-// Throws InputError naming the file, line and field (header, unknown metric or condition,
-// non-integer phase/run/epoch, non-finite value, duplicate key).
-std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::string& name);
-std::vector<MetricRow> read_metrics_csv(const std::filesystem::path& path);
-// Several files analysed together (e.g. every experiment's OUT/metrics.csv), rows in file
-// order. Throws InputError naming both files when one key appears in two of them.
-std::vector<MetricRow> read_metrics_csvs(const std::vector<std::filesystem::path>& paths);
+// The rows analyse reads: metrics/metrics.hpp (read_csv, read_csvs).
+using metrics::DeadRun;
+using metrics::MetricRow;
 
 struct AnalyseOptions {
   double tr = 0.1;  // the paper's df2 values imply 10% trimming
@@ -57,15 +46,6 @@ struct TestBlock {
   stats::LinconResult posthoc;
 };
 
-// A run whose main output predicted no flow anywhere on the test set at the end of a phase
-// (`main_active` 0 in its last epoch): its output ReLU is dead, its losses are the zero
-// predictor's and its attenuation masks nothing (src/nn/VARIANTS.md, "Learning on DS1").
-struct DeadRun {
-  std::string experiment;
-  int phase = 0, run = 0;
-  int dead_epochs = 0, epochs = 0;  // epochs of the phase with main_active 0, of all
-};
-
 struct Analysis {
   AnalyseOptions options;
   std::vector<TestBlock> markers;   // per experiment and phase: MIW, WS0..WS5
@@ -76,10 +56,9 @@ struct Analysis {
 
 Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt);
 
-// The groups analyse compares: for markers the attenuated conditions MIW, WS0..WS5 in this
-// order (raw is the baseline they are measured from); for val_loss one group per
-// experiment, labelled val_loss_group(E).
-const std::vector<std::string>& compared_conditions();
+// The groups analyse compares: for markers metrics::attenuated_conditions() (raw is the
+// baseline they are measured from); for val_loss one group per experiment, labelled
+// val_loss_group(E).
 std::string val_loss_group(const std::string& experiment);  // "exp<E>"
 
 // "***" p < .001, "**" p < .01, "*" p < .05, "n.s." otherwise.

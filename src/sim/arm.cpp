@@ -9,7 +9,7 @@ namespace {
 
 using V = Eigen::Vector3d;
 
-std::array<Link, kNumJoints> make_links() {
+std::array<Link, kJoints> make_links() {
   const V S = layout::kShoulder;
   const V E = S + V(0, 0, -0.152);            // elbow
   const V F = E + V(0, 0, -0.065);            // forearm split (pronation/supination axis runs here)
@@ -50,15 +50,15 @@ std::array<Link, kNumJoints> make_links() {
 
 }  // namespace
 
-const std::array<Link, kNumJoints>& links() {
-  static const std::array<Link, kNumJoints> l = make_links();
+const std::array<Link, kJoints>& links() {
+  static const std::array<Link, kJoints> l = make_links();
   return l;
 }
 
-std::array<Eigen::Isometry3d, kNumJoints> forward_kinematics(const JointVector& q_deg) {
-  std::array<Eigen::Isometry3d, kNumJoints> T;
+std::array<Eigen::Isometry3d, kJoints> forward_kinematics(const JointVector& q_deg) {
+  std::array<Eigen::Isometry3d, kJoints> T;
   const auto& L = links();
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     const double th = L[j].ratio * q_deg[j] * M_PI / 180.0;
     Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
     M.linear() = Eigen::AngleAxisd(th, L[j].axis).toRotationMatrix();

@@ -29,10 +29,10 @@ struct Link {
   double fmax;           // servo force bound, N m
 };
 
-const std::array<Link, kNumJoints>& links();
+const std::array<Link, kJoints>& links();
 
 // World transform of each link frame for joint values q (degrees): rotation about the
 // anchor by ratio * q, composed down the tree. At q = 0 every transform is the identity.
-std::array<Eigen::Isometry3d, kNumJoints> forward_kinematics(const JointVector& q_deg);
+std::array<Eigen::Isometry3d, kJoints> forward_kinematics(const JointVector& q_deg);
 
 }  // namespace efference::sim::arm

@@ -158,15 +158,11 @@ WorldConfig load_world_config(const config::Config& cfg) {
   return w;
 }
 
-static const JointVector kMin = {-95, 0, -37, 15.5, -90, -90, -20, 0, 10, 0, 0, 0, 0, 0, 0, 0};
-static const JointVector kMax = {10, 160.8, 80,  106, 90,  0,  40,  60,
-                                 90, 90,    180, 90,  180, 90, 180, 270};
-static const JointVector kStart = {-80, 16,   30,   65,  -5,   0,   0,    58.8,
-                                   20,  19.8, 19.8, 9.9, 10.8, 9.9, 10.8, 10.8};
-
-const JointVector& joint_min_deg() { return kMin; }
-const JointVector& joint_max_deg() { return kMax; }
-const JointVector& start_pose_deg() { return kStart; }
+namespace {
+constexpr const JointVector& kMin = robot::kJointMinDeg;
+constexpr const JointVector& kMax = robot::kJointMaxDeg;
+constexpr const JointVector& kStart = robot::kStartPoseDeg;
+}  // namespace
 
 namespace {
 std::atomic<std::uint64_t> g_ode_messages{0};
@@ -213,9 +209,9 @@ struct World::Impl {
   std::unique_ptr<dxWorld, WorldDeleter> world;
   std::unique_ptr<dxSpace, SpaceDeleter> space;
   std::unique_ptr<dxJointGroup, GroupDeleter> contacts;
-  std::array<dBodyID, kNumJoints> bodies{};
-  std::array<dGeomID, kNumJoints> geoms{};
-  std::array<dJointID, kNumJoints> joints{};
+  std::array<dBodyID, kJoints> bodies{};
+  std::array<dGeomID, kJoints> geoms{};
+  std::array<dJointID, kJoints> joints{};
   std::vector<Ball> balls;
   JointVector target = kStart;
   std::uint64_t steps = 0, babble_steps = 1, ball_steps = 0;
@@ -302,7 +298,7 @@ void World::Impl::build() {
 
   // Bodies at the zero pose, where every hinge angle is 0 by construction.
   const auto& L = arm::links();
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     dBodyID b = dBodyCreate(world.get());
     dMass m;
     Vector3d centre;
@@ -350,7 +346,7 @@ void World::Impl::build() {
 
   // Move every body rigidly to the start pose; the joints' relative frames stay valid.
   const auto T = arm::forward_kinematics(kStart);
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     const dReal* p = dBodyGetPosition(bodies[j]);
     const Vector3d c = T[j] * Vector3d(p[0], p[1], p[2]);
     dBodySetPosition(bodies[j], c.x(), c.y(), c.z());
@@ -363,7 +359,7 @@ void World::Impl::build() {
 
 void World::Impl::servo() {
   const auto& L = arm::links();
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     const double q = dJointGetHingeAngle(joints[j]) / kDeg / L[j].ratio;
     const double v = std::clamp(kServoGain * (target[j] - q), -cfg.max_joint_speed_deg_s,
                                 cfg.max_joint_speed_deg_s);
@@ -421,7 +417,7 @@ void World::Impl::near_callback(void* data, dGeomID o1, dGeomID o2) {
 
 void World::Impl::babble() {
   // Joints 0-3 and 7-15 babble; the wrist (4-6) is held as in the original.
-  for (int j = 0; j < kNumJoints; ++j)
+  for (int j = 0; j < kJoints; ++j)
     target[j] =
         (j >= 4 && j <= 6) ? kStart[j] : static_cast<float>(babble_rng.uniform(kMin[j], kMax[j]));
 }
@@ -469,7 +465,7 @@ void World::advance_to(double t) {
     throw InputError("World::advance_to: bad time " + std::to_string(t));
   const double hz = impl_->cfg.physics_hz;
   while (static_cast<double>(impl_->steps) / hz < t - 1e-9) impl_->tick();
-  for (int j = 0; j < kNumJoints; ++j)
+  for (int j = 0; j < kJoints; ++j)
     if (!std::isfinite(dJointGetHingeAngle(impl_->joints[j])))
       throw PhysicsError("World: physics diverged at t = " + std::to_string(time()));
 }
@@ -480,7 +476,7 @@ std::uint64_t World::steps() const { return impl_->steps; }
 JointVector World::joints_deg() const {
   JointVector q;
   const auto& L = arm::links();
-  for (int j = 0; j < kNumJoints; ++j)
+  for (int j = 0; j < kJoints; ++j)
     q[j] = static_cast<float>(dJointGetHingeAngle(impl_->joints[j]) / kDeg / L[j].ratio);
   return q;
 }
@@ -488,7 +484,7 @@ JointVector World::joints_deg() const {
 JointVector World::command_deg() const { return impl_->target; }
 
 void World::set_command_deg(const JointVector& target) {
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     if (!std::isfinite(target[j])) throw InputError("World::set_command_deg: non-finite target");
     impl_->target[j] = std::clamp(target[j], kMin[j], kMax[j]);
   }
@@ -507,7 +503,7 @@ scene::Scene World::background_scene(const WorldConfig&) {
 scene::Scene World::scene() const {
   scene::Scene s = background_scene(impl_->cfg);
   const auto& L = arm::links();
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     const auto id = static_cast<std::uint16_t>(scene::kIdArmFirst + j);
     const float gray = j >= 6 ? kHandGray : kArmGray;
     if (L[j].shape == arm::Shape::Box) {

@@ -17,9 +17,6 @@
 //   height                 240    [120, 1440]  (width/height must be 4:3 within 1%)
 //   fov_y_deg              50     [20, 90]     the original's simulator camera
 //
-// CONTRACT (written before the implementation; the world module implements it and may add
-// to it, but other modules code against exactly this).
-//
 // One World is one episode: its own ODE world, space and contact group, seeded from
 // (job seed, episode index). Worlds share nothing, so episodes run on different OpenMP
 // threads give the same bytes as on one thread.
@@ -28,13 +25,14 @@
 #include <string>
 
 #include "config/config.hpp"
+#include "robot/robot.hpp"
 #include "scene/scene.hpp"
 #include "sim/layout.hpp"
 
 namespace efference::sim {
 
-inline constexpr int kNumJoints = 16;
-using JointVector = std::array<float, kNumJoints>;  // degrees, joint order of the reference
+using robot::JointVector;  // degrees, joint order of the reference
+using robot::kJoints;
 
 enum class Scenario { DS1, DS2, DS3 };
 Scenario parse_scenario(const std::string& name);  // "DS1" | "DS2" | "DS3"
@@ -53,18 +51,12 @@ struct WorldConfig {
   double max_joint_speed_deg_s = 60.0;  // servo speed bound
   int image_width = 320;                // detection image ([camera] width/height)
   int image_height = 240;
-  // ... implementation may add fields with defaults
   double fov_y_deg = 50.0;  // [camera] fov_y_deg (the boards are placed for 50)
 };
 
 // Reads the [world] and [camera] tables (keys documented in datasets/SCHEMA.md); scenario defaults
 // (ball period, max balls) follow from `scenario`. Marks keys as used on `cfg`.
 WorldConfig load_world_config(const config::Config& cfg);
-
-// Joint limits and start pose from the reference (degrees).
-const JointVector& joint_min_deg();
-const JointVector& joint_max_deg();
-const JointVector& start_pose_deg();
 
 // ODE needs dInitODE2 once per process and dAllocateODEDataForThread in every thread that
 // steps a world; call this at the start of each OpenMP thread's work (idempotent).
@@ -96,7 +88,7 @@ class World {
   int balls_alive() const;
   int balls_dropped() const;
 
-  // Added by the world module (tests, previews): replace the current motor command (clamped
+  // Tests and previews: replace the current motor command (clamped
   // to the joint limits) until the next babbling period starts.
   void set_command_deg(const JointVector& target);
   std::uint64_t steps() const;  // dWorldStep calls so far

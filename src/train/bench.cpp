@@ -1,9 +1,13 @@
 #include "train/bench.hpp"
 
 #include <sys/resource.h>
+#include <sys/wait.h>
 
 #include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "train/adam.hpp"
 #include "train/samples.hpp"
@@ -17,6 +21,38 @@ double peak_rss_mb() {
 }
 
 std::string default_peer_script() { return EFFERENCE_PEER_SCRIPT; }
+
+std::string peer_mode(const std::string& variant) {
+  return variant == nn::kVariants[0] ? "lean" : "faithful";
+}
+
+PeerResult run_peer(const std::string& script, int threads, const std::string& mode,
+                    long long samples) {
+  const std::string cmd = "/usr/bin/python3 '" + script + "' --threads " + std::to_string(threads) +
+                          " --mode " + mode + " --samples " + std::to_string(samples);
+  FILE* f = ::popen(cmd.c_str(), "r");
+  if (!f) throw IoError("cannot run " + cmd);
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  const int rc = ::pclose(f);
+  if (rc != 0) {
+    // pclose returns a wait status (exit 2 reads as 512): say what happened to the peer.
+    const std::string how = rc == -1        ? "could not be waited for"
+                            : WIFEXITED(rc) ? "exited with " + std::to_string(WEXITSTATUS(rc))
+                            : WIFSIGNALED(rc)
+                                ? "was killed by signal " + std::to_string(WTERMSIG(rc))
+                                : "failed";
+    throw IoError("peer " + how + ": " + cmd);
+  }
+  const auto j = nlohmann::ordered_json::parse(out, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("samples_per_s") ||
+      !j["samples_per_s"].is_number() || !j.contains("flops_per_sample") ||
+      !j["flops_per_sample"].is_number())
+    throw IoError("peer printed no JSON object with samples_per_s and flops_per_sample (" + cmd +
+                  "): " + out);
+  return {j["samples_per_s"].get<double>(), j["flops_per_sample"].get<double>(), j.dump()};
+}
 
 BenchResult bench_train(const nn::ModelOptions& opts, std::int64_t samples, int batch, int warmup) {
   // Same value ranges as the peer: inputs uniform in [0, 1], flow uniform in [0, 0.05].

@@ -24,4 +24,15 @@ double peak_rss_mb();
 // bench/torch_peer.py of the source tree this binary was built from.
 std::string default_peer_script();
 
+// The peer's step for a variant: "faithful" for as-coded, "lean" for paper.
+std::string peer_mode(const std::string& variant);
+struct PeerResult {
+  double samples_per_s = 0, flops_per_sample = 0;
+  std::string json;  // the object the peer printed
+};
+// Runs the peer with Debian's /usr/bin/python3 (torch) on `threads` threads; throws IoError
+// when it fails or prints no JSON object with samples_per_s and flops_per_sample.
+PeerResult run_peer(const std::string& script, int threads, const std::string& mode,
+                    long long samples);
+
 }  // namespace efference::train

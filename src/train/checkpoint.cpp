@@ -1,6 +1,8 @@
 #include "train/checkpoint.hpp"
 
 #include <cstring>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 
 #include "core/atomic_file.hpp"
@@ -75,6 +77,20 @@ class Reader {
   const char* end_;
 };
 
+std::int32_t experiment_number(const std::string& id) {
+  std::size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(id, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != id.size() || std::to_string(v) != id)
+    throw std::invalid_argument("checkpoint: metrics row of experiment '" + id +
+                                "' (a checkpoint holds numbered experiments)");
+  return v;
+}
+
 }  // namespace
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
@@ -96,7 +112,8 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.floats(c.v);
   w.pod<std::uint64_t>(c.metrics.size());
   for (const auto& r : c.metrics) {
-    w.pod<std::int32_t>(r.experiment);
+    // A run's rows carry its experiment number (the file format predates text ids).
+    w.pod<std::int32_t>(experiment_number(r.experiment));
     w.pod<std::int32_t>(r.phase);
     w.pod<std::int32_t>(r.run);
     w.pod<std::int32_t>(r.epoch);
@@ -158,7 +175,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   const auto rows = r.pod<std::uint64_t>();
   for (std::uint64_t i = 0; i < rows; ++i) {
     MetricRow m;
-    m.experiment = r.pod<std::int32_t>();
+    m.experiment = std::to_string(r.pod<std::int32_t>());
     m.phase = r.pod<std::int32_t>();
     m.run = r.pod<std::int32_t>();
     m.epoch = r.pod<std::int32_t>();

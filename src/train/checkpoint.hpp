@@ -20,9 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "train/metrics.hpp"
+#include "metrics/metrics.hpp"
 
 namespace efference::train {
+
+using metrics::MetricRow;
 
 inline constexpr std::uint32_t kCheckpointVersion = 1;
 

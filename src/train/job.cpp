@@ -56,7 +56,7 @@ TrainJob read_train_job(const config::Config& cfg) {
   job.adam.beta2 = t.get_double("beta2", 0.999, 0.0, 0.99999999);
   job.adam.eps = t.get_double("eps", 1e-7, 1e-30, 1.0);
   job.variant = t.get_string("variant", "paper", {"paper", "as-coded"});
-  job.model = job.variant == "paper" ? nn::ModelOptions::paper() : nn::ModelOptions::as_coded();
+  job.model = nn::ModelOptions::variant(job.variant);
   if (t.has("aux_decoder"))
     job.model.aux_decoder =
         t.get_string("aux_decoder", "shared", {"shared", "separate"}) == "shared"
@@ -162,7 +162,7 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
     std::vector<MetricRow> all;
     for (const auto& r : results)
       all.insert(all.end(), r.loop.metrics.begin(), r.loop.metrics.end());
-    write_metrics_csv(opts.out / kMetricsFile, all);
+    metrics::write_csv(opts.out / kMetricsFile, all);
   }
   return results;
 }

@@ -7,7 +7,6 @@
 
 #include "core/error.hpp"
 #include "data/dataset.hpp"
-#include "train/joint_limits.hpp"
 
 namespace efference::train {
 
@@ -49,7 +48,7 @@ void check_commands(const std::filesystem::path& path, const std::vector<float>&
                     std::int64_t first) {
   for (std::size_t i = 0; i < v.size(); ++i) {
     const std::size_t j = i % kJoints;
-    const float lo = joint_min_deg()[j], hi = joint_max_deg()[j];
+    const float lo = robot::kJointMinDeg[j], hi = robot::kJointMaxDeg[j];
     if (!(v[i] >= lo - kCommandMarginDeg && v[i] <= hi + kCommandMarginDeg))
       throw InputError(path.string() + ": /samples/commands of sample " +
                        std::to_string(first + static_cast<std::int64_t>(i / kJoints)) + ", joint " +
@@ -89,7 +88,6 @@ void check_flow_range(const std::filesystem::path& path, const std::vector<float
 
 SampleSet load_part(const std::filesystem::path& path, Part part) {
   const data::DatasetInfo info = data::read_info(path);
-  static_assert(data::kImage == nn::kImage && data::kJoints == nn::kJoints);
   const auto [begin, end] = [&] {
     try {
       return data::part_range(info, part);

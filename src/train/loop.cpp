@@ -48,7 +48,7 @@ Position restore(const LoopSpec& spec, const DataView& data, LoopModel& model, A
   adam.set_state(c.adam_step, c.m, c.v);
   rows = c.metrics;
   // The checkpoint is the record; a metrics.csv of an interrupted save may lag behind it.
-  write_metrics_csv(spec.out_dir / kMetricsFile, rows);
+  metrics::write_csv(spec.out_dir / kMetricsFile, rows);
   Position next{c.phase, c.epoch + 1};
   if (next.epoch == spec.epochs) next = {c.phase + 1, 0};
   return next;
@@ -90,7 +90,7 @@ void save(const LoopSpec& spec, LoopModel& model, const Adam& adam, Position don
   c.v.assign(adam.v().begin(), adam.v().end());
   c.metrics = rows;
   write_checkpoint(spec.out_dir / kCheckpointFile, c);
-  write_metrics_csv(spec.out_dir / kMetricsFile, rows);
+  metrics::write_csv(spec.out_dir / kMetricsFile, rows);
 }
 
 EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopModel& model,
@@ -138,7 +138,7 @@ std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
       {"main_masked", m.main_masked},    {"flow_iou", m.flow_iou}};
   std::vector<MetricRow> rows;
   for (const auto& [name, v] : values)
-    rows.push_back({experiment, phase, run, epoch, "-", name, v});
+    rows.push_back({std::to_string(experiment), phase, run, epoch, metrics::kNoCondition, name, v});
   return rows;
 }
 

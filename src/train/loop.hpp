@@ -15,12 +15,14 @@
 #include <vector>
 
 #include "core/progress.hpp"
+#include "metrics/metrics.hpp"
 #include "nn/model.hpp"
 #include "train/adam.hpp"
-#include "train/metrics.hpp"
 #include "train/samples.hpp"
 
 namespace efference::train {
+
+using metrics::MetricRow;
 
 class LoopModel {
  public:

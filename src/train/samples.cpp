@@ -36,7 +36,7 @@ void SampleSet::append(const SampleSet& o) {
   flow.insert(flow.end(), o.flow.begin(), o.flow.end());
 }
 
-MinMax MinMax::limits() { return {joint_min_deg(), joint_max_deg()}; }
+MinMax MinMax::limits() { return {robot::kJointMinDeg, robot::kJointMaxDeg}; }
 
 MinMax MinMax::fit(std::span<const float> rows, std::int64_t count) {
   MinMax s;

@@ -8,11 +8,12 @@
 #include <vector>
 
 #include "nn/model.hpp"
-#include "train/joint_limits.hpp"
+#include "robot/robot.hpp"
 
 namespace efference::train {
 
-inline constexpr int kPixels = nn::kImage * nn::kImage;  // 1024
+using robot::kJoints;
+using robot::kPixels;
 
 enum class Scaling {
   Limits,   // joints and commands by the joint limits: fixed, no data enters the scaler
@@ -36,7 +37,7 @@ struct SampleSet {
 // Per-column affine map x' = (x - lo) / (hi - lo); a column with hi == lo maps to 0 (as
 // sklearn's MinMaxScaler does).
 struct MinMax {
-  JointLimits lo{}, hi{};
+  robot::JointVector lo{}, hi{};
   static MinMax limits();
   static MinMax fit(std::span<const float> rows, std::int64_t count);  // (count,16)
   void apply(std::span<float> rows) const;

@@ -4,6 +4,8 @@
 #include <cassert>
 #include <vector>
 
+#include "robot/robot.hpp"
+
 namespace efference::vision {
 
 void resize_bilinear(const float* in, int in_w, int in_h, float* out, int w, int h) {
@@ -28,7 +30,7 @@ void resize_bilinear(const float* in, int in_w, int in_h, float* out, int w, int
 
 void attenuate(const std::uint8_t* frame_hi, const std::uint8_t* background_hi, int w, int h,
                const float* predicted_flow32, float threshold, std::uint8_t* out) {
-  constexpr int k = 32;
+  constexpr int k = robot::kImage;
   thread_local std::vector<float> up;
   up.resize(static_cast<std::size_t>(w) * h);
   resize_bilinear(predicted_flow32, k, k, up.data(), w, h);

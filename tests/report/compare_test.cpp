@@ -129,7 +129,7 @@ std::string fixed(double v, int d) {
 }
 
 struct Fixture {
-  Analysis a = analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
+  Analysis a = analyse(metrics::parse_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
   PaperNumbers n = parse_paper_numbers(kNumbers, "dir/numbers.toml");
   SideBySide s = compare(n, a, {"exp1/metrics.csv"});
   const TestBlock* block(const std::string& e, int phase) const {

@@ -26,7 +26,7 @@ int pixels_of(const cv::Mat& img, const std::array<std::uint8_t, 3>& rgb) {
 
 TEST(Figures, OneSetPerExperimentWithEverySeriesDrawn) {
   efference::testing::TempDir dir("efference-report", "figures");
-  const auto rows = parse_metrics_csv(testing::synthetic_metrics(), "s");
+  const auto rows = metrics::parse_csv(testing::synthetic_metrics(), "s");
   const auto files = write_figures(rows, dir.path);
   ASSERT_FALSE(files.empty());
   for (const char* name : {"markers_exp1.png", "markers_exp4.png", "markers_exp6.png"}) {

@@ -30,7 +30,7 @@ std::map<std::string, std::string> contents(const fs::path& dir) {
 
 TEST(OutputSet, AFigureWithoutFinitePointsIsSkippedNotFatal) {
   efference::testing::TempDir dir("efference-report", "set");
-  const auto good = parse_metrics_csv(synthetic_metrics(), "m.csv");
+  const auto good = metrics::parse_csv(synthetic_metrics(), "m.csv");
   write_analysis(analyse(good, {}), good, dir.path);
   ASSERT_TRUE(fs::exists(dir.path / "figures" / "loss_exp1.png"));
   // Losses of 1.7e308 are finite, their mean over runs is not: no loss figure can be drawn.
@@ -49,7 +49,7 @@ TEST(OutputSet, AFailureLeavesThePreviousSetUntouched) {
   const fs::path t = dir.path / "t";
   auto m = efference::testing::Mount::tmpfs(t, "1m");
   if (!m.ok()) GTEST_SKIP() << m.why();
-  const auto rows = parse_metrics_csv(synthetic_metrics(), "m.csv");
+  const auto rows = metrics::parse_csv(synthetic_metrics(), "m.csv");
   const Analysis a = analyse(rows, {});
   write_analysis(a, rows, t);
   const auto before = contents(t);

@@ -49,7 +49,7 @@ std::vector<stats::Sample> exp1_groups(const std::vector<MetricRow>& rows) {
 }
 
 TEST(Analyse, MarkersAgainstAnIndependentRecomputation) {
-  const auto rows = parse_metrics_csv(testing::synthetic_metrics(), "synthetic");
+  const auto rows = metrics::parse_csv(testing::synthetic_metrics(), "synthetic");
   const Analysis a = analyse(rows, {0.1, 0.05});
   const TestBlock* b = find(a.markers, "1", 0);
   ASSERT_NE(b, nullptr);
@@ -84,7 +84,7 @@ TEST(Analyse, MarkersAgainstAnIndependentRecomputation) {
 }
 
 TEST(Analyse, IdenticalConditionsAndSkips) {
-  const Analysis a = analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
+  const Analysis a = analyse(metrics::parse_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
   const TestBlock* e6 = find(a.markers, "6", 0);
   ASSERT_NE(e6, nullptr);
   ASSERT_TRUE(e6->tested);
@@ -130,7 +130,7 @@ TEST(Analyse, NamesRunsWhoseOutputIsDeadAtTheEnd) {
       csv += "1,0," + std::to_string(r) + "," + std::to_string(e) + ",-,main_active," +
              std::to_string(act[r][e]) + "\n";
   csv += "4,1,0,0,-,main_active,0\n4,0,0,0,-,main_active,0.5\n";
-  const Analysis a = analyse(parse_metrics_csv(csv, "d.csv"), {0.1, 0.05});
+  const Analysis a = analyse(metrics::parse_csv(csv, "d.csv"), {0.1, 0.05});
   ASSERT_EQ(a.dead_runs.size(), 3u);
   EXPECT_EQ(a.dead_runs[0].experiment, "1");
   EXPECT_EQ(a.dead_runs[0].run, 1);
@@ -144,8 +144,8 @@ TEST(Analyse, NamesRunsWhoseOutputIsDeadAtTheEnd) {
   EXPECT_NE(text.find("exp 1 phase 0 run 1: dead in 3 of 3 epochs"), std::string::npos) << text;
   EXPECT_EQ(text.find("run 3"), std::string::npos) << text;
   // Files without main_active rows (older runs, other tools) list nothing.
-  EXPECT_TRUE(
-      analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05}).dead_runs.empty());
+  EXPECT_TRUE(analyse(metrics::parse_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05})
+                  .dead_runs.empty());
 }
 
 TEST(MetricsCsv, SeveralFilesTogetherAndTheSameRowInTwo) {
@@ -155,11 +155,11 @@ TEST(MetricsCsv, SeveralFilesTogetherAndTheSameRowInTwo) {
   std::ofstream(a) << h << "1,0,0,0,-,val_loss,1\n";
   std::ofstream(b) << h << "2,0,0,0,-,val_loss,2\n1,0,0,1,-,val_loss,3\n";
   std::ofstream(c) << h << "1,0,0,0,-,val_loss,4\n";
-  const auto rows = read_metrics_csvs({a, b});
+  const auto rows = metrics::read_csvs({a, b});
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[1].experiment, "2");
   try {
-    read_metrics_csvs({a, b, c});
+    metrics::read_csvs({a, b, c});
     FAIL();
   } catch (const InputError& e) {
     const std::string m = e.what();
@@ -175,7 +175,7 @@ TEST(Analyse, WritesTheTables) {
       std::filesystem::temp_directory_path() / ("efference_report_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  const Analysis a = analyse(parse_metrics_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
+  const Analysis a = analyse(metrics::parse_csv(testing::synthetic_metrics(), "s"), {0.1, 0.05});
   const auto files = write_tables(a, dir);
   for (const char* f :
        {"tests.csv", "groups.csv", "posthoc.csv", "summary.txt", "exp1_3_markers.tex",
@@ -209,7 +209,7 @@ TEST(Analyse, WritesTheTables) {
 TEST(MetricsCsv, ErrorsNameTheLine) {
   auto err = [](const std::string& text) {
     try {
-      parse_metrics_csv(text, "m.csv");
+      metrics::parse_csv(text, "m.csv");
     } catch (const InputError& e) {
       return std::string(e.what());
     }

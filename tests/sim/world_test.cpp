@@ -16,20 +16,20 @@
 #include "sim/world.hpp"
 
 using namespace efference;
-using sim::kNumJoints;
+using robot::kJoints;
 
 TEST(World, StartsAtTheReferencePoseWithMatchingKinematics) {
   sim::WorldConfig cfg;
   sim::World w(cfg, 1);
   const auto q = w.joints_deg();
-  for (int j = 0; j < kNumJoints; ++j)
-    EXPECT_NEAR(q[j], sim::start_pose_deg()[j], 1e-3) << "joint " << j;
+  for (int j = 0; j < kJoints; ++j)
+    EXPECT_NEAR(q[j], robot::kStartPoseDeg[j], 1e-3) << "joint " << j;
   // The scene's capsules sit where forward kinematics puts them.
-  const auto T = sim::arm::forward_kinematics(sim::start_pose_deg());
+  const auto T = sim::arm::forward_kinematics(robot::kStartPoseDeg);
   const auto s = w.scene();
   const auto& L = sim::arm::links();
   int c = 0;
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     if (L[j].shape != sim::arm::Shape::Capsule) continue;
     const Eigen::Vector3d want = T[j] * (0.5 * (L[j].a + L[j].b));
     EXPECT_LT((s.capsules[c++].pose.p - want).norm(), 1e-9) << L[j].name;
@@ -47,16 +47,16 @@ TEST(World, BabblingStaysWithinLimitsAndHoldsTheWrist) {
     w.advance_to(0.01 * i);
     const auto q = w.joints_deg(), cmd = w.command_deg();
     bool outside = false;
-    for (int j = 0; j < kNumJoints; ++j) {
+    for (int j = 0; j < kJoints; ++j) {
       // ODE's stops sit 1.5 deg outside the limits; an impact (on the session-3 table: 4.3
       // deg at worst) can push a joint a few degrees past its stop for a step or two.
-      worst = std::max(worst, static_cast<double>(std::max(sim::joint_min_deg()[j] - q[j],
-                                                           q[j] - sim::joint_max_deg()[j])));
-      ASSERT_GE(q[j], sim::joint_min_deg()[j] - 5.0) << "joint " << j << " t " << w.time();
-      ASSERT_LE(q[j], sim::joint_max_deg()[j] + 5.0) << "joint " << j << " t " << w.time();
-      outside |= q[j] < sim::joint_min_deg()[j] - 1.6 || q[j] > sim::joint_max_deg()[j] + 1.6;
-      ASSERT_GE(cmd[j], sim::joint_min_deg()[j]);
-      ASSERT_LE(cmd[j], sim::joint_max_deg()[j]);
+      worst = std::max(worst, static_cast<double>(std::max(robot::kJointMinDeg[j] - q[j],
+                                                           q[j] - robot::kJointMaxDeg[j])));
+      ASSERT_GE(q[j], robot::kJointMinDeg[j] - 5.0) << "joint " << j << " t " << w.time();
+      ASSERT_LE(q[j], robot::kJointMaxDeg[j] + 5.0) << "joint " << j << " t " << w.time();
+      outside |= q[j] < robot::kJointMinDeg[j] - 1.6 || q[j] > robot::kJointMaxDeg[j] + 1.6;
+      ASSERT_GE(cmd[j], robot::kJointMinDeg[j]);
+      ASSERT_LE(cmd[j], robot::kJointMaxDeg[j]);
     }
     steps_outside += outside;
     EXPECT_EQ(cmd[4], -5.f);
@@ -94,7 +94,7 @@ TEST(World, ServosTrackTargetsAtBoundedSpeed) {
   for (int i = 2; i <= 400; ++i) {
     w.advance_to(0.01 * i);
     const auto q = w.joints_deg();
-    for (int j = 0; j < kNumJoints; ++j) {
+    for (int j = 0; j < kJoints; ++j) {
       const double v = std::abs(q[j] - prev[j]) / 0.01;
       if (v > max_speed) max_speed = v, worst = j;
       if (v > 100) std::printf("t %.2f joint %d %.2f -> %.2f\n", w.time(), j, prev[j], q[j]);
@@ -105,12 +105,12 @@ TEST(World, ServosTrackTargetsAtBoundedSpeed) {
   EXPECT_LE(max_speed, 40 * 1.05);
   EXPECT_GE(max_speed, 40 * 0.9);  // big moves run at the bound
   const auto q = w.joints_deg();
-  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(q[j], target[j], 0.5) << "joint " << j;
+  for (int j = 0; j < kJoints; ++j) EXPECT_NEAR(q[j], target[j], 0.5) << "joint " << j;
   // Out-of-range commands are clamped to the limits.
   sim::JointVector wild = target;
   wild[0] = 500;
   w.set_command_deg(wild);
-  EXPECT_EQ(w.command_deg()[0], sim::joint_max_deg()[0]);
+  EXPECT_EQ(w.command_deg()[0], robot::kJointMaxDeg[0]);
 }
 
 static sim::WorldConfig scenario(sim::Scenario s) {

@@ -36,8 +36,8 @@ Checkpoint sample() {
   c.params = {1.5f, -2.25f, 3.0f};
   c.m = {0.1f, 0.2f, 0.3f};
   c.v = {0.01f, 0.02f, 0.03f};
-  c.metrics = {{4, 2, 3, 9, "-", "val_loss", 0.0123456789012345},
-               {4, 2, 3, 9, "MIW", "markers", 3.5}};
+  c.metrics = {{"4", 2, 3, 9, "-", "val_loss", 0.0123456789012345},
+               {"4", 2, 3, 9, "MIW", "markers", 3.5}};
   return c;
 }
 

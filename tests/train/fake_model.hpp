@@ -72,8 +72,8 @@ inline SampleSet learnable_set(std::int64_t n, std::uint64_t seed, bool ramp = f
   SampleSet s;
   s.resize(n);
   Rng rng(seed, "learnable");
-  const auto& lo = joint_min_deg();
-  const auto& hi = joint_max_deg();
+  const auto& lo = robot::kJointMinDeg;
+  const auto& hi = robot::kJointMaxDeg;
   for (std::int64_t i = 0; i < n; ++i) {
     float u[kJoints];
     for (int k = 0; k < kJoints; ++k) {

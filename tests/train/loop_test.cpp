@@ -68,7 +68,7 @@ TEST(Loop, KillAndResumeEndsBitwiseIdentical) {
   spec.quiet = true;
   spec.config_hash = "cafe";
   auto hook = [](LoopEpoch& e) {
-    e.rows.push_back({0, e.phase, 0, e.epoch, "MIW", "markers", e.metrics.val_loss * 2});
+    e.rows.push_back({"0", e.phase, 0, e.epoch, "MIW", "markers", e.metrics.val_loss * 2});
   };
 
   spec.out_dir = dir / "straight";

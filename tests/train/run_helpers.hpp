@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "train/metrics.hpp"
+#include "metrics/metrics.hpp"
 
 namespace efference::train::testing {
 

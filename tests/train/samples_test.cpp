@@ -27,10 +27,10 @@ TEST(Scaling, LimitsMapToUnitIntervalAndAsCodedFitsTheSet) {
   SampleSet s;
   s.resize(2);
   for (int k = 0; k < kJoints; ++k) {
-    s.joints[k] = joint_min_deg()[k];
-    s.joints[kJoints + k] = joint_max_deg()[k];
-    s.commands[k] = 0.5f * (joint_min_deg()[k] + joint_max_deg()[k]);
-    s.commands[kJoints + k] = joint_max_deg()[k];
+    s.joints[k] = robot::kJointMinDeg[k];
+    s.joints[kJoints + k] = robot::kJointMaxDeg[k];
+    s.commands[k] = 0.5f * (robot::kJointMinDeg[k] + robot::kJointMaxDeg[k]);
+    s.commands[kJoints + k] = robot::kJointMaxDeg[k];
   }
   SampleSet a = s;
   scale_inputs(a, Scaling::Limits);

@@ -1,20 +1,18 @@
-// The tidy metrics file (analysis/METRICS.md): experiment,phase,run,epoch,condition,metric,value.
+// Writing and reading the tidy metrics file.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <set>
-#include <string>
 #include <tuple>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "report/report.hpp"
+#include "metrics/metrics.hpp"
 
-namespace efference::report {
+namespace efference::metrics {
 namespace {
-
-const char* const kColumns[] = {"experiment", "phase",  "run",  "epoch",
-                                "condition",  "metric", "value"};
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -34,36 +32,46 @@ std::vector<std::string_view> split(std::string_view line) {
   }
 }
 
-const char* const kMetrics[] = {"train_loss",     "val_loss",        "markers",       "val_main",
-                                "val_aux_visual", "val_aux_proprio", "val_aux_motor", "miw_visual",
-                                "miw_proprio",    "miw_motor",       "main_active",   "main_masked",
-                                "flow_iou"};
-
-bool known_metric(std::string_view m) {
-  for (const char* k : kMetrics)
-    if (m == k) return true;
-  return false;
+bool contains(const std::vector<std::string>& names, std::string_view s) {
+  return std::find(names.begin(), names.end(), s) != names.end();
 }
 
-std::string known_metrics() {
+std::string joined(const std::vector<std::string>& names) {
   std::string s;
-  for (const char* k : kMetrics) s += std::string(s.empty() ? "" : ", ") + k;
+  for (const auto& k : names) s += (s.empty() ? "" : ", ") + k;
   return s;
 }
 
-bool valid_condition(std::string_view c) {
-  if (c == "raw" || c == "MIW" || c == "-") return true;
-  // Table II has the weight sets WS0..WS5; anything else is a typo analyse would not test.
-  return c.size() == 3 && c.substr(0, 2) == "WS" && c[2] >= '0' && c[2] <= '5';
+using Key = std::tuple<std::string, int, int, int, std::string, std::string>;
+Key key_of(const MetricRow& r) {
+  return {r.experiment, r.phase, r.run, r.epoch, r.condition, r.metric};
 }
 
 }  // namespace
 
-std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::string& name) {
+std::string format_csv(std::span<const MetricRow> rows) {
+  std::string out = header() + "\n";
+  char buf[64];
+  for (const auto& r : rows) {
+    out += r.experiment + "," + std::to_string(r.phase) + "," + std::to_string(r.run) + "," +
+           std::to_string(r.epoch) + "," + r.condition + "," + r.metric + ",";
+    std::snprintf(buf, sizeof buf, "%.9g", r.value);
+    out += buf;
+    out += '\n';
+  }
+  return out;
+}
+
+void write_csv(const std::filesystem::path& path, std::span<const MetricRow> rows) {
+  write_file_atomic(path, format_csv(rows));
+}
+
+std::vector<MetricRow> parse_csv(std::string_view text, const std::string& name) {
+  constexpr std::size_t kFields = std::size(kColumns);
   std::vector<MetricRow> rows;
-  std::set<std::tuple<std::string, int, int, int, std::string, std::string>> seen;
+  std::set<Key> seen;
   std::size_t line_no = 0, pos = 0;
-  bool header = false;
+  bool have_header = false;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
@@ -75,16 +83,15 @@ std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::strin
     };
     if (line.empty()) continue;
     const std::vector<std::string_view> f = split(line);
-    if (!header) {
-      std::string want;
-      for (const char* c : kColumns) want += std::string(want.empty() ? "" : ",") + c;
-      bool ok = f.size() == 7;
-      for (std::size_t i = 0; ok && i < 7; ++i) ok = f[i] == kColumns[i];
-      if (!ok) fail("expected the header '" + want + "', got '" + std::string(line) + "'");
-      header = true;
+    if (!have_header) {
+      bool ok = f.size() == kFields;
+      for (std::size_t i = 0; ok && i < kFields; ++i) ok = f[i] == kColumns[i];
+      if (!ok) fail("expected the header '" + header() + "', got '" + std::string(line) + "'");
+      have_header = true;
       continue;
     }
-    if (f.size() != 7) fail("expected 7 fields, got " + std::to_string(f.size()));
+    if (f.size() != kFields)
+      fail("expected " + std::to_string(kFields) + " fields, got " + std::to_string(f.size()));
     MetricRow r;
     r.experiment = std::string(f[0]);
     if (r.experiment.empty()) fail("empty experiment");
@@ -98,14 +105,13 @@ std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::strin
       *ints[k] = static_cast<int>(v);
     }
     r.condition = std::string(f[4]);
-    if (!valid_condition(r.condition))
-      fail("condition '" + r.condition + "' is not raw, MIW, WS0..WS5 or -");
+    if (r.condition != kNoCondition && !contains(condition_names(), r.condition))
+      fail("condition '" + r.condition + "' is not raw, MIW, WS0..WS" +
+           std::to_string(kWeightSets - 1) + " or -");
     r.metric = std::string(f[5]);
-    // Only the metrics the trainer writes (analysis/METRICS.md): a misspelt name would
-    // otherwise be read and silently left out of every test.
-    if (!known_metric(r.metric))
-      fail("unknown metric '" + r.metric + "' (expected one of " + known_metrics() + ")");
-    if ((r.metric == "markers") == (r.condition == "-"))
+    if (!contains(metric_names(), r.metric))
+      fail("unknown metric '" + r.metric + "' (expected one of " + joined(metric_names()) + ")");
+    if ((r.metric == "markers") == (r.condition == kNoCondition))
       fail(r.metric == "markers" ? "markers rows need a condition (raw, MIW, WSk)"
                                  : r.metric + " rows take the condition '-'");
     const std::string v(f[6]);
@@ -114,27 +120,26 @@ std::vector<MetricRow> parse_metrics_csv(std::string_view text, const std::strin
     if (v.empty() || *stop != '\0' || !std::isfinite(r.value) ||
         v.find_first_of("xXpP") != std::string::npos)  // strtod reads "0x10" as 16
       fail("value '" + v + "' is not a finite number");
-    if (!seen.emplace(r.experiment, r.phase, r.run, r.epoch, r.condition, r.metric).second)
+    if (!seen.insert(key_of(r)).second)
       fail("duplicate row for experiment " + r.experiment + " phase " + std::to_string(r.phase) +
            " run " + std::to_string(r.run) + " epoch " + std::to_string(r.epoch) + " " +
            r.condition + " " + r.metric);
     rows.push_back(std::move(r));
   }
-  if (!header) throw InputError(name + ": empty file (expected the metrics header)");
+  if (!have_header) throw InputError(name + ": empty file (expected the metrics header)");
   return rows;
 }
 
-std::vector<MetricRow> read_metrics_csv(const std::filesystem::path& path) {
-  return parse_metrics_csv(read_file(path), path.string());
+std::vector<MetricRow> read_csv(const std::filesystem::path& path) {
+  return parse_csv(read_file(path), path.string());
 }
 
-std::vector<MetricRow> read_metrics_csvs(const std::vector<std::filesystem::path>& paths) {
+std::vector<MetricRow> read_csvs(const std::vector<std::filesystem::path>& paths) {
   std::vector<MetricRow> all;
-  std::map<std::tuple<std::string, int, int, int, std::string, std::string>, std::size_t> seen;
+  std::map<Key, std::size_t> seen;
   for (std::size_t f = 0; f < paths.size(); ++f) {
-    for (MetricRow& r : read_metrics_csv(paths[f])) {
-      const auto [it, fresh] =
-          seen.emplace(std::tuple{r.experiment, r.phase, r.run, r.epoch, r.condition, r.metric}, f);
+    for (MetricRow& r : read_csv(paths[f])) {
+      const auto [it, fresh] = seen.emplace(key_of(r), f);
       if (!fresh)
         throw InputError(paths[f].string() + ": exp " + r.experiment + " phase " +
                          std::to_string(r.phase) + " run " + std::to_string(r.run) + " epoch " +
@@ -147,4 +152,4 @@ std::vector<MetricRow> read_metrics_csvs(const std::vector<std::filesystem::path
   return all;
 }
 
-}  // namespace efference::report
+}  // namespace efference::metrics

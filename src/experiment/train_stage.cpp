@@ -1,0 +1,58 @@
+#include "experiment/train_stage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/atomic_file.hpp"
+#include "core/version.hpp"
+#include "metrics/metrics.hpp"
+#include "train/preflight.hpp"
+
+namespace efference::experiment {
+
+std::string provenance(const std::string& config_hash, const std::string& canonical) {
+  return "# efference " + efference_version() + "\n# config hash " + config_hash + "\n" + canonical;
+}
+
+std::vector<train::RunResult> train_stage(const train::TrainJob& job,
+                                          const attenuate::DetectJob& detect,
+                                          train::JobOptions opts,
+                                          const std::filesystem::path& provenance_file,
+                                          const std::string& provenance_text) {
+  train::preflight(job, opts);
+  write_file_atomic(provenance_file, provenance_text);
+  const auto detection = attenuate::make_job_detection(detect, job.test);
+  if (detection && !opts.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
+  if (detection) opts.hook_progress = detection->progress_units(job.model);
+  return train::run_job(
+      job, opts, detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{});
+}
+
+void print_run_summary(const std::vector<train::RunResult>& results, const train::TrainJob& job,
+                       const train::JobOptions& opts) {
+  std::size_t dead = 0;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& rows = results[i].loop.metrics;
+    const int run = static_cast<int>(i) + opts.first_rep;
+    const auto phase_dead = metrics::dead_runs(rows);
+    const bool ends_dead =
+        !rows.empty() && std::any_of(phase_dead.begin(), phase_dead.end(),
+                                     [&](const auto& d) { return d.phase == rows.back().phase; });
+    dead += ends_dead;
+    const double val = metrics::last_value(rows, "val_loss", NAN);
+    const double active = metrics::last_value(rows, "main_active", 1);
+    if (!opts.quiet && !std::isnan(val))
+      std::fprintf(stderr,
+                   "run %d: final val_loss %.6g, output active on %.1f%% of pixels%s (%s)\n", run,
+                   val, 100 * active, ends_dead ? ", dead" : "",
+                   train::run_dir(opts.out, job.experiment, run).c_str());
+  }
+  if (dead > 0)
+    std::fprintf(stderr,
+                 "note: %zu of %zu runs end with a dead output (predicts no flow anywhere; "
+                 "src/nn/VARIANTS.md, \"Learning on DS1\")\n",
+                 dead, results.size());
+}
+
+}  // namespace efference::experiment

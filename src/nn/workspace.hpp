@@ -1,0 +1,139 @@
+#pragma once
+// The activations and scratch of one shard (training) or one chunk (evaluate, predict),
+// carved from one arena so a step allocates nothing. Shapes are per call of S samples;
+// "planes n" are the padded planes of kernels.hpp.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "nn/kernels.hpp"
+#include "nn/net.hpp"
+
+namespace efference::nn {
+
+// Sides of the visual pyramid and the scalars of one padded plane of each.
+inline constexpr int kSideFull = kImage, kSideHalf = kImage / 2, kSideQuarter = kImage / 4;
+inline constexpr int kSideMap = kVisualMap;  // the last pooled map
+inline constexpr std::size_t kPlaneFull = plane_size(kSideFull), kPlaneHalf = plane_size(kSideHalf),
+                             kPlaneQuarter = plane_size(kSideQuarter),
+                             kPlaneMap = plane_size(kSideMap);
+
+// Dropout layers of one encoder pass: the 7 visual activations, then 3 per vector branch.
+inline constexpr int kVisualDropLayers = 7;
+inline constexpr int kVectorHidden = kVectorLayers - 1;  // hidden layers of a vector branch
+inline constexpr int kDropLayers = kVisualDropLayers + 2 * kVectorHidden;
+
+// Encoder passes and decoder heads of the training step.
+enum Pass : int { kPassPlain = 0, kPassA = 1, kPassB = 2 };        // dropout off; the two masked
+enum Head : int { kHeadMain = 0, kHeadAux = 1, kHeadCustom = 4 };  // aux k at kHeadAux + k
+
+template <class T>
+struct Arena {
+  std::vector<T> buf;
+  std::size_t used = 0;
+  bool measuring = true;
+  T* take(std::size_t n) {
+    n = (n + 15) / 16 * 16;  // 64-byte multiples keep every buffer vector-aligned
+    T* p = measuring ? nullptr : buf.data() + used;
+    used += n;
+    return p;
+  }
+};
+
+template <class T>
+struct EncActs {
+  // visual: conv1, conv2, pool, conv3, conv4, pool, conv5, pool, NHWC flatten
+  T *a1, *a2, *p1, *a3, *a4, *p2, *a5, *p3, *x5;
+  T* h[2][kVectorHidden];  // proprio/motor hidden layers
+  T* F;                    // (S, kFused) = [visual | proprio | motor] features
+  void alloc(Arena<T>& A, int S) {
+    a1 = A.take(S * kVisualChannels[1] * kPlaneFull);
+    a2 = A.take(S * kVisualChannels[2] * kPlaneFull);
+    p1 = A.take(S * kVisualChannels[2] * kPlaneHalf);
+    a3 = A.take(S * kVisualChannels[3] * kPlaneHalf);
+    a4 = A.take(S * kVisualChannels[4] * kPlaneHalf);
+    p2 = A.take(S * kVisualChannels[4] * kPlaneQuarter);
+    a5 = A.take(S * kVisualChannels[5] * kPlaneQuarter);
+    p3 = A.take(S * kVisualChannels[5] * kPlaneMap);
+    x5 = A.take(S * kVisualFlat);
+    for (int b = 0; b < 2; ++b)
+      for (int i = 0; i < kVectorHidden; ++i) h[b][i] = A.take(S * kVectorWidths[i + 1]);
+    F = A.take(S * kFused);
+  }
+};
+
+template <class T>
+struct GateActs {
+  T *g1, *a, *s, *w;  // hidden (S, kGateHidden); logits, sigmoid, softmax (S, kModalities)
+  void alloc(Arena<T>& A, int S) {
+    g1 = A.take(S * kGateHidden);
+    a = A.take(S * kModalities);
+    s = A.take(S * kModalities);
+    w = A.take(S * kModalities);
+  }
+};
+
+template <class T>
+struct DecActs {
+  // z (S, kFeature) in; dense h; h as one plane; conv1; upsampled; output (S, 1 plane full)
+  T *z, *h, *hp, *d1, *u, *o;
+  void alloc(Arena<T>& A, int S) {
+    z = A.take(S * kFeature);
+    h = A.take(S * kDecoderHidden);
+    hp = A.take(S * kPlaneHalf);
+    d1 = A.take(S * kDecoderChannels * kPlaneHalf);
+    u = A.take(S * kDecoderChannels * kPlaneFull);
+    o = A.take(S * kPlaneFull);
+  }
+};
+
+template <class T>
+struct ShardWork {
+  int cap = 0;
+  Arena<T> A;
+  T* x0;                            // (S, 1 plane full) padded image
+  EncActs<T> enc[3];                // per Pass
+  GateActs<T> gate[2];              // on kPassPlain, on kPassA
+  DecActs<T> dec[5];                // per Head
+  T *gA, *gB;                       // ping-pong gradient planes, (S, 8 planes full): the widest
+  T* dF[3];                         // (S, kFused) per Pass
+  T *dZ, *dh, *dx5, *dv[2];         // decoder/visual/vector scratch
+  T *dw, *dg1, *da;                 // gate scratch
+  T* wt;                            // transposed conv kernel scratch
+  T* grad;                          // this shard's gradient buffer
+  std::vector<std::uint64_t> keys;  // (kDropLayers, S) dropout keys of one pass
+  std::vector<T> se, coef;          // per-sample scalars
+
+  void layout(int S, std::size_t nparams, bool custom) {
+    x0 = A.take(S * kPlaneFull);
+    for (int p = 0; p < 3; ++p)
+      if (p == kPassA || custom) enc[p].alloc(A, S);
+    for (int g = 0; g < 2; ++g) gate[g].alloc(A, S);
+    for (int d = 0; d < 5; ++d)
+      if (d < kHeadCustom || custom) dec[d].alloc(A, S);
+    gA = A.take(S * kVisualChannels[1] * kPlaneFull);
+    gB = A.take(S * kVisualChannels[1] * kPlaneFull);
+    for (int p = 0; p < 3; ++p) dF[p] = (p == kPassA || custom) ? A.take(S * kFused) : nullptr;
+    dZ = A.take(S * kFeature);
+    dh = A.take(S * kDecoderHidden);
+    dx5 = A.take(S * kVisualFlat);
+    for (int b = 0; b < 2; ++b) dv[b] = A.take(S * kFeature);
+    dw = A.take(S * kModalities);
+    dg1 = A.take(S * kGateHidden);
+    da = A.take(S * kModalities);
+    wt = A.take(kVisualChannels[5] * kVisualChannels[4] * 9);
+    grad = A.take(nparams);
+  }
+  ShardWork(int S, std::size_t nparams, bool custom) : cap(S) {
+    layout(S, nparams, custom);
+    A.buf.assign(A.used, T(0));
+    A.measuring = false;
+    A.used = 0;
+    layout(S, nparams, custom);
+    keys.assign(static_cast<std::size_t>(kDropLayers) * S, 0);
+    se.assign(S, T(0));
+    coef.assign(S, T(0));
+  }
+};
+
+}  // namespace efference::nn

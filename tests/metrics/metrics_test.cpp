@@ -1,0 +1,67 @@
+#include "metrics/metrics.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+
+namespace efference::metrics {
+namespace {
+
+TEST(Metrics, FormatThenParseKeepsEveryField) {
+  const std::vector<MetricRow> rows = {{"1", 0, 2, 3, "-", "val_loss", 0.125},
+                                       {"10", 1, 0, 0, "WS5", "markers", 7}};
+  const std::string text = format_csv(rows);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "experiment,phase,run,epoch,condition,metric,value");
+  EXPECT_EQ(text, header() + "\n1,0,2,3,-,val_loss,0.125\n10,1,0,0,WS5,markers,7\n");
+  const auto back = parse_csv(text, "t");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].experiment, "10");
+  EXPECT_EQ(back[1].phase, 1);
+  EXPECT_EQ(back[1].condition, "WS5");
+  EXPECT_EQ(back[0].value, 0.125);
+}
+
+TEST(Metrics, ConditionNamesAreThePapers) {
+  EXPECT_EQ(condition_names(),
+            (std::vector<std::string>{"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"}));
+  EXPECT_EQ(attenuated_conditions().front(), "MIW");
+  EXPECT_EQ(attenuated_conditions().size(), condition_names().size() - 1);
+}
+
+TEST(Metrics, ParseRejectsWhatAnalyseWouldMisread) {
+  const std::string h = header() + "\n";
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,WS6,markers,1\n", "t"), InputError);
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,-,markrs,1\n", "t"), InputError);
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,-,markers,1\n", "t"), InputError);
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,raw,val_loss,1\n", "t"), InputError);
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,-,val_loss,0x10\n", "t"), InputError);
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,-,val_loss,1\n1,0,0,0,-,val_loss,2\n", "t"), InputError);
+  EXPECT_THROW(parse_csv("experiment,phase\n", "t"), InputError);
+  EXPECT_THROW(parse_csv("", "t"), InputError);
+}
+
+TEST(Metrics, DeadRunsAreThoseEndingAPhaseWithNoActivePixel) {
+  std::vector<MetricRow> rows;
+  auto active = [&](const char* e, int phase, int run, int epoch, double v) {
+    rows.push_back({e, phase, run, epoch, "-", "main_active", v});
+  };
+  active("2", 0, 0, 0, 0.0);
+  active("2", 0, 0, 1, 0.3);  // revived: alive
+  active("10", 0, 1, 0, 0.2);
+  active("10", 0, 1, 1, 0.0);
+  active("2", 1, 3, 0, 0.0);
+  active("2", 1, 3, 1, 0.0);
+  const auto dead = dead_runs(rows);
+  ASSERT_EQ(dead.size(), 2u);
+  EXPECT_EQ(dead[0].experiment, "2");  // numeric order: 2 before 10
+  EXPECT_EQ(dead[0].phase, 1);
+  EXPECT_EQ(dead[0].dead_epochs, 2);
+  EXPECT_EQ(dead[1].experiment, "10");
+  EXPECT_EQ(dead[1].dead_epochs, 1);
+  EXPECT_EQ(dead[1].epochs, 2);
+  EXPECT_EQ(last_value(rows, "main_active", -1), 0.0);
+  EXPECT_EQ(last_value(rows, "val_loss", -1), -1);
+}
+
+}  // namespace
+}  // namespace efference::metrics
