@@ -1,7 +1,4 @@
 #pragma once
-// CONTRACT (written before the implementation; the data module implements it and may add
-// to it, but the trainer and attenuation code against exactly this).
-//
 // One HDF5 file per dataset; schema in datasets/SCHEMA.md (kSchemaVersion). Writing goes
 // to a temporary name and is renamed on close(): a killed generation leaves no file that
 // looks complete.
@@ -10,6 +7,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "robot/robot.hpp"
 
 namespace efference::data {
 
@@ -20,8 +19,8 @@ inline constexpr int kSchemaVersion = 4;
 inline constexpr int kOldestReadableSchema = 1;
 // The trainer needs version 3's attributes (a file's test part depends on them).
 inline constexpr int kOldestTrainableSchema = 3;
-inline constexpr int kImage = 32;
-inline constexpr int kJoints = 16;
+using robot::kImage;
+using robot::kJoints;
 inline constexpr int kMarkers = 9;
 
 struct DatasetInfo {
@@ -34,7 +33,7 @@ struct DatasetInfo {
   std::string library_versions;
   std::int64_t samples = 0;
   int hi_width = 0, hi_height = 0;
-  // Added by the data module (root attributes too):
+  // Root attributes too:
   std::int64_t episode_samples = 0;  // samples per independent episode
   double sample_period_s = 0.0;      // time between frames i and i+1
   float flow_scale = 0.0f;           // the flow magnitude was divided by this
