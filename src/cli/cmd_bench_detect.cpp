@@ -57,12 +57,13 @@ LiveModel load_checkpoint(const std::filesystem::path& path) {
 // Trains on DATA's train part until the output is above zero on a share of the test pixels
 // in [lo, hi] (the end of the first epoch where it is), at most `max_epochs` epochs.
 LiveModel train_live(const std::filesystem::path& data, const train::TrainData& sets,
-                     const std::string& variant, std::uint64_t seed, int max_epochs, double lo,
-                     double hi) {
-  LiveModel m{nn::Model(nn::ModelOptions::variant(variant), 1), "trained on " + data.string(),
-              variant};
+                     const std::string& variant, nn::OutputActivation output, std::uint64_t seed,
+                     int max_epochs, double lo, double hi) {
+  nn::ModelOptions opts = nn::ModelOptions::variant(variant);
+  opts.output = output;  // the jobs' default is leaky (output_slope 0.01); relu is the strict form
+  LiveModel m{nn::Model(opts, 1), "trained on " + data.string(), variant};
   train::RunSpec spec;
-  spec.model = nn::ModelOptions::variant(variant);
+  spec.model = opts;
   spec.seed = seed;
   spec.epochs = max_epochs;
   struct Alive {};  // train_run has no early stop: the hook ends it by throwing
@@ -91,6 +92,8 @@ int run(const Args& args) {
   p.option("model", "CKPT", "a run's checkpoint.bin to predict with (no training)");
   p.option("variant", "V", "paper or as-coded: the model trained without --model", "as-coded");
   p.option("scaling", "S", "limits or as-coded: the inputs' scaling", "limits");
+  p.option("output", "A", "leaky or relu: the output activation in training (as the jobs' output)",
+           "leaky");
   p.option("train-seed", "S", "run seed of the model trained without --model", "3");
   p.option("train-epochs", "E", "at most this many epochs of training", "40");
   // A revived output starts on a few percent of the pixels, with masks that seldom reach a
@@ -108,6 +111,9 @@ int run(const Args& args) {
   if (variant != "paper" && variant != "as-coded")
     throw UsageError("--variant: expected paper or as-coded, got '" + variant + "'");
   const train::Scaling scaling = train::parse_scaling(p.get("scaling"));
+  const std::string output = p.get("output");
+  if (output != "leaky" && output != "relu")
+    throw UsageError("--output: expected leaky or relu, got '" + output + "'");
   double lo = 0, hi = 0;
   char rest = 0;
   if (std::sscanf(p.get("alive").c_str(), "%lf:%lf%c", &lo, &hi, &rest) != 2 || !(lo <= hi))
@@ -125,6 +131,7 @@ int run(const Args& args) {
   } else {
     const train::TrainData sets = train::TrainData::load({{data}}, data, scaling);
     live = train_live(data, sets, variant,
+                      output == "leaky" ? nn::OutputActivation::Leaky : nn::OutputActivation::Relu,
                       static_cast<std::uint64_t>(p.get_int("train-seed", 0, 1LL << 62)),
                       static_cast<int>(p.get_int("train-epochs", 1, 100000)), lo, hi);
     test = sets.test();

@@ -1,13 +1,10 @@
-#include <unistd.h>
-
 #include <cstdio>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "cli/args.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
-#include "generate/pipeline.hpp"
+#include "generate/bench.hpp"
 
 namespace efference::cli {
 namespace {
@@ -16,11 +13,13 @@ int run_bench_generate(const Args& args) {
   ArgParser p(
       "efference bench generate [SCENARIO.toml] [--threads T] [--samples N] [--format json]",
       "Times the generation pipeline (simulate, render, flow, label, write a temporary\n"
-      "file that is then deleted). Without SCENARIO.toml it runs DS1, DS2 and DS3 with\n"
+      "file that is then deleted). Without SCENARIO.toml it runs the source tree's\n"
+      "datasets/ds1.toml, ds2.toml and ds3.toml with\n"
       "N samples each (the mix of the three paper datasets). samples_per_s is wall rate\n"
       "over all threads; the per-stage rates are samples per second of one thread's\n"
       "time in that stage.");
-  p.positional("SCENARIO.toml", "scenario file (default: built-in DS1, DS2, DS3)", false);
+  p.positional("SCENARIO.toml",
+               "scenario file (default: datasets/ds1.toml, ds2, ds3 of the source tree)", false);
   p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
   p.option("samples", "N", "samples per scenario (episodes of 500: use >= 500 * threads)", "1000");
   p.option("format", "FMT", "text or json", "text");
@@ -37,33 +36,13 @@ int run_bench_generate(const Args& args) {
   if (p.has("SCENARIO.toml")) {
     cfgs.push_back(config::Config::load(p.get("SCENARIO.toml"), overrides));
   } else {
-    // As datasets/ds*.toml: episodes of 500 samples, warm-up with balls about.
-    const std::pair<const char*, const char*> scen[] = {
-        {"DS1", "0.0"}, {"DS2", "20.0"}, {"DS3", "10.0"}};
-    for (const auto& [name, warmup] : scen)
-      cfgs.push_back(
-          config::Config::parse(std::string("[dataset]\nepisode_samples = 500\nwarmup_s = ") +
-                                    warmup + "\n[world]\nscenario = \"" + name + "\"\n",
-                                std::string("<built-in ") + name + ">", overrides));
+    for (const auto& file : generate::paper_scenarios())
+      cfgs.push_back(config::Config::load(file, overrides));
   }
-  const auto tmp = std::filesystem::temp_directory_path() /
-                   ("efference-bench-generate-" + std::to_string(::getpid()) + ".h5");
-  generate::StageTimes stages;
-  double wall = 0;
-  std::string names;
-  for (const config::Config& cfg : cfgs) {
-    const generate::Job job = generate::load_job(cfg);
-    generate::RunOptions opt;
-    opt.threads = threads;
-    opt.quiet = true;
-    const generate::RunResult r = generate::generate_dataset(job, tmp, opt);
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    stages.add(r.stages);
-    wall += r.wall_s;
-    if (!names.empty()) names.push_back(',');
-    names.append(generate::scenario_name(job));
-  }
+  const generate::BenchResult b = generate::bench_generate(cfgs, threads);
+  const generate::StageTimes& stages = b.stages;
+  const double wall = b.wall_s;
+  const std::string& names = b.scenarios;
   const double n = static_cast<double>(stages.samples);
   auto rate = [n](double s) { return s > 0 ? n / s : 0.0; };
   if (format == "json") {

@@ -55,9 +55,8 @@ int run_train(const Args& args) {
   install_stop_handler();
   // Array tasks share the directory, each owning its runs; anything else owns it whole.
   const bool slice = p.has("runs") && !p.flag_set("merge");
-  OutputLock lock(opt.out, slice ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive,
-                  "efference train " + p.get("JOB.toml"));
-  if (slice) lock.lock_runs(train::slice_runs(opt));
+  const OutputLock lock(opt.out, slice ? train::slice_runs(opt) : std::vector<int>{},
+                        "efference train " + p.get("JOB.toml"));
   const std::string record = experiment::provenance(job.config_hash, cfg.canonical());
   const auto record_file = opt.out / "train_config.toml";
   if (p.flag_set("merge")) {

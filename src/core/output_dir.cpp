@@ -33,6 +33,11 @@ OutputLock::OutputLock(const fs::path& dir, Mode mode, const std::string& what)
   take(dir / ".lock", mode == Mode::Exclusive);
 }
 
+OutputLock::OutputLock(const fs::path& dir, const std::vector<int>& slice, const std::string& what)
+    : OutputLock(dir, slice.empty() ? Mode::Exclusive : Mode::Shared, what) {
+  lock_runs(slice);
+}
+
 void OutputLock::lock_runs(const std::vector<int>& runs) {
   for (int r : runs) {
     char name[32];

@@ -22,13 +22,16 @@ class OutputLock {
   // Creates the directory and takes DIR/.lock; UsageError naming the holder if another
   // process has it.
   OutputLock(const std::filesystem::path& dir, Mode mode, const std::string& what);
-  // Also takes the exclusive lock of each run in `runs` (a slice of the job).
-  void lock_runs(const std::vector<int>& runs);
+  // A job's lock: the directory exclusive when `slice` is empty (the whole job), else
+  // shared, with the exclusive lock of each run of the array task's slice.
+  OutputLock(const std::filesystem::path& dir, const std::vector<int>& slice,
+             const std::string& what);
   ~OutputLock();
   OutputLock(const OutputLock&) = delete;
   OutputLock& operator=(const OutputLock&) = delete;
 
  private:
+  void lock_runs(const std::vector<int>& runs);
   void take(const std::filesystem::path& file, bool exclusive);
   std::filesystem::path dir_;
   std::string what_;

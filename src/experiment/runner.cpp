@@ -82,9 +82,7 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   std::optional<OutputLock> lock;
   if (o.stage != Stage::Generate) {
     const bool slice = o.stage == Stage::Train && !o.runs.empty();
-    lock.emplace(o.out, slice ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive,
-                 "efference run");
-    if (slice) lock->lock_runs(train::slice_runs(t));
+    lock.emplace(o.out, slice ? train::slice_runs(t) : std::vector<int>{}, "efference run");
   }
   s.metrics = o.out / train::kMetricsFile;
   s.tables = o.out / "analysis" / "tables";

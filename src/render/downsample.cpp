@@ -96,12 +96,7 @@ void motion_downsample(const MotionField& in, int w, int h, MotionField& out) {
   const auto fx = footprints(in.width, w), fy = footprints(in.height, h);
   const std::int64_t cell_area = static_cast<std::int64_t>(in.width) * in.height;
   const double su = static_cast<double>(w) / in.width, sv = static_cast<double>(h) / in.height;
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  out.width = w;
-  out.height = h;
-  out.u.assign(n, 0.0f);
-  out.v.assign(n, 0.0f);
-  out.valid.assign(n, 0);
+  out.reset(w, h);
   for (int oy = 0; oy < h; ++oy)
     for (int ox = 0; ox < w; ++ox) {
       double u = 0, v = 0;

@@ -54,12 +54,7 @@ void forward(const Frame& from, const Frame& to, const std::map<std::uint16_t, M
   const Intrinsics in = intrinsics(camera, w, h);
   const Eigen::Matrix3d& Rc = camera.pose.R;
   const Eigen::Vector3d& pc = camera.pose.p;
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  out.width = w;
-  out.height = h;
-  out.u.assign(n, 0.0f);
-  out.v.assign(n, 0.0f);
-  out.valid.assign(n, 0);
+  out.reset(w, h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t p = static_cast<std::size_t>(y) * w + x;

@@ -14,6 +14,15 @@ struct MotionField {
   int width = 0, height = 0;
   std::vector<float> u, v;          // pixels of this field's resolution, x right, y down
   std::vector<std::uint8_t> valid;  // 1 where the motion is observable in both frames
+  // w x h of zero motion, nothing valid.
+  void reset(int w, int h) {
+    width = w;
+    height = h;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    u.assign(n, 0.0f);
+    v.assign(n, 0.0f);
+    valid.assign(n, 0);
+  }
 };
 
 // Frames a and b rendered from scene_a and scene_b with the same camera and size. Every

@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "metrics/metrics.hpp"
 #include "report/plot.hpp"
 #include "report/report.hpp"
 
@@ -39,10 +40,8 @@ Series mean_series(const Curves& c, const std::string& metric, const std::string
 
 std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& rows,
                                                  const std::filesystem::path& dir) {
-  std::map<std::string, Curves, bool (*)(const std::string&, const std::string&)> by_exp(
-      [](const std::string& a, const std::string& b) {
-        return a.size() != b.size() ? a.size() < b.size() : a < b;
-      });
+  std::map<std::string, Curves, decltype(&metrics::experiment_less)> by_exp(
+      &metrics::experiment_less);
   for (const MetricRow& r : rows) {
     Curves& c = by_exp[r.experiment];
     c.epochs_per_phase = std::max(c.epochs_per_phase, r.epoch + 1);

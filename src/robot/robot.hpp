@@ -17,6 +17,11 @@ inline constexpr JointVector kJointMaxDeg = {10, 160.8, 80,  106, 90,  0,  40,  
 inline constexpr JointVector kStartPoseDeg = {-80, 16,   30,   65,  -5,   0,   0,    58.8,
                                               20,  19.8, 19.8, 9.9, 10.8, 9.9, 10.8, 10.8};
 
+// Degrees of link rotation per degree of joint reading: the coupled distal finger joints
+// turn their link by half (or a third) of the reading, as the reference's hand does.
+inline constexpr std::array<double, kJoints> kHingeRatio = {1, 1, 1,   1, 1,   1, 1,   1,
+                                                            1, 1, 0.5, 1, 0.5, 1, 0.5, 1.0 / 3.0};
+
 // The network's image side: its input, the flow target, the predicted masks.
 inline constexpr int kImage = 32;
 inline constexpr int kPixels = kImage * kImage;

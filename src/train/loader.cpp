@@ -37,11 +37,9 @@ void check_finite(const std::filesystem::path& path, const char* field, const st
 // Commands are babbling targets drawn within the joint limits. Measured joints are not held
 // there: contacts push the light finger links through their stops (39 degrees at the finger
 // adduction, -230 and +376 at the coupled distal joints of 1500 DS1 samples), but a hinge
-// reads at most half a turn, so a joint coupled with ratio r (src/sim/arm.cpp) reads at
+// reads at most half a turn, so a joint coupled with ratio r (robot::kHingeRatio) reads at
 // most 180 / r degrees either way.
 constexpr float kCommandMarginDeg = 2.0f;
-constexpr std::array<float, kJoints> kHingeRatio{1, 1, 1,   1, 1,   1, 1,   1,
-                                                 1, 1, 0.5, 1, 0.5, 1, 0.5, 1.0f / 3};
 constexpr float kMaxFlowPixels = 64.0f;
 
 void check_commands(const std::filesystem::path& path, const std::vector<float>& v,
@@ -62,7 +60,7 @@ void check_joints(const std::filesystem::path& path, const std::vector<float>& v
                   std::int64_t first) {
   for (std::size_t i = 0; i < v.size(); ++i) {
     const std::size_t j = i % kJoints;
-    const float top = 180.0f / kHingeRatio[j] + 0.01f;
+    const auto top = static_cast<float>(180.0 / robot::kHingeRatio[j]) + 0.01f;
     if (!(std::fabs(v[i]) <= top))
       throw InputError(path.string() + ": /samples/joints of sample " +
                        std::to_string(first + static_cast<std::int64_t>(i / kJoints)) + ", joint " +
