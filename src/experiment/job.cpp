@@ -33,10 +33,13 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
                         "' not found (paths are taken relative to the working directory, " +
                         std::filesystem::current_path().string() + ")");
     std::vector<std::string> overrides = d.get_strings("set", {});
-    std::optional<std::int64_t> n = samples;
+    // The file's samples are read (and checked) even when --samples overrides them: a key
+    // left unread would be reported as unknown.
+    std::optional<std::int64_t> n;
+    if (d.has("samples")) n = d.get_int("samples", 25000, 1, 100'000'000);
+    if (samples) n = samples;
     const bool tested_only = !trained.count(spec.name);
     if (test_samples && tested_only) n = test_samples;
-    if (!n && d.has("samples")) n = d.get_int("samples", 25000, 1, 100'000'000);
     if (n) overrides.push_back("dataset.samples=" + std::to_string(*n));
     // Only its test part is ever read: the episodes before it are not simulated. The test
     // samples are the ones the whole collection would hold (episodes are seeded by index).

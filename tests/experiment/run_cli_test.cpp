@@ -64,10 +64,12 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
 
-  // Other data under the same --out: the checkpoints are refused, not silently reused.
+  // Other data under the same --out: the checkpoints are refused, not silently reused. (The
+  // job's own `samples` must still count as a known key when --samples overrides it.)
   const Result d =
       run_cli(common + " --out " + (dir.path / "b").string() + " --resume --samples 300", dir.path);
-  EXPECT_NE(d.code, 0);
+  EXPECT_EQ(d.code, 2) << d.err;
+  EXPECT_NE(d.err.find("written for another configuration"), std::string::npos) << d.err;
   EXPECT_EQ(slurp(dir.path / "b" / "metrics.csv"), csv);
 }
 
