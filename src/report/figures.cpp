@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <stdexcept>
+#include <string>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -67,7 +69,14 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
       std::fprintf(stderr, "note: %s not drawn: no finite value to plot\n", name.c_str());
       return;
     }
-    write_file_atomic(f / name, line_plot_png(spec, series));
+    std::string png;
+    try {
+      png = line_plot_png(spec, series);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "note: %s not drawn: %s\n", name.c_str(), e.what());
+      return;
+    }
+    write_file_atomic(f / name, png);
     written.push_back(f / name);
   };
   for (const auto& [e, c] : by_exp) {

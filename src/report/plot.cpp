@@ -53,14 +53,22 @@ std::string line_plot_png(const PlotSpec& spec, const std::vector<Series>& serie
         y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
       }
   if (!(x0 <= x1)) throw std::invalid_argument("line_plot_png: no finite point to plot");
+  const double ymax = std::max(std::fabs(y0), std::fabs(y1));
   if (x1 == x0) x0 -= 0.5, x1 += 0.5;
-  if (y1 == y0) {
+  // Values apart by less than ticks can resolve at their magnitude are drawn as a constant:
+  // a tick step below the doubles' spacing there would never advance.
+  if (y1 - y0 <= 1e-9 * ymax) {
     const double d = y0 == 0 ? 1 : std::fabs(y0) * 0.05;
     y0 -= d, y1 += d;
   }
   const double ystep = nice_step(y1 - y0, 5), xstep = nice_step(x1 - x0, 10);
   y0 = std::floor(y0 / ystep) * ystep;
   y1 = std::ceil(y1 / ystep) * ystep;
+  // Finite values near the largest double: the axis around them is not.
+  for (double v : {y0, y1, y1 - y0, ystep, x1 - x0, xstep})
+    if (!std::isfinite(v))
+      throw std::invalid_argument("line_plot_png: values too large for an axis (up to " +
+                                  tick_label(ymax, 1) + ")");
   const int W = spec.width, H = spec.height;
   const int L = kPlotMarginLeft, R = W - kPlotMarginRight, T = kPlotMarginTop,
             B = H - kPlotMarginBottom;

@@ -23,7 +23,8 @@ struct PlotSpec {
 inline constexpr int kPlotMarginLeft = 90, kPlotMarginRight = 190, kPlotMarginTop = 40,
                      kPlotMarginBottom = 60;
 
-// PNG file contents. Throws std::invalid_argument if no series has a finite point.
+// PNG file contents. Throws std::invalid_argument if no series has a finite point, or if the
+// values are finite but too large for an axis around them (near the largest double).
 std::string line_plot_png(const PlotSpec& spec, const std::vector<Series>& series);
 
 // Colours for the k-th series (a fixed palette: the paper's blue and orange first).

@@ -2,7 +2,9 @@
 // every series drawn in its colour, the same bytes on a rerun, nothing for missing rows.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 
 #include "common/scratch.hpp"
 #include "report/plot.hpp"
@@ -50,6 +52,18 @@ TEST(Plot, RejectsSeriesWithoutFinitePoints) {
   EXPECT_THROW(line_plot_png({}, {{"a", {0.0}, {std::nan("")}, palette(0)}}),
                std::invalid_argument);
   EXPECT_FALSE(line_plot_png({}, {{"a", {0.0, 1.0}, {2.0, 2.0}, palette(0)}}).empty());
+}
+
+// issue 13, item 4: the tick loops never ended for finite values whose axis overflows
+// (a loss of 1.7e308 in a single run) or values closer than a tick step can advance.
+TEST(Plot, HugeOrNearlyEqualValuesAreRefusedOrDrawnNotAHang) {
+  EXPECT_THROW(line_plot_png({}, {{"a", {0.0, 1.0}, {1.7e308, 1.7e308}, palette(0)}}),
+               std::invalid_argument);
+  EXPECT_THROW(line_plot_png({}, {{"a", {0.0, 1.0}, {-1e308, 1e308}, palette(0)}}),
+               std::invalid_argument);
+  EXPECT_FALSE(
+      line_plot_png({}, {{"a", {0.0, 1.0}, {1.0, std::nextafter(1.0, 2.0)}, palette(0)}}).empty());
+  EXPECT_FALSE(line_plot_png({}, {{"a", {0.0, 1.0}, {1e300, 2e300}, palette(0)}}).empty());
 }
 
 }  // namespace

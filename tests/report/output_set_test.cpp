@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "common/mounts.hpp"
 #include "common/scratch.hpp"
@@ -42,6 +43,20 @@ TEST(OutputSet, AFigureWithoutFinitePointsIsSkippedNotFatal) {
   EXPECT_TRUE(fs::exists(dir.path / "figures" / "markers_exp1.png"));
   EXPECT_FALSE(w.tables.empty());
   for (const auto& f : w.tables) EXPECT_TRUE(fs::exists(f)) << f;
+}
+
+TEST(OutputSet, AFigureWhoseAxisWouldOverflowIsSkippedNotAHang) {
+  efference::testing::TempDir dir("efference-report", "one-run");
+  // One run: the mean of losses of 1.7e308 is finite, the axis around it is not.
+  std::vector<MetricRow> rows;
+  for (const MetricRow& r : metrics::parse_csv(synthetic_metrics(), "m.csv"))
+    if (r.run == 0) rows.push_back(r);
+  for (MetricRow& r : rows)
+    if (r.metric == "train_loss" || r.metric == "val_loss") r.value = 1.7e308;
+  const WrittenSet w = write_analysis(analyse(rows, {}), rows, dir.path);
+  EXPECT_FALSE(fs::exists(dir.path / "figures" / "loss_exp1.png"));
+  EXPECT_TRUE(fs::exists(dir.path / "figures" / "markers_exp1.png"));
+  EXPECT_FALSE(w.tables.empty());
 }
 
 TEST(OutputSet, AFailureLeavesThePreviousSetUntouched) {
