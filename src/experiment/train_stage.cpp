@@ -21,10 +21,12 @@ std::vector<train::RunResult> train_stage(const train::TrainJob& job,
                                           const std::filesystem::path& provenance_file,
                                           const std::string& provenance_text) {
   train::preflight(job, opts);
-  write_file_atomic(provenance_file, provenance_text);
   const auto detection = attenuate::make_job_detection(detect, job.test);
   if (detection && !opts.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
   if (detection) opts.hook_progress = detection->progress_units(job.model);
+  // Recorded once the data has passed the reader's checks too (a value out of range is
+  // found only when the samples are read), so a refused job keeps the earlier record.
+  opts.on_data_checked = [&] { write_file_atomic(provenance_file, provenance_text); };
   return train::run_job(
       job, opts, detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{});
 }

@@ -14,10 +14,10 @@ namespace efference::experiment {
 // the effective configuration.
 std::string provenance(const std::string& config_hash, const std::string& canonical);
 
-// Checks the datasets and, with --resume, the checkpoints (train::preflight); only then
-// writes `provenance_text` to `provenance_file`, so a refused command leaves the earlier
-// one's record. Then trains the runs of `opts`, counting markers after every epoch when
-// `detect` asks for it.
+// Checks the datasets and, with --resume, the checkpoints (train::preflight), and loads the
+// datasets with the reader's checks of their values; only then writes `provenance_text` to
+// `provenance_file`, so a refused command leaves the earlier one's record. Then trains the runs of
+// `opts`, counting markers after every epoch when `detect` asks for it.
 std::vector<train::RunResult> train_stage(const train::TrainJob& job,
                                           const attenuate::DetectJob& detect,
                                           train::JobOptions opts,

@@ -118,6 +118,7 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
   const bool whole = first == 0 && last == opts.reps;
   // One copy of the data serves every run: it does not depend on the run seed.
   const TrainData data = TrainData::load(job.phases, job.test, job.scaling);
+  if (opts.on_data_checked) opts.on_data_checked();
   // Detection after every epoch is counted too, so the ETA includes it.
   const std::uint64_t hook_units = on_epoch ? opts.hook_progress : 0;
   std::uint64_t total = 0;

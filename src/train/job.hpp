@@ -65,6 +65,10 @@ struct JobOptions {
   // What `on_epoch` (detection) is worth on the progress line, in training samples per epoch
   // of a run: a first guess, each run measures the real split (LoopSpec::hook_progress).
   std::uint64_t hook_progress = 0;
+  // Called once the datasets are loaded and their values checked, before any run writes into
+  // `out`: where the caller records the job's configuration (a refused dataset leaves the
+  // record of the earlier job).
+  std::function<void()> on_data_checked;
 };
 
 // Runs reps 0..reps-1: one run per core in an outer OpenMP loop when reps >= threads (each

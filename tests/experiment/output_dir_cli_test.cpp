@@ -5,6 +5,7 @@
 // or failed runs are cleaned up or kept consistent.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/wait.h>
@@ -53,6 +54,24 @@ struct Fixture {
   }
 };
 
+// Sample 3's joint 2 set to 3e38: finite, but beyond what a hinge can read. The reader finds
+// it only when it reads the samples, after the checks of the file's attributes.
+void spoil_a_joint(const fs::path& file) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << file;
+  const hid_t d = H5Dopen2(f, "/samples/joints", H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  const hsize_t start[2] = {3, 2}, count[2] = {1, 1};
+  H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  const hid_t mem = H5Screate_simple(2, count, nullptr);
+  const float v = 3e38f;
+  EXPECT_GE(H5Dwrite(d, H5T_NATIVE_FLOAT, mem, space, H5P_DEFAULT, &v), 0);
+  H5Sclose(mem);
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
 TEST(OutputDir, RefusedCommandsKeepTheProvenance) {
   Fixture f;
   const fs::path out = f.dir.path / "out";
@@ -66,6 +85,24 @@ TEST(OutputDir, RefusedCommandsKeepTheProvenance) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("nope.h5"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(out / "train_config.toml"), config);
+  // A dataset whose values the reader refuses: refused before the record is written too.
+  const fs::path bad = f.dir.path / "bad.h5";
+  fs::copy_file(f.data, bad);
+  spoil_a_joint(bad);
+  r = run_cli(f.train(out, "--set train.phases='[\"" + bad.string() + "\"]'"), f.dir.path);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("bad.h5: /samples/joints of sample 3, joint 2"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out / "train_config.toml"), config);
+
+  // The same for `run` and its job.toml: its dataset spoiled after a good run.
+  const fs::path run_out = f.dir.path / "run", data = f.dir.path / "data";
+  ASSERT_EQ(run_cli(f.run(run_out, data), f.dir.path).code, 0);
+  const std::string job = slurp(run_out / "job.toml");
+  for (const auto& e : fs::directory_iterator(data)) spoil_a_joint(e.path());
+  r = run_cli(f.run(run_out, data) + " --set train.lr=0.002", f.dir.path);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("/samples/joints of sample 3"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(run_out / "job.toml"), job);
 }
 
 TEST(OutputDir, ASecondJobOnTheSameOutIsRefused) {
