@@ -135,6 +135,10 @@ TEST(OutputDir, FilesystemFailuresAreIoErrorsNamingThePath) {
   r = run_cli(f.run(f.dir.path / "o", file), f.dir.path);
   EXPECT_EQ(r.code, 74) << r.err;
   EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+  r = run_cli(f.run(file, f.dir.path / "data"), f.dir.path);
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_NE(r.err.find(file.string() + " exists and is not a directory"), std::string::npos)
+      << r.err;
 
   const fs::path ro = f.dir.path / "ro";
   fs::create_directories(ro);
@@ -144,6 +148,23 @@ TEST(OutputDir, FilesystemFailuresAreIoErrorsNamingThePath) {
   EXPECT_EQ(r.code, 74) << r.err;
   EXPECT_NE(r.err.find((ro / "out").string() + ": Read-only file system"), std::string::npos)
       << r.err;
+  r = run_cli(f.run(ro / "out", f.dir.path / "data"), f.dir.path);
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_NE(r.err.find((ro / "out").string() + ": Read-only file system"), std::string::npos)
+      << r.err;
+}
+
+// issue 13, item 1: `run --data` on a full disk crashed at exit like `generate` (exit 139).
+TEST(OutputDir, RunWithItsDataOnAFullDiskExitsSeventyFour) {
+  Fixture f;
+  const fs::path t = f.dir.path / "t";
+  Mount m = Mount::tmpfs(t, "1m");  // the job's 200 samples take about 1.7 MB
+  if (!m.ok()) GTEST_SKIP() << m.why();
+  const auto r = run_cli(f.run(f.dir.path / "out", t / "data"), f.dir.path);
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_NE(r.err.find((t / "data").string() + "/ds1-"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("disk full"), std::string::npos) << r.err;
+  for (const auto& e : fs::directory_iterator(t / "data")) ADD_FAILURE() << "left " << e.path();
 }
 
 TEST(OutputDir, SigtermLeavesTheLastEpochAndResumeEndsInTheSameBytes) {
