@@ -18,18 +18,28 @@ const std::vector<std::array<float, 3>>& weight_sets() {
 Condition parse_condition(const std::string& name, const std::string& where) {
   if (name == "raw") return {name, false, std::nullopt};
   if (name == "MIW") return {name, true, std::nullopt};
+  if (name == metrics::kSoftPoisson) return {name, true, std::nullopt, Blend::Poisson};
+  if (name == metrics::kSoftWeighted) return {name, true, std::nullopt, Blend::Weighted};
   const auto& ws = weight_sets();
   if (name.size() == 3 && name.compare(0, 2, "WS") == 0 && name[2] >= '0' &&
       name[2] < static_cast<char>('0' + ws.size()))
     return {name, true, ws[static_cast<std::size_t>(name[2] - '0')]};
-  throw InputError(where + ": condition '" + name + "' is not raw, MIW or WS0..WS" +
-                   std::to_string(ws.size() - 1));
+  throw InputError(where + ": condition '" + name + "' is not raw, MIW, WS0..WS" +
+                   std::to_string(ws.size() - 1) + ", " + metrics::kSoftPoisson + " or " +
+                   metrics::kSoftWeighted);
 }
 
 std::vector<Condition> paper_conditions() {
   std::vector<Condition> c;
   for (const std::string& n : metrics::condition_names())
     c.push_back(parse_condition(n, "paper_conditions"));
+  return c;
+}
+
+std::vector<Condition> soft_conditions() {
+  std::vector<Condition> c;
+  for (const std::string& n : metrics::soft_condition_names())
+    c.push_back(parse_condition(n, "soft_conditions"));
   return c;
 }
 

@@ -90,6 +90,10 @@ void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
     if (crop_begin_[static_cast<std::size_t>(i + 1) * nb] >
         crop_begin_[static_cast<std::size_t>(i) * nb])
       reach_.push_back(i);
+  crop_map_.assign(static_cast<std::size_t>(w) * images_.height, 0);
+  for (const BoardCrop& c : boards_)
+    for (int y = c.y0; y < c.y0 + c.height; ++y)
+      std::fill_n(crop_map_.begin() + y * w + c.x0, c.width, std::uint8_t{1});
 }
 
 EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::SampleSet& test) const {
@@ -112,7 +116,8 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
     const std::size_t k = std::min<std::size_t>(kPredictChunk, reach_.size() - f);
     const std::span<const std::int64_t> chunk(reach_.data() + f, k);
     for (std::size_t c = 0; c < nc; ++c)
-      if (conditions_[c].attenuated) pred[c] = chunks.predict(chunk, c).data();
+      if (conditions_[c].attenuated && !conditions_[c].soft())
+        pred[c] = chunks.predict(chunk, c).data();
 #pragma omp parallel
     {
       markers::MarkerDetector det;
@@ -125,7 +130,7 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
         const std::uint8_t* frame = images_.frame(i);
         for (auto& v : s.seen) v.clear();
         for (std::size_t c = 0; c < nc; ++c) {
-          if (!conditions_[c].attenuated) continue;
+          if (!conditions_[c].attenuated || conditions_[c].soft()) continue;
           const float* p = pred[c] + j * train::kPixels;
           if (*std::max_element(p, p + train::kPixels) <= threshold_) continue;
           edited[c * static_cast<std::size_t>(n) + u] = 1;
@@ -169,6 +174,9 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
       }
     }
   }
+  if (std::any_of(conditions_.begin(), conditions_.end(),
+                  [](const Condition& c) { return c.soft(); }))
+    measure_soft_crops(model, test, out, edited, changed, calls);
   for (std::size_t c = 0; c < nc; ++c)
     out.edited.push_back(std::count(edited.begin() + static_cast<std::ptrdiff_t>(c * n),
                                     edited.begin() + static_cast<std::ptrdiff_t>((c + 1) * n), 1));

@@ -20,13 +20,37 @@ DetectJob read_detect_job(const config::Config& cfg) {
     throw ConfigError(t.where("conditions") +
                       ": detect.conditions is empty; expected names "
                       "from raw, MIW, WS0..WS5");
+  job.threshold = static_cast<float>(t.get_double("threshold", kReferenceThreshold, 0.0, 1e6));
+  job.soft = t.get_bool("soft", false);
+  if (t.has("soft_scale")) {
+    if (!job.soft)
+      throw ConfigError(t.where("soft_scale") +
+                        ": key 'detect.soft_scale' is soft_weighted's scale and needs "
+                        "detect.soft = true");
+    job.soft_scale = static_cast<float>(t.get_double("soft_scale", kSoftScale, 0.0, 1e6));
+  }
+  if (job.soft && !(job.soft_scale > job.threshold)) {
+    const char* key = t.has("soft_scale") ? "soft_scale" : "threshold";
+    throw ConfigError(t.where(key) + ": key 'detect." + key + "': soft_weighted's scale " +
+                      std::to_string(job.soft_scale) + " must exceed detect.threshold " +
+                      std::to_string(job.threshold) +
+                      " (its weight rises from 0 at the threshold to 1 at the scale)");
+  }
   std::set<std::string> seen;
   for (const std::string& n : names) {
     if (!seen.insert(n).second)
       throw ConfigError(t.where("conditions") + ": detect.conditions names '" + n + "' twice");
-    job.conditions.push_back(parse_condition(n, t.where("conditions")));
+    Condition c = parse_condition(n, t.where("conditions"));
+    if (c.soft() && !job.soft)
+      throw ConfigError(t.where("conditions") + ": detect.conditions names '" + n +
+                        "', a soft condition: set detect.soft = true");
+    job.conditions.push_back(std::move(c));
   }
-  job.threshold = static_cast<float>(t.get_double("threshold", kReferenceThreshold, 0.0, 1e6));
+  if (job.soft)
+    for (const Condition& c : soft_conditions())
+      if (seen.insert(c.name).second) job.conditions.push_back(c);
+  for (Condition& c : job.conditions)
+    if (c.blend == Blend::Weighted) c.soft_scale = job.soft_scale;
   return job;
 }
 
@@ -55,6 +79,11 @@ std::string JobDetection::describe() const {
                 images_.width, images_.height,
                 static_cast<double>(raw) / static_cast<double>(images_.count));
   std::string s = b;
+  for (const Condition& c : detector_.conditions())
+    if (c.blend == Blend::Weighted) {
+      std::snprintf(b, sizeof b, "; soft_weighted's scale %g", static_cast<double>(c.soft_scale));
+      s += b;
+    }
   if (detector_.path() == DetectionPath::BoardCrops)
     s += "; counted in " + std::to_string(detector_.boards().size()) +
          " board crops (the whole-image count on " +

@@ -6,6 +6,8 @@
 //   [detect]
 //   conditions = ["raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"]   # the default
 //   threshold = 0.001          # binarisation of the resized prediction (the reference's)
+//   soft = false               # true: also soft_poisson and soft_weighted (soft_blend.hpp)
+//   soft_scale = 0.01          # soft_weighted's s (> threshold); only with soft = true
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -23,6 +25,8 @@ struct DetectJob {
   bool enabled = false;  // the job has a [detect] table
   std::vector<Condition> conditions;
   float threshold = kReferenceThreshold;
+  bool soft = false;
+  float soft_scale = kSoftScale;
 };
 
 // Marks the table's keys on `cfg` (the caller runs cfg.finish()). Errors name file and line.

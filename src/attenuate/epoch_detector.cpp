@@ -64,6 +64,7 @@ EpochDetection EpochDetector::measure_whole(nn::Model& model, const train::Sampl
   const std::size_t px = static_cast<std::size_t>(images_.width) * images_.height;
   PredictChunks chunks(model, test, conditions_);
   std::vector<std::uint8_t> changed(static_cast<std::size_t>(n));
+  std::vector<SoftStats> soft(static_cast<std::size_t>(n));  // per image, reduced in order
   for (std::size_t c = 0; c < conditions_.size(); ++c) {
     std::vector<int>& counts = out.counts.emplace_back(raw_);
     std::int64_t edited = 0;
@@ -76,14 +77,20 @@ EpochDetection EpochDetector::measure_whole(nn::Model& model, const train::Sampl
         {
           markers::MarkerDetector det;
           std::vector<std::uint8_t> img(px);
+          SoftScratch scratch;
 #pragma omp for schedule(dynamic, 8)
           for (std::int64_t i = f; i < f + k; ++i) {
             const float* p = pred.data() + (i - f) * train::kPixels;
             const auto u = static_cast<std::size_t>(i);
             if (*std::max_element(p, p + train::kPixels) <= threshold_) continue;
             ++edited;
-            vision::attenuate(images_.frame(i), images_.background.data(), images_.width,
-                              images_.height, p, threshold_, img.data());
+            if (conditions_[c].soft())
+              soft_attenuate(conditions_[c], images_.frame(i), images_.background.data(),
+                             images_.width, images_.height, p, threshold_, img.data(), scratch,
+                             &soft[u]);
+            else
+              vision::attenuate(images_.frame(i), images_.background.data(), images_.width,
+                                images_.height, p, threshold_, img.data());
             changed[u] = std::memcmp(img.data(), images_.frame(i), px) != 0;
             counts[u] = det.count(img.data(), images_.width, images_.height, images_.width);
           }
@@ -94,6 +101,7 @@ EpochDetection EpochDetector::measure_whole(nn::Model& model, const train::Sampl
     }
     out.edited.push_back(edited);
   }
+  for (const SoftStats& st : soft) out.soft.add(st);
   return out;
 }
 

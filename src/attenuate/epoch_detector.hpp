@@ -20,6 +20,15 @@
 //               or fewer than kMinCropAgreement of the raw images get their whole-image
 //               count, the detector uses WholeImage instead (fallback_reason() says why).
 //
+// The soft conditions (soft_blend.hpp) take the same paths. A soft_weighted image differs
+// from its frame only where the frame differs from the background, as a paste does, so it
+// keeps those shortcuts. A soft_poisson image does not: the solution inside a mask region
+// carries the frame's values from the region's boundary, which may lie outside every crop,
+// so a crop equal to the background can still change. soft_poisson therefore predicts every
+// image, and solves the mask regions that reach into some board crop, whole (a region is its
+// own system, so this is exact); a crop is detected again when its bytes differ from the
+// frame's, and one whose bytes equal another condition's crop of the frame is detected once.
+//
 // The raw counts do not depend on the model and are computed once, in the constructor. An
 // image whose prediction is at or below the threshold everywhere is left unedited (a
 // bilinear resize never exceeds its inputs' maximum), so it keeps its raw count without a
@@ -35,6 +44,7 @@
 #include "attenuate/board_crops.hpp"
 #include "attenuate/conditions.hpp"
 #include "attenuate/detection_images.hpp"
+#include "attenuate/soft_blend.hpp"
 #include "nn/model.hpp"
 #include "train/samples.hpp"
 
@@ -57,6 +67,7 @@ struct EpochDetection {
   // condition, board) crops with a changed pixel, detector_calls the crops detected (the
   // others reused), exact_masks the frames whose mask needed vision::attenuate itself.
   std::int64_t changed = 0, detector_calls = 0, exact_masks = 0;
+  SoftStats soft;  // the soft_poisson solves, over all images
 };
 
 class EpochDetector {
@@ -93,6 +104,11 @@ class EpochDetector {
   void prepare_crops(const std::vector<std::uint32_t>& raw_ids);
   EpochDetection measure_whole(nn::Model& model, const train::SampleSet& test) const;
   EpochDetection measure_crops(nn::Model& model, const train::SampleSet& test) const;
+  // The soft conditions' part of measure_crops (soft_pass.cpp); per (condition, image)
+  // `edited` and per image `changed` and `calls` as there.
+  void measure_soft_crops(nn::Model& model, const train::SampleSet& test, EpochDetection& out,
+                          std::vector<std::uint8_t>& edited, std::vector<std::int64_t>& changed,
+                          std::vector<std::int64_t>& calls) const;
 
   const DetectionImages& images_;
   std::vector<Condition> conditions_;
@@ -108,7 +124,8 @@ class EpochDetector {
   std::vector<std::uint8_t> raw_found_;
   std::vector<std::uint32_t> crop_px_;
   std::vector<std::size_t> crop_begin_;
-  std::vector<std::int64_t> reach_;  // images with such pixels in some crop, ascending
+  std::vector<std::int64_t> reach_;     // images with such pixels in some crop, ascending
+  std::vector<std::uint8_t> crop_map_;  // per pixel: 1 inside some board's crop
 };
 
 }  // namespace efference::attenuate

@@ -105,14 +105,14 @@ std::vector<MetricRow> parse_csv(std::string_view text, const std::string& name)
       *ints[k] = static_cast<int>(v);
     }
     r.condition = std::string(f[4]);
-    if (r.condition != kNoCondition && !contains(condition_names(), r.condition))
+    if (r.condition != kNoCondition && !known_condition(r.condition))
       fail("condition '" + r.condition + "' is not raw, MIW, WS0..WS" +
-           std::to_string(kWeightSets - 1) + " or -");
+           std::to_string(kWeightSets - 1) + ", " + kSoftPoisson + ", " + kSoftWeighted + " or -");
     r.metric = std::string(f[5]);
     if (!contains(metric_names(), r.metric))
       fail("unknown metric '" + r.metric + "' (expected one of " + joined(metric_names()) + ")");
     if ((r.metric == "markers") == (r.condition == kNoCondition))
-      fail(r.metric == "markers" ? "markers rows need a condition (raw, MIW, WSk)"
+      fail(r.metric == "markers" ? "markers rows need a condition (raw, MIW, WSk, soft_*)"
                                  : r.metric + " rows take the condition '-'");
     const std::string v(f[6]);
     char* stop = nullptr;

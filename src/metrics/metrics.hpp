@@ -14,7 +14,7 @@ namespace efference::metrics {
 struct MetricRow {
   std::string experiment;  // "1".."7" in the paper's numbering
   int phase = 0, run = 0, epoch = 0;
-  std::string condition = "-";  // raw, MIW, WS0..WS5 for markers; "-" for everything else
+  std::string condition = "-";  // raw, MIW, WS0..WS5, soft_* for markers; "-" otherwise
   std::string metric;
   double value = 0;
 };
@@ -32,6 +32,13 @@ inline constexpr int kWeightSets = 6;
 const std::vector<std::string>& condition_names();
 const std::vector<std::string>& attenuated_conditions();  // condition_names() without raw
 inline constexpr const char* kNoCondition = "-";
+// The soft attenuations of issue 12 (`[detect] soft = true`), beside the paper's conditions:
+// read and plotted, but not in the paper's tests, which stay over MIW and WS0..WS5.
+inline constexpr const char* kSoftPoisson = "soft_poisson";
+inline constexpr const char* kSoftWeighted = "soft_weighted";
+const std::vector<std::string>& soft_condition_names();
+// Whether `name` is a condition a markers row may carry: condition_names() or the soft ones.
+bool known_condition(std::string_view name);
 
 // Numeric experiment ids sort as numbers ("10" after "9"), others as text after them.
 bool experiment_less(const std::string& a, const std::string& b);

@@ -35,6 +35,18 @@ const std::vector<std::string>& attenuated_conditions() {
   return c;
 }
 
+const std::vector<std::string>& soft_condition_names() {
+  static const std::vector<std::string> c = {kSoftPoisson, kSoftWeighted};
+  return c;
+}
+
+bool known_condition(std::string_view name) {
+  const auto in = [&](const std::vector<std::string>& v) {
+    return std::find(v.begin(), v.end(), name) != v.end();
+  };
+  return in(condition_names()) || in(soft_condition_names());
+}
+
 bool experiment_less(const std::string& a, const std::string& b) {
   char* ea = nullptr;
   char* eb = nullptr;

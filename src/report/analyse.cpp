@@ -129,7 +129,10 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
     for (const auto& [c, v] : by_cond)
       if (c != "raw" && std::find(conds.begin(), conds.end(), c) == conds.end())
         a.notes.push_back(where + ": condition " + c + " is not one of MIW, WS0..WS" +
-                          std::to_string(metrics::kWeightSets - 1) + "; ignored");
+                          std::to_string(metrics::kWeightSets - 1) +
+                          (metrics::known_condition(c)
+                               ? "; not in the paper's test (shown in the markers figure)"
+                               : "; ignored"));
     run_tests(b, groups, opt, a.notes, where);
     a.markers.push_back(std::move(b));
   }

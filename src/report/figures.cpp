@@ -81,6 +81,10 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
     for (std::size_t k = 0; k < conds.size(); ++k)
       m.push_back(mean_series(c, "markers", conds[k], k == 0 ? "raw (baseline)" : conds[k],
                               static_cast<int>(k)));
+    // The soft conditions only where a job had them, so other figures keep their bytes.
+    for (const std::string& soft : metrics::soft_condition_names())
+      if (c.values.count({"markers", soft}))
+        m.push_back(mean_series(c, "markers", soft, soft, static_cast<int>(m.size())));
     put("markers_exp" + e + ".png",
         {"Exp. " + e + ": markers detected per image, mean over runs", x, "markers"}, m);
     put("miw_exp" + e + ".png",

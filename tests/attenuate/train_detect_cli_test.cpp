@@ -185,3 +185,33 @@ TEST(TrainDetect, BadConditionNamesFileAndLine) {
 }
 
 }  // namespace
+
+// `--set detect.soft=true`: the two soft conditions' rows, the same bytes for 1 and 2
+// threads; a value that is not a boolean is a configuration error naming the override.
+TEST(TrainDetect, SoftConditionsThroughSetAndTheirThreadCount) {
+  const Fixture& fx = fixture();
+  // threshold 0.02: patches rather than whole frames on this short run (fast solves).
+  const std::string job =
+      "train " + fx.job.string() +
+      " --set detect.soft=true --set detect.threshold=0.02 --set detect.soft_scale=0.03 "
+      "--reps 1 --out ";
+  const fs::path two = fx.dir.path / "soft2", one = fx.dir.path / "soft1";
+  const Result r = run_cli(job + two.string() + " --threads 2", fx.dir.path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("detect: 10 conditions after every epoch"), std::string::npos) << r.err;
+  const std::string csv = slurp(two / "metrics.csv");
+  const auto m = markers(csv);
+  ASSERT_EQ(m.size(), 10u) << csv;
+  EXPECT_EQ(m.at("soft_poisson").size(), 2u);
+  EXPECT_EQ(m.at("soft_weighted").size(), 2u);
+  ASSERT_EQ(run_cli(job + one.string() + " --threads 1 --quiet", fx.dir.path).code, 0);
+  EXPECT_EQ(slurp(one / "metrics.csv"), csv);
+
+  const Result bad = run_cli("train " + fx.job.string() + " --set detect.soft=maybe --out " +
+                                 (fx.dir.path / "soft-bad").string(),
+                             fx.dir.path);
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--set detect.soft=maybe"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("key 'detect.soft': expected true or false"), std::string::npos)
+      << bad.err;
+}

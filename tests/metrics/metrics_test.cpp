@@ -28,9 +28,23 @@ TEST(Metrics, ConditionNamesAreThePapers) {
   EXPECT_EQ(attenuated_conditions().size(), condition_names().size() - 1);
 }
 
+TEST(Metrics, SoftConditionsAreReadBesideThePapers) {
+  EXPECT_EQ(soft_condition_names(), (std::vector<std::string>{"soft_poisson", "soft_weighted"}));
+  EXPECT_TRUE(known_condition("soft_weighted"));
+  EXPECT_TRUE(known_condition("WS5"));
+  EXPECT_FALSE(known_condition("soft"));
+  const auto rows = parse_csv(header() + "\n1,0,0,0,soft_poisson,markers,7.5\n", "t");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].condition, "soft_poisson");
+  // Not among the paper's conditions, whose tests and figures stay as they were.
+  for (const auto& c : condition_names()) EXPECT_EQ(c.find("soft"), std::string::npos);
+}
+
 TEST(Metrics, ParseRejectsWhatAnalyseWouldMisread) {
   const std::string h = header() + "\n";
   EXPECT_THROW(parse_csv(h + "1,0,0,0,WS6,markers,1\n", "t"), InputError);
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,soft,markers,1\n", "t"), InputError);
+  EXPECT_THROW(parse_csv(h + "1,0,0,0,soft_poisson,val_loss,1\n", "t"), InputError);
   EXPECT_THROW(parse_csv(h + "1,0,0,0,-,markrs,1\n", "t"), InputError);
   EXPECT_THROW(parse_csv(h + "1,0,0,0,-,markers,1\n", "t"), InputError);
   EXPECT_THROW(parse_csv(h + "1,0,0,0,raw,val_loss,1\n", "t"), InputError);

@@ -1,0 +1,91 @@
+// The [detect] table: soft = true adds soft_poisson and soft_weighted after the listed
+// conditions; a soft value that is not a boolean, a soft condition or soft_scale without
+// soft = true, and a scale at or below the threshold are errors naming file, line and key.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "attenuate/detect_job.hpp"
+#include "core/error.hpp"
+
+namespace efference::attenuate {
+namespace {
+
+DetectJob parse(const std::string& detect, const std::vector<std::string>& set = {}) {
+  const config::Config cfg = config::Config::parse("[detect]\n" + detect, "job.toml", set);
+  DetectJob job = read_detect_job(cfg);
+  cfg.finish();
+  return job;
+}
+
+std::string error_of(const std::string& detect, const std::vector<std::string>& set = {}) {
+  try {
+    parse(detect, set);
+  } catch (const Error& e) {  // a bad condition name is an InputError, as before
+    return e.what();
+  }
+  return "no error";
+}
+
+std::vector<std::string> names(const DetectJob& j) {
+  std::vector<std::string> n;
+  for (const Condition& c : j.conditions) n.push_back(c.name);
+  return n;
+}
+
+TEST(DetectJob, SoftIsOffByDefault) {
+  const DetectJob j = parse("");
+  EXPECT_FALSE(j.soft);
+  EXPECT_EQ(names(j),
+            (std::vector<std::string>{"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"}));
+  for (const Condition& c : j.conditions) EXPECT_FALSE(c.soft());
+}
+
+TEST(DetectJob, SoftAddsBothSoftConditions) {
+  DetectJob j = parse("", {"detect.soft=true"});
+  EXPECT_TRUE(j.soft);
+  ASSERT_EQ(j.conditions.size(), 10u);
+  EXPECT_EQ(j.conditions[8].name, "soft_poisson");
+  EXPECT_EQ(j.conditions[8].blend, Blend::Poisson);
+  EXPECT_EQ(j.conditions[9].name, "soft_weighted");
+  EXPECT_EQ(j.conditions[9].blend, Blend::Weighted);
+  EXPECT_FLOAT_EQ(j.conditions[9].soft_scale, kSoftScale);
+  // Named ones keep their place and are not added twice; the scale reaches soft_weighted.
+  j = parse("conditions = [\"raw\", \"soft_weighted\", \"MIW\"]\nsoft = true\nsoft_scale = 0.05\n");
+  EXPECT_EQ(names(j), (std::vector<std::string>{"raw", "soft_weighted", "MIW", "soft_poisson"}));
+  EXPECT_FLOAT_EQ(j.conditions[1].soft_scale, 0.05f);
+}
+
+TEST(DetectJob, BadSoftValuesAreConfigErrors) {
+  std::string e = error_of("soft = \"yes\"\n");
+  EXPECT_NE(e.find("job.toml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("'detect.soft'"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected true or false"), std::string::npos) << e;
+  e = error_of("", {"detect.soft=1"});
+  EXPECT_NE(e.find("--set detect.soft=1"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected true or false"), std::string::npos) << e;
+
+  e = error_of("soft_scale = 0.05\n");
+  EXPECT_NE(e.find("job.toml:2: key 'detect.soft_scale'"), std::string::npos) << e;
+  EXPECT_NE(e.find("needs detect.soft = true"), std::string::npos) << e;
+
+  e = error_of("conditions = [\"raw\", \"soft_poisson\"]\n");
+  EXPECT_NE(e.find("job.toml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("'soft_poisson', a soft condition: set detect.soft = true"), std::string::npos)
+      << e;
+
+  e = error_of("soft = true\nsoft_scale = 0.001\n");
+  EXPECT_NE(e.find("job.toml:3: key 'detect.soft_scale'"), std::string::npos) << e;
+  EXPECT_NE(e.find("must exceed detect.threshold"), std::string::npos) << e;
+  e = error_of("soft = true\nthreshold = 0.5\n");
+  EXPECT_NE(e.find("job.toml:3: key 'detect.threshold'"), std::string::npos) << e;
+
+  e = error_of("soft = true\nsoft_scale = -1\n");
+  EXPECT_NE(e.find("'detect.soft_scale'"), std::string::npos) << e;
+  e = error_of("conditions = [\"soft\"]\n");
+  EXPECT_NE(e.find("is not raw, MIW, WS0..WS5, soft_poisson or soft_weighted"), std::string::npos)
+      << e;
+}
+
+}  // namespace
+}  // namespace efference::attenuate
