@@ -15,9 +15,10 @@ std::string header() {
 
 const std::vector<std::string>& metric_names() {
   static const std::vector<std::string> m = {
-      "train_loss",      "val_loss",      "markers",    "val_main",    "val_aux_visual",
-      "val_aux_proprio", "val_aux_motor", "miw_visual", "miw_proprio", "miw_motor",
-      "main_active",     "main_masked",   "flow_iou"};
+      "train_loss",     "val_loss",        "markers",       "val_main",
+      "val_aux_visual", "val_aux_proprio", "val_aux_motor", "miw_visual",
+      "miw_proprio",    "miw_motor",       "main_active",   "main_masked",
+      "flow_iou",       "err_self",        "err_other",     "arm_iou"};
   return m;
 }
 

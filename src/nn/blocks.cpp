@@ -297,6 +297,27 @@ std::array<int, 3> pixels_masked(const T* o, const T* flow, int s) {
   return n;
 }
 
+template <class T>
+SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, int s) {
+  SourceTerms t;
+  const T* os = o + s * kPlaneFull;
+  const T thr = T(kMaskThreshold);
+  for (int y = 0; y < kImage; ++y)
+    for (int x = 0; x < kImage; ++x) {
+      const int at = s * kPixels + y * kImage + x;
+      const double r = static_cast<double>(os[interior(y, x)]) - static_cast<double>(flow[at]);
+      if (source[at] == 1) {
+        t.self_se += r * r;
+        ++t.self_pixels;
+        t.self_masked += os[interior(y, x)] > thr;
+      } else if (source[at] == 2) {
+        t.other_se += r * r;
+        ++t.other_pixels;
+      }
+    }
+  return t;
+}
+
 #define EFFERENCE_NN_BLOCKS(T)                                                                   \
   template void visual_forward<T>(const ParamLayout&, const T*, const T*, int,                   \
                                   const std::uint64_t*, double, EncActs<T>&);                    \
@@ -322,7 +343,8 @@ std::array<int, 3> pixels_masked(const T* o, const T* flow, int s) {
                                     T*, ShardWork<T>&);                                          \
   template void squared_error<T>(const T*, const T*, int, T*);                                   \
   template int pixels_above_zero<T>(const T*, int);                                              \
-  template std::array<int, 3> pixels_masked<T>(const T*, const T*, int);
+  template std::array<int, 3> pixels_masked<T>(const T*, const T*, int);                         \
+  template SourceTerms source_terms<T>(const T*, const T*, const std::uint8_t*, int);
 
 EFFERENCE_NN_BLOCKS(float)
 EFFERENCE_NN_BLOCKS(double)

@@ -77,5 +77,14 @@ template <class T>
 int pixels_above_zero(const T* o, int s);
 template <class T>
 std::array<int, 3> pixels_masked(const T* o, const T* flow, int s);
+// Of sample s, by its source map (0 static, 1 arm, 2 ball): the squared error summed over the
+// arm's and over the balls' pixels (in double: these sums are over few pixels, reported
+// alone), the pixel counts, and the arm pixels above kMaskThreshold in the output.
+struct SourceTerms {
+  double self_se = 0, other_se = 0;
+  int self_pixels = 0, other_pixels = 0, self_masked = 0;
+};
+template <class T>
+SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, int s);
 
 }  // namespace efference::nn

@@ -42,7 +42,9 @@ struct Model::Impl {
 };
 
 namespace {
-BatchT<float> to_batch(const Batch& b) { return {b.size, b.image, b.joints, b.commands, b.flow}; }
+BatchT<float> to_batch(const Batch& b) {
+  return {b.size, b.image, b.joints, b.commands, b.flow, b.source};
+}
 }  // namespace
 
 Model::Model(const ModelOptions& opts, std::uint64_t init_seed)

@@ -70,6 +70,8 @@ struct Batch {
   const float* joints = nullptr;    // (B, 16)
   const float* commands = nullptr;  // (B, 16)
   const float* flow = nullptr;      // (B, 32, 32) target; may be null for prediction
+  // (B, 32, 32) /samples/source (0 static, 1 arm, 2 ball), or null; read by evaluate only.
+  const std::uint8_t* source = nullptr;
 };
 
 // Sums over the batch and pixels (the authors' gradients are of the sum), and the loss of
@@ -89,6 +91,11 @@ struct LossTerms {
   std::int64_t main_active = 0;
   // evaluate only: pixels above kMaskThreshold in the main output, in the target, in both.
   std::int64_t main_masked = 0, flow_masked = 0, both_masked = 0;
+  // evaluate with a source only: the main output's squared error summed over the arm's
+  // moving pixels (source 1) and over the balls' (source 2), those pixels' counts, and the
+  // arm pixels whose output is above kMaskThreshold.
+  double self_se = 0, other_se = 0;
+  std::int64_t self_pixels = 0, other_pixels = 0, self_masked = 0;
 };
 
 class Model {

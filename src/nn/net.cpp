@@ -43,6 +43,7 @@ struct Engine<T>::State {
   // evaluate, per sample: main-output pixels above zero; above kMaskThreshold; target pixels
   // above it; both.
   std::vector<int> active_main, masked_main, masked_flow, masked_both;
+  std::vector<SourceTerms> source;  // evaluate with a source map, per sample
   // Stop-gradient values of the last unfrozen step (gradient-check hook, freeze_detached).
   bool frozen = false;
   std::vector<T> snap_waux, snap_laux, snap_wr;
@@ -67,6 +68,7 @@ struct Engine<T>::State {
       masked_main.assign(B, 0);
       masked_flow.assign(B, 0);
       masked_both.assign(B, 0);
+      source.assign(B, SourceTerms{});
     }
   }
 
@@ -375,6 +377,7 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
       st.masked_main[b] = m[0];
       st.masked_flow[b] = m[1];
       st.masked_both[b] = m[2];
+      if (batch.source) st.source[b] = source_terms(d.o, Y, batch.source + r.first * kPixels, s);
       for (int k = 0; k < kModalities; ++k)
         st.wA[kModalities * b + k] = w.gate[1].w[kModalities * s + k];
     }
@@ -385,6 +388,14 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
     lt.main_masked += st.masked_main[b];
     lt.flow_masked += st.masked_flow[b];
     lt.both_masked += st.masked_both[b];
+    if (batch.source) {
+      const SourceTerms& t = st.source[b];
+      lt.self_se += t.self_se;
+      lt.other_se += t.other_se;
+      lt.self_pixels += t.self_pixels;
+      lt.other_pixels += t.other_pixels;
+      lt.self_masked += t.self_masked;
+    }
   }
   return lt;
 }

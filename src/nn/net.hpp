@@ -57,10 +57,11 @@ struct ParamLayout {
 template <class T>
 struct BatchT {
   int size = 0;
-  const T* image = nullptr;     // (B, kImage, kImage)
-  const T* joints = nullptr;    // (B, kJoints)
-  const T* commands = nullptr;  // (B, kJoints)
-  const T* flow = nullptr;      // (B, kImage, kImage)
+  const T* image = nullptr;              // (B, kImage, kImage)
+  const T* joints = nullptr;             // (B, kJoints)
+  const T* commands = nullptr;           // (B, kJoints)
+  const T* flow = nullptr;               // (B, kImage, kImage)
+  const std::uint8_t* source = nullptr;  // (B, kImage, kImage) or null (evaluate only)
 };
 
 // Fixed shard count of the data-parallel training step (independent of the thread count).

@@ -92,6 +92,11 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
         {mean_series(c, "miw_visual", "-", "visual", 0),
          mean_series(c, "miw_proprio", "-", "proprio", 1),
          mean_series(c, "miw_motor", "-", "motor", 2)});
+    put("self_other_exp" + e + ".png",
+        {"Exp. " + e + ": main output's squared error per pixel by what moved, mean over runs", x,
+         "squared error"},
+        {mean_series(c, "err_self", "-", "arm pixels (err_self)", 0),
+         mean_series(c, "err_other", "-", "ball pixels (err_other)", 1)});
     put("active_exp" + e + ".png",
         {"Exp. " + e + ": share of test pixels the output predicts above zero", x, "main_active"},
         {mean_series(c, "main_active", "-", "mean over runs", 3)});

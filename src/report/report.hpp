@@ -67,9 +67,10 @@ std::string significance_mark(double p);
 std::string format_p(double p);
 
 std::string summary_text(const Analysis& a);
-// Writes DIR/figures/{loss,markers,miw,active}_exp<E>.png (PNG, atomically): per epoch, the
-// means over runs of the losses, the markers per condition, the learned weights and
-// main_active (the paper's Figs. 3, 4, 7 and 9). A figure without rows is not written.
+// Writes DIR/figures/{loss,markers,miw,self_other,active}_exp<E>.png (PNG, atomically): per
+// epoch, the means over runs of the losses, the markers per condition, the learned weights,
+// err_self and err_other, and main_active (the paper's Figs. 3, 4, 7 and 9). A figure without
+// rows is not written.
 std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& rows,
                                                  const std::filesystem::path& dir);
 

@@ -86,7 +86,7 @@ void check_flow_range(const std::filesystem::path& path, const std::vector<float
 
 }  // namespace
 
-SampleSet load_part(const std::filesystem::path& path, Part part) {
+SampleSet load_part(const std::filesystem::path& path, Part part, bool with_source) {
   const data::DatasetInfo info = data::read_info(path);
   const auto [begin, end] = [&] {
     try {
@@ -97,7 +97,7 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
   }();
 
   SampleSet set;
-  set.resize(end - begin);
+  set.resize(end - begin, with_source);
   for (std::int64_t first = begin; first < end; first += kBlock) {
     const std::int64_t n = std::min(kBlock, end - first);
     const data::Samples s = data::read_samples(path, first, n, false);
@@ -119,6 +119,10 @@ SampleSet load_part(const std::filesystem::path& path, Part part) {
     std::copy(s.joints.begin(), s.joints.end(), set.joints.begin() + at * kJoints);
     std::copy(s.commands.begin(), s.commands.end(), set.commands.begin() + at * kJoints);
     std::copy(s.flow.begin(), s.flow.end(), set.flow.begin() + at * kPixels);
+    if (with_source) {
+      check_size(path, "source", s.source, n, kPixels);
+      std::copy(s.source.begin(), s.source.end(), set.source.begin() + at * kPixels);
+    }
   }
   return set;
 }
@@ -137,7 +141,7 @@ TrainData TrainData::load(const std::vector<std::vector<std::filesystem::path>>&
     }
     d.phases_.push_back(slot);
   }
-  SampleSet t = load_part(test, Part::Test);
+  SampleSet t = load_part(test, Part::Test, true);
   scale_inputs(t, scaling);
   d.test_ = std::make_shared<const SampleSet>(std::move(t));
   return d;
@@ -163,7 +167,8 @@ DataView TrainData::view() const {
 
 std::size_t TrainData::bytes() const {
   auto size = [](const SampleSet& s) {
-    return s.image.size() + 4 * (s.joints.size() + s.commands.size() + s.flow.size());
+    return s.image.size() + s.source.size() +
+           4 * (s.joints.size() + s.commands.size() + s.flow.size());
   };
   std::size_t b = size(*test_);
   std::set<const SampleSet*> seen;

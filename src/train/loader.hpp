@@ -16,12 +16,13 @@ namespace efference::train {
 using data::Part;
 
 // Throws InputError naming the file for a schema version, shape or value (NaN/Inf) that is
-// not as expected. Joints and commands are left in degrees.
-SampleSet load_part(const std::filesystem::path& path, Part part);
+// not as expected. Joints and commands are left in degrees. With `with_source` the set also
+// holds /samples/source (whose values the reader checks).
+SampleSet load_part(const std::filesystem::path& path, Part part, bool with_source = false);
 
 // Every phase's training set (the train parts of its collections, concatenated, then
-// scaled) and the scaled test part of the test collection. Phases naming the same files
-// share one set in memory.
+// scaled) and the scaled test part of the test collection, with its source map. Phases naming the
+// same files share one set in memory.
 class TrainData {
  public:
   static TrainData load(const std::vector<std::vector<std::filesystem::path>>& phases,

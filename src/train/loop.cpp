@@ -98,6 +98,8 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
   double total = 0, main = 0;
   std::array<double, 3> aux{}, miw{};
   std::int64_t count = 0, active = 0, masked = 0, flow_masked = 0, both = 0;
+  double self_se = 0, other_se = 0;
+  std::int64_t self_px = 0, other_px = 0, self_masked = 0;
   // Fixed chunks in a fixed order: the double sums are the same every time.
   for (std::int64_t first = 0; first < test.count; first += spec.batch) {
     const int k = static_cast<int>(std::min<std::int64_t>(spec.batch, test.count - first));
@@ -108,6 +110,8 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
     masked += t.main_masked;
     flow_masked += t.flow_masked;
     both += t.both_masked;
+    self_se += t.self_se, other_se += t.other_se;
+    self_px += t.self_pixels, other_px += t.other_pixels, self_masked += t.self_masked;
     for (int i = 0; i < 3; ++i) aux[i] += t.aux_se[i], miw[i] += t.miw_sum[i];
     count += t.count;
   }
@@ -122,6 +126,12 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
   const std::int64_t uni = masked + flow_masked - both;
   m.flow_iou = uni > 0 ? static_cast<double>(both) / static_cast<double>(uni) : 0.0;
   for (int i = 0; i < 3; ++i) m.val_aux[i] = aux[i] / (n * px), m.miw[i] = miw[i] / n;
+  if (self_px > 0) {
+    m.err_self = self_se / static_cast<double>(self_px);
+    m.arm_iou =
+        static_cast<double>(self_masked) / static_cast<double>(masked + self_px - self_masked);
+  }
+  if (other_px > 0) m.err_other = other_se / static_cast<double>(other_px);
   return m;
 }
 
@@ -139,6 +149,12 @@ std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
   std::vector<MetricRow> rows;
   for (const auto& [name, v] : values)
     rows.push_back({std::to_string(experiment), phase, run, epoch, metrics::kNoCondition, name, v});
+  const std::pair<const char*, const std::optional<double>*> by_source[] = {
+      {"err_self", &m.err_self}, {"err_other", &m.err_other}, {"arm_iou", &m.arm_iou}};
+  for (const auto& [name, v] : by_source)
+    if (v->has_value())
+      rows.push_back(
+          {std::to_string(experiment), phase, run, epoch, metrics::kNoCondition, name, **v});
   return rows;
 }
 

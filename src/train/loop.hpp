@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -65,6 +66,12 @@ struct EpochMetrics {
   // of that mask with the target's (0 when both are empty).
   double main_masked = 0, flow_iou = 0;
   std::array<double, 3> val_aux{}, miw{};  // visual, proprio, motor
+  // From the test set's source map (/samples/source), when it has one: the main output's
+  // squared error per pixel on the arm's moving pixels and on the balls', and the IoU of the
+  // output's mask (above the attenuation threshold) with the arm's moving pixels. Empty when
+  // the set has no such pixels (DS1 has no balls): no row is written for an empty set, as
+  // metrics.csv holds finite values only.
+  std::optional<double> err_self, err_other, arm_iou;
 };
 
 struct LoopEpoch {
@@ -94,7 +101,8 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
                     const std::function<void(LoopEpoch&)>& on_epoch = {},
                     Progress* progress = nullptr);
 
-// The trainer's rows for one epoch (train_loss, val_loss, val_main, val_aux_*, miw_*).
+// The trainer's rows for one epoch (train_loss, val_loss, val_main, val_aux_*, miw_*,
+// main_active, main_masked, flow_iou, then err_self, err_other, arm_iou where present).
 std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
                                   const EpochMetrics& m);
 

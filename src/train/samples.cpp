@@ -19,21 +19,28 @@ Scaling parse_scaling(const std::string& s) {
 
 std::string to_string(Scaling s) { return s == Scaling::Limits ? "limits" : "as-coded"; }
 
-void SampleSet::resize(std::int64_t n) {
+void SampleSet::resize(std::int64_t n, bool with_source) {
   count = n;
   const auto un = static_cast<std::size_t>(n);
   image.resize(un * kPixels);
   joints.resize(un * kJoints);
   commands.resize(un * kJoints);
   flow.resize(un * kPixels);
+  source.resize(with_source ? un * kPixels : 0);
 }
 
 void SampleSet::append(const SampleSet& o) {
-  count += o.count;
   image.insert(image.end(), o.image.begin(), o.image.end());
   joints.insert(joints.end(), o.joints.begin(), o.joints.end());
   commands.insert(commands.end(), o.commands.begin(), o.commands.end());
+  // A source map survives only if both parts have one.
+  const bool both = (count == 0 || has_source()) && o.has_source();
   flow.insert(flow.end(), o.flow.begin(), o.flow.end());
+  if (both)
+    source.insert(source.end(), o.source.begin(), o.source.end());
+  else
+    source.clear();
+  count += o.count;
 }
 
 MinMax MinMax::limits() { return {robot::kJointMinDeg, robot::kJointMaxDeg}; }
@@ -85,7 +92,8 @@ BatchBuffer::BatchBuffer(int capacity)
       image_(static_cast<std::size_t>(capacity) * kPixels),
       joints_(static_cast<std::size_t>(capacity) * kJoints),
       commands_(static_cast<std::size_t>(capacity) * kJoints),
-      flow_(static_cast<std::size_t>(capacity) * kPixels) {}
+      flow_(static_cast<std::size_t>(capacity) * kPixels),
+      source_(static_cast<std::size_t>(capacity) * kPixels) {}
 
 nn::Batch BatchBuffer::gather(const SampleSet& set, std::span<const std::int64_t> idx) {
   if (static_cast<int>(idx.size()) > capacity_)
@@ -103,6 +111,8 @@ nn::Batch BatchBuffer::gather(const SampleSet& set, std::span<const std::int64_t
     std::copy_n(set.joints.data() + s * kJoints, kJoints, joints_.data() + b * kJoints);
     std::copy_n(set.commands.data() + s * kJoints, kJoints, commands_.data() + b * kJoints);
     std::copy_n(set.flow.data() + s * kPixels, kPixels, flow_.data() + b * kPixels);
+    if (set.has_source())
+      std::copy_n(set.source.data() + s * kPixels, kPixels, source_.data() + b * kPixels);
   }
   nn::Batch batch;
   batch.size = static_cast<int>(idx.size());
@@ -110,6 +120,7 @@ nn::Batch BatchBuffer::gather(const SampleSet& set, std::span<const std::int64_t
   batch.joints = joints_.data();
   batch.commands = commands_.data();
   batch.flow = flow_.data();
+  batch.source = set.has_source() ? source_.data() : nullptr;
   return batch;
 }
 

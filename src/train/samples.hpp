@@ -30,7 +30,11 @@ struct SampleSet {
   std::vector<float> joints;        // (N,16) degrees, then scaled
   std::vector<float> commands;      // (N,16) degrees, then scaled
   std::vector<float> flow;          // (N,32,32)
-  void resize(std::int64_t n);
+  // (N,32,32) /samples/source (0 static, 1 arm, 2 ball), or empty: the loader keeps it for
+  // test parts only, where evaluation splits the error by what moved.
+  std::vector<std::uint8_t> source;
+  bool has_source() const { return count > 0 && !source.empty(); }
+  void resize(std::int64_t n, bool with_source = false);
   void append(const SampleSet& other);
 };
 
@@ -54,7 +58,7 @@ std::vector<std::int64_t> epoch_permutation(std::int64_t n, std::uint64_t run_se
 class BatchBuffer {
  public:
   explicit BatchBuffer(int capacity);
-  // Copies samples idx[0..k) of `set`, images / 255.
+  // Copies samples idx[0..k) of `set`, images / 255; the source map if the set has one.
   nn::Batch gather(const SampleSet& set, std::span<const std::int64_t> idx);
   // Copies the contiguous range [first, first+k).
   nn::Batch range(const SampleSet& set, std::int64_t first, int k);
@@ -62,6 +66,7 @@ class BatchBuffer {
  private:
   int capacity_;
   std::vector<float> image_, joints_, commands_, flow_;
+  std::vector<std::uint8_t> source_;
 };
 
 }  // namespace efference::train

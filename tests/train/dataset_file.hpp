@@ -34,7 +34,10 @@ inline void write_dataset(const std::filesystem::path& path, const SampleSet& ra
   s.flow = raw.flow;
   std::fill(s.image_hi.begin(), s.image_hi.end(), 0);
   std::fill(s.marker_visible.begin(), s.marker_visible.end(), 0.0f);
-  std::fill(s.source.begin(), s.source.end(), 0);
+  if (raw.has_source())
+    s.source = raw.source;
+  else
+    std::fill(s.source.begin(), s.source.end(), 0);
   s.episode.resize(static_cast<std::size_t>(raw.count));
   for (std::int64_t i = 0; i < raw.count; ++i) {
     s.time[static_cast<std::size_t>(i)] = 0.2 * static_cast<double>(i);
