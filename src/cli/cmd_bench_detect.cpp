@@ -3,6 +3,8 @@
 // attenuated image (the reference) and the board-crop path (attenuate/epoch_detector.hpp).
 // It reports the speed-up, the agreement of the per-image counts, and how much the masks
 // change, since a model whose output is dead masks nothing and makes any path look fast.
+// With --soft the soft conditions are timed and compared too, with their Poisson solves.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -100,6 +102,7 @@ int run(const Args& args) {
            "0.1:0.5");
   p.option("threads", "T", "OpenMP threads (0 = all cores)", "1");
   p.option("format", "FMT", "text or json", "text");
+  p.flag("soft", "also soft_poisson and soft_weighted (scale 0.01), with their solves");
   if (!p.parse(args)) return 0;
   const int threads = apply_threads(p);
   const std::string format = p.get("format"), variant = p.get("variant");
@@ -137,7 +140,10 @@ int run(const Args& args) {
   const double train_s = since(t_train);
 
   const attenuate::DetectionImages images = attenuate::load_detection_images(data);
-  const auto conditions = attenuate::paper_conditions();
+  auto conditions = attenuate::paper_conditions();
+  const bool soft = p.flag_set("soft");
+  if (soft)
+    for (const attenuate::Condition& c : attenuate::soft_conditions()) conditions.push_back(c);
   auto t = clock::now();
   const attenuate::EpochDetector whole(images, conditions, attenuate::kReferenceThreshold,
                                        attenuate::DetectionPath::WholeImage);
@@ -190,6 +196,16 @@ int run(const Args& args) {
     means_f += b;
     names += (c ? ",\"" : "\"") + conditions[c].name + "\"";
   }
+  // soft_poisson's solves: every mask region on the whole-image path, those reaching a crop
+  // on the other.
+  char soft_json[256] = "";
+  if (soft)
+    std::snprintf(soft_json, sizeof soft_json,
+                  ",\"soft\":{\"regions_whole\":%lld,\"unknowns_whole\":%lld,\"regions_fast\":%lld,"
+                  "\"unknowns_fast\":%lld,\"max_relative_residual\":%.3g}",
+                  static_cast<long long>(w.soft.regions), static_cast<long long>(w.soft.unknowns),
+                  static_cast<long long>(f.soft.regions), static_cast<long long>(f.soft.unknowns),
+                  std::max(w.soft.max_residual, f.soft.max_residual));
   if (format == "json") {
     std::printf(
         "{\"bench\":\"detect\",\"threads\":%d,\"images\":%lld,\"width\":%d,\"height\":%d,"
@@ -203,7 +219,7 @@ int run(const Args& args) {
         ".4f,"
         "\"images_per_s\":%.1f,\"changed_crops\":%lld,\"detector_calls\":%lld,"
         "\"exact_masks\":%lld,\"mean_markers\":[%s]},"
-        "\"speedup\":%.3f,\"agreement\":%.6f,\"agreement_attenuated\":%.6f}\n",
+        "\"speedup\":%.3f,\"agreement\":%.6f,\"agreement_attenuated\":%.6f%s}\n",
         threads, static_cast<long long>(n), images.width, images.height, live.source.c_str(),
         live.variant.c_str(), train::to_string(scaling).c_str(), live.epochs, live.main_active,
         train_s, names.c_str(), edited_share, changed_share, whole_setup_s, whole_s,
@@ -214,7 +230,7 @@ int run(const Args& args) {
         static_cast<long long>(crops.predicted_images()), crops_setup_s, fast_s,
         static_cast<double>(att) / fast_s, static_cast<long long>(f.changed),
         static_cast<long long>(f.detector_calls), static_cast<long long>(f.exact_masks),
-        means_f.c_str(), speedup, agreement, agreement_att);
+        means_f.c_str(), speedup, agreement, agreement_att, soft_json);
   } else {
     std::printf(
         "bench detect: %lld test images (%dx%d), %lld attenuated image-conditions, %d "
@@ -236,6 +252,13 @@ int run(const Args& args) {
         static_cast<long long>(f.detector_calls));
     std::printf("  speedup   %.2fx; per-image counts agree on %.4f%% (attenuated %.4f%%)\n",
                 speedup, 100 * agreement, 100 * agreement_att);
+    if (soft)
+      std::printf(
+          "  poisson   whole: %lld regions, %lld unknowns; fast: %lld regions, %lld unknowns; "
+          "largest relative residual %.3g\n",
+          static_cast<long long>(w.soft.regions), static_cast<long long>(w.soft.unknowns),
+          static_cast<long long>(f.soft.regions), static_cast<long long>(f.soft.unknowns),
+          std::max(w.soft.max_residual, f.soft.max_residual));
   }
   return 0;
 }

@@ -154,6 +154,13 @@ TEST(TrainDetect, BenchDetectAgreesWithWholeImages) {
       << own;
   EXPECT_NE(own.find("\"agreement\":1.000000,"), std::string::npos) << own;
   EXPECT_NE(own.find("\"speedup\":"), std::string::npos) << own;
+  // --soft: the soft conditions agree too, and their solves are reported.
+  const std::string soft =
+      bench_json(fx.data.string() + " --model " + ckpt + " --soft", fx.dir.path);
+  EXPECT_NE(soft.find("\"soft_poisson\",\"soft_weighted\"]"), std::string::npos) << soft;
+  EXPECT_NE(soft.find("\"agreement\":1.000000,"), std::string::npos) << soft;
+  EXPECT_NE(soft.find("\"soft\":{\"regions_whole\":"), std::string::npos) << soft;
+  EXPECT_EQ(given.find("\"soft\":"), std::string::npos) << given;
 }
 
 TEST(TrainDetect, SlicesMergeToTheBytesOfOneCall) {
