@@ -15,9 +15,10 @@ std::string header() {
 
 const std::vector<std::string>& metric_names() {
   static const std::vector<std::string> m = {
-      "train_loss",      "val_loss",      "markers",    "val_main",    "val_aux_visual",
-      "val_aux_proprio", "val_aux_motor", "miw_visual", "miw_proprio", "miw_motor",
-      "main_active",     "main_masked",   "flow_iou"};
+      "train_loss",     "val_loss",        "markers",       "val_main",
+      "val_aux_visual", "val_aux_proprio", "val_aux_motor", "miw_visual",
+      "miw_proprio",    "miw_motor",       "main_active",   "main_masked",
+      "flow_iou",       "err_self",        "err_other",     "arm_iou"};
   return m;
 }
 
@@ -33,6 +34,18 @@ const std::vector<std::string>& condition_names() {
 const std::vector<std::string>& attenuated_conditions() {
   static const std::vector<std::string> c(condition_names().begin() + 1, condition_names().end());
   return c;
+}
+
+const std::vector<std::string>& soft_condition_names() {
+  static const std::vector<std::string> c = {kSoftPoisson, kSoftWeighted};
+  return c;
+}
+
+bool known_condition(std::string_view name) {
+  const auto in = [&](const std::vector<std::string>& v) {
+    return std::find(v.begin(), v.end(), name) != v.end();
+  };
+  return in(condition_names()) || in(soft_condition_names());
 }
 
 bool experiment_less(const std::string& a, const std::string& b) {

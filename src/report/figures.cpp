@@ -89,6 +89,10 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
     for (std::size_t k = 0; k < conds.size(); ++k)
       m.push_back(mean_series(c, "markers", conds[k], k == 0 ? "raw (baseline)" : conds[k],
                               static_cast<int>(k)));
+    // The soft conditions only where a job had them, so other figures keep their bytes.
+    for (const std::string& soft : metrics::soft_condition_names())
+      if (c.values.count({"markers", soft}))
+        m.push_back(mean_series(c, "markers", soft, soft, static_cast<int>(m.size())));
     put("markers_exp" + e + ".png",
         {"Exp. " + e + ": markers detected per image, mean over runs", x, "markers"}, m);
     put("miw_exp" + e + ".png",
@@ -96,6 +100,11 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
         {mean_series(c, "miw_visual", "-", "visual", 0),
          mean_series(c, "miw_proprio", "-", "proprio", 1),
          mean_series(c, "miw_motor", "-", "motor", 2)});
+    put("self_other_exp" + e + ".png",
+        {"Exp. " + e + ": main output's squared error per pixel by what moved, mean over runs", x,
+         "squared error"},
+        {mean_series(c, "err_self", "-", "arm pixels (err_self)", 0),
+         mean_series(c, "err_other", "-", "ball pixels (err_other)", 1)});
     put("active_exp" + e + ".png",
         {"Exp. " + e + ": share of test pixels the output predicts above zero", x, "main_active"},
         {mean_series(c, "main_active", "-", "mean over runs", 3)});

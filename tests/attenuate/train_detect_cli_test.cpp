@@ -154,6 +154,13 @@ TEST(TrainDetect, BenchDetectAgreesWithWholeImages) {
       << own;
   EXPECT_NE(own.find("\"agreement\":1.000000,"), std::string::npos) << own;
   EXPECT_NE(own.find("\"speedup\":"), std::string::npos) << own;
+  // --soft: the soft conditions agree too, and their solves are reported.
+  const std::string soft =
+      bench_json(fx.data.string() + " --model " + ckpt + " --soft", fx.dir.path);
+  EXPECT_NE(soft.find("\"soft_poisson\",\"soft_weighted\"]"), std::string::npos) << soft;
+  EXPECT_NE(soft.find("\"agreement\":1.000000,"), std::string::npos) << soft;
+  EXPECT_NE(soft.find("\"soft\":{\"regions_whole\":"), std::string::npos) << soft;
+  EXPECT_EQ(given.find("\"soft\":"), std::string::npos) << given;
 }
 
 TEST(TrainDetect, SlicesMergeToTheBytesOfOneCall) {
@@ -185,3 +192,33 @@ TEST(TrainDetect, BadConditionNamesFileAndLine) {
 }
 
 }  // namespace
+
+// `--set detect.soft=true`: the two soft conditions' rows, the same bytes for 1 and 2
+// threads; a value that is not a boolean is a configuration error naming the override.
+TEST(TrainDetect, SoftConditionsThroughSetAndTheirThreadCount) {
+  const Fixture& fx = fixture();
+  // threshold 0.02: patches rather than whole frames on this short run (fast solves).
+  const std::string job =
+      "train " + fx.job.string() +
+      " --set detect.soft=true --set detect.threshold=0.02 --set detect.soft_scale=0.03 "
+      "--reps 1 --out ";
+  const fs::path two = fx.dir.path / "soft2", one = fx.dir.path / "soft1";
+  const Result r = run_cli(job + two.string() + " --threads 2", fx.dir.path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("detect: 10 conditions after every epoch"), std::string::npos) << r.err;
+  const std::string csv = slurp(two / "metrics.csv");
+  const auto m = markers(csv);
+  ASSERT_EQ(m.size(), 10u) << csv;
+  EXPECT_EQ(m.at("soft_poisson").size(), 2u);
+  EXPECT_EQ(m.at("soft_weighted").size(), 2u);
+  ASSERT_EQ(run_cli(job + one.string() + " --threads 1 --quiet", fx.dir.path).code, 0);
+  EXPECT_EQ(slurp(one / "metrics.csv"), csv);
+
+  const Result bad = run_cli("train " + fx.job.string() + " --set detect.soft=maybe --out " +
+                                 (fx.dir.path / "soft-bad").string(),
+                             fx.dir.path);
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--set detect.soft=maybe"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("key 'detect.soft': expected true or false"), std::string::npos)
+      << bad.err;
+}
