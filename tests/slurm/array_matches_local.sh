@@ -6,9 +6,8 @@
 # Exit 77 (skipped) when not root or SLURM is not installed: the daemons run as root here.
 set -euo pipefail
 src=$1 bin=$2
-[ "$(id -u)" -eq 0 ] || { echo "skip: the local cluster's daemons need root"; exit 77; }
-command -v slurmctld >/dev/null && command -v munged >/dev/null ||
-  { echo "skip: slurm-wlm or munge missing"; exit 77; }
+. "$(dirname "$0")/common.sh"
+require_cluster
 work=$(mktemp -d /tmp/efference-slurm-XXXXXX)
 chmod 755 "$work"  # munged needs every directory above its socket executable by all
 # Ports of our own, so a cluster already running on this machine is not disturbed.
@@ -24,24 +23,7 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-cat > "$work/job.toml" <<JOB
-[run]
-reps = 2
-
-[[dataset]]
-name = "ds1"
-scenario = "$src/datasets/ds1.toml"
-samples = 400
-set = ["dataset.episode_samples=100"]
-
-[train]
-experiment = 1
-phases = ["ds1"]
-test = "ds1"
-epochs = 2
-
-[detect]
-JOB
+write_job "$work/job.toml" "$src" 400 2
 bash "$src/slurm/local-cluster.sh" start "$work/cluster"
 export SLURM_CONF=$work/cluster/slurm.conf
 cd "$work"

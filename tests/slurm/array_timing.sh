@@ -10,9 +10,8 @@
 #   array_timing.sh SOURCE_DIR EFFERENCE_BINARY [EPOCHS] [SAMPLES]   (defaults 20, 1000)
 set -euo pipefail
 src=$1 bin=$2 epochs=${3:-20} samples=${4:-1000}
-[ "$(id -u)" -eq 0 ] || { echo "skip: the local cluster's daemons need root"; exit 77; }
-command -v slurmctld >/dev/null && command -v munged >/dev/null ||
-  { echo "skip: slurm-wlm or munge missing"; exit 77; }
+. "$(dirname "$0")/common.sh"
+require_cluster
 bin=$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")
 work=$(mktemp -d /tmp/efference-timing-XXXXXX)
 chmod 755 "$work"
@@ -23,24 +22,7 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-cat > "$work/job.toml" <<JOB
-[run]
-reps = 2
-
-[[dataset]]
-name = "ds1"
-scenario = "$src/datasets/ds1.toml"
-samples = $samples
-set = ["dataset.episode_samples=100"]
-
-[train]
-experiment = 1
-phases = ["ds1"]
-test = "ds1"
-epochs = $epochs
-
-[detect]
-JOB
+write_job "$work/job.toml" "$src" $samples $epochs
 bash "$src/slurm/local-cluster.sh" start "$work/cluster" >/dev/null
 export SLURM_CONF=$work/cluster/slurm.conf
 cd "$work"

@@ -8,9 +8,8 @@
 # Exit 77 (skipped) when not root or SLURM is not installed.
 set -euo pipefail
 src=$1 bin=$2
-[ "$(id -u)" -eq 0 ] || { echo "skip: the local cluster's daemons need root"; exit 77; }
-command -v slurmctld >/dev/null && command -v munged >/dev/null ||
-  { echo "skip: slurm-wlm or munge missing"; exit 77; }
+. "$(dirname "$0")/common.sh"
+require_cluster
 work=$(mktemp -d /tmp/efference-requeue-XXXXXX)
 chmod 755 "$work"
 export EFFERENCE_SLURMCTLD_PORT=$((20000 + ($$ + 7) % 20000)) EFFERENCE_SLURMD_PORT=$((40001 + ($$ + 7) % 20000))
@@ -24,24 +23,7 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-cat > "$work/job.toml" <<JOB
-[run]
-reps = 2
-
-[[dataset]]
-name = "ds1"
-scenario = "$src/datasets/ds1.toml"
-samples = 400
-set = ["dataset.episode_samples=100"]
-
-[train]
-experiment = 1
-phases = ["ds1"]
-test = "ds1"
-epochs = 8
-
-[detect]
-JOB
+write_job "$work/job.toml" "$src" 400 8
 bash "$src/slurm/local-cluster.sh" start "$work/cluster"
 export SLURM_CONF=$work/cluster/slurm.conf
 cd "$work"
