@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/run_cli.hpp"
 #include "common/scratch.hpp"
 
 namespace {
@@ -19,20 +20,9 @@ struct TempDir : efference::testing::TempDir {
   explicit TempDir(const std::string& tag) : efference::testing::TempDir("efference-fecli", tag) {}
 };
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
+using Result = efference::testing::CliOutput;
 Result efference(const std::string& args, const fs::path& dir) {
-  const fs::path o = dir / "stdout.txt", e = dir / "stderr.txt";
-  const std::string cmd =
-      std::string(EFFERENCE_BINARY) + " " + args + " > " + o.string() + " 2> " + e.string();
-  const int rc = std::system(cmd.c_str());
-  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
-  fs::remove(o);
-  fs::remove(e);
-  return r;
+  return ::efference::testing::run_cli_output(args, dir);
 }
 
 // The 20 test samples of a 400-sample DS1 collection (one episode is simulated).

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/run_cli.hpp"
 #include "common/scratch.hpp"
 
 namespace {
@@ -22,20 +23,9 @@ struct TempDir : efference::testing::TempDir {
 };
 using efference::testing::slurp;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
+using Result = efference::testing::CliOutput;
 Result efference(const std::string& args, const fs::path& dir) {
-  const fs::path o = dir / "stdout.txt", e = dir / "stderr.txt";
-  const std::string cmd =
-      std::string(EFFERENCE_BINARY) + " " + args + " > " + o.string() + " 2> " + e.string();
-  const int rc = std::system(cmd.c_str());
-  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
-  fs::remove(o);
-  fs::remove(e);
-  return r;
+  return ::efference::testing::run_cli_output(args, dir);
 }
 
 const std::string kSmall = " --samples 40 --set dataset.episode_samples=20 --quiet";
