@@ -5,8 +5,9 @@
 # paper's statistics over the three. Minutes on a laptop. Outputs under out/quickstart/.
 # Sizes can be raised: QUICK_SAMPLES=25000 QUICK_REPS=10 QUICK_EPOCHS=10 bash scripts/quickstart.sh
 # The model is the jobs' default (the authors' step with a leaky output in training, clipped
-# at 0 for prediction; src/nn/VARIANTS.md). QUICK_VARIANT=paper trains the paper's step and
-# QUICK_OUTPUT=relu the strict output, whose ReLU dies in most runs.
+# at 0 for prediction, its last kernel initialised at a tenth of Keras' scale;
+# src/nn/VARIANTS.md). QUICK_VARIANT=paper trains the paper's step, and QUICK_OUTPUT=relu
+# QUICK_OUTPUT_INIT=1 the strict output, whose ReLU dies in most runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -23,6 +24,7 @@ reps=${QUICK_REPS:-2}
 epochs=${QUICK_EPOCHS:-6}
 variant=${QUICK_VARIANT:-as-coded}
 output=${QUICK_OUTPUT:-leaky}
+output_init=${QUICK_OUTPUT_INIT:-0.1}
 out=out/quickstart
 mkdir -p "$out"
 efference=build/efference
@@ -32,7 +34,7 @@ for exp in 1 2 3; do
   "$efference" run "jobs/exp$exp.toml" --out "$out/exp$exp" --data "$out/data" \
     --samples "$samples" --reps "$reps" \
     --set train.epochs="$epochs" --set train.variant="\"$variant\"" \
-    --set train.output="\"$output\""
+    --set train.output="\"$output\"" --set train.output_init="$output_init"
 done
 
 # The three experiments together: the validation-loss test compares them.

@@ -51,9 +51,10 @@ Model::Model(const ModelOptions& opts, std::uint64_t init_seed)
     : impl_(std::make_unique<Impl>(opts)) {
   // Glorot-uniform kernels (Keras: fan_in = k*k*cin, fan_out = k*k*cout), zero biases.
   const ParamLayout& L = impl_->layout;
-  auto init = [&](std::size_t off, double fan_in, double fan_out, std::uint64_t index) {
+  auto init = [&](std::size_t off, double fan_in, double fan_out, std::uint64_t index,
+                  double gain = 1.0) {
     Rng rng(init_seed, "nn.init", {index});
-    const double lim = std::sqrt(6.0 / (fan_in + fan_out));
+    const double lim = gain * std::sqrt(6.0 / (fan_in + fan_out));
     for (const auto& t : L.tensors)
       if (t.offset == off)
         for (std::size_t i = 0; i < t.size; ++i)
@@ -72,7 +73,8 @@ Model::Model(const ModelOptions& opts, std::uint64_t init_seed)
   for (int k = 0; k < ndec; ++k) {
     dense(L.dec[k].fc);
     conv(L.dec[k].c1);
-    conv(L.dec[k].c2);
+    const auto& c = L.dec[k].c2;
+    init(c.w, 9.0 * c.cin, 9.0 * c.cout, idx++, opts.output_init);
   }
 }
 

@@ -52,6 +52,9 @@ struct ModelOptions {
   bool custom_fusion_pass = false;  // the authors' extra pass (as-coded)
   OutputActivation output = OutputActivation::Relu;
   double output_slope = 0.01;  // Leaky: the slope below zero, in training only
+  // Gain on the Glorot limit of the decoders' last kernel at initialisation. 1 is Keras'.
+  // Smaller starts the output near 0, the scale of the targets (src/nn/VARIANTS.md).
+  double output_init = 1.0;
   double alpha = 0.5;
   double beta = 0.05;
   double dropout = 0.4;

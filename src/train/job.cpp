@@ -77,6 +77,7 @@ TrainJob read_train_job(const config::Config& cfg) {
                          ? nn::OutputActivation::Leaky
                          : nn::OutputActivation::Relu;
   job.model.output_slope = t.get_double("output_slope", 0.01, 1e-6, 1.0);
+  job.model.output_init = t.get_double("output_init", 1.0, 1e-6, 1.0);
   job.scaling = parse_scaling(t.get_string(
       "scaling", job.variant == "paper" ? "limits" : "as-coded", {"limits", "as-coded"}));
   return job;

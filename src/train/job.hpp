@@ -17,6 +17,7 @@
 //   output = "relu"                # "relu" | "leaky": the decoders' last activation in
 //                                  # training (prediction always clips at 0)
 //   output_slope = 0.01            # leaky: slope below zero, (0, 1]
+//   output_init = 1.0              # gain on the Glorot limit of the decoders' last kernel
 //   scaling = "limits"             # "limits" | "as-coded" (default follows variant)
 //
 // Paths are taken relative to the working directory.

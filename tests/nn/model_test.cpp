@@ -66,6 +66,27 @@ TEST(Model, GlorotUniformAndZeroBiases) {
   }
 }
 
+TEST(Model, OutputInitScalesOnlyTheDecodersLastKernel) {
+  ModelOptions o = ModelOptions::as_coded();
+  const Model base(o, 42);
+  o.output_init = 0.1;
+  const Model small(o, 42);
+  int scaled = 0;
+  for (const auto& t : base.tensors()) {
+    const auto a = base.params().subspan(t.offset, t.size);
+    const auto b = small.params().subspan(t.offset, t.size);
+    if (!t.name.ends_with("decoder.conv2.kernel")) {
+      EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << t.name;
+      continue;
+    }
+    ++scaled;
+    // The same draws, a tenth of the limit: each value is the base's times 0.1.
+    for (std::size_t i = 0; i < a.size(); ++i)
+      EXPECT_NEAR(b[i], 0.1 * a[i], 1e-7) << t.name << " " << i;
+  }
+  EXPECT_EQ(scaled, 4);  // main, aux visual, aux proprio, aux motor (Separate)
+}
+
 void expect_thread_invariant(const ModelOptions& o, int B) {
   Data d(B);
   Model m(o, 7);

@@ -5,10 +5,11 @@
 //
 // The criterion is asserted for every one of four independently seeded runs of the jobs'
 // default model: the authors' training step (variant "as-coded") with a leaky output in
-// training, clipped at 0 for prediction (src/nn/VARIANTS.md, "The dying output and its
-// remedy"). Each run must also stay alive and must not mask the whole image: its share of
-// test pixels predicted above the attenuation threshold stays below half. The strict
-// variants' numbers are printed beside it, not asserted: their output ReLU dies in most runs.
+// training, clipped at 0 for prediction, and the last kernel initialised at a tenth of
+// Keras' scale (src/nn/VARIANTS.md, "The dying output and its remedy"). Each run must also stay
+// alive and must not mask the whole image: its share of test pixels predicted above the attenuation
+// threshold stays below half. The strict variants' numbers are printed beside it, not asserted:
+// their output ReLU dies in most runs.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -76,9 +77,10 @@ TEST(Ds1, ValidationLossFallsBelowTheMeanFlowPredictor) {
   nn::ModelOptions remedy = nn::ModelOptions::as_coded();
   remedy.output = nn::OutputActivation::Leaky;
   remedy.output_slope = 0.01;
+  remedy.output_init = 0.1;
   for (std::uint64_t seed : {1, 2, 3, 4}) {
     const Curve c = train_once(data, remedy, seed);
-    std::printf("default (as-coded, leaky output), seed %llu:\n",
+    std::printf("default (as-coded, leaky output, output_init 0.1), seed %llu:\n",
                 static_cast<unsigned long long>(seed));
     print("val_loss", c.val);
     print("val_main", c.main);

@@ -206,7 +206,8 @@ TEST(TrainJob, ReadsTheTrainTableWithPresetsAndOverrides) {
   const std::string text =
       "[train]\nexperiment = 4\nseed = 9\nphases = [\"a.h5\", \"a.h5, b.h5\"]\ntest = \"t.h5\"\n"
       "variant = \"as-coded\"\naux_decoder = \"shared\"\n";
-  const auto cfg = config::Config::parse(text, "job.toml", {"train.epochs=3"});
+  const auto cfg =
+      config::Config::parse(text, "job.toml", {"train.epochs=3", "train.output_init=0.1"});
   const TrainJob job = read_train_job(cfg);
   cfg.finish();
   EXPECT_EQ(job.experiment, 4);
@@ -218,6 +219,7 @@ TEST(TrainJob, ReadsTheTrainTableWithPresetsAndOverrides) {
   EXPECT_TRUE(job.model.custom_fusion_pass);
   EXPECT_EQ(job.model.aux_decoder, nn::AuxDecoder::Shared);  // the override wins
   EXPECT_EQ(job.adam.eps, 1e-7);
+  EXPECT_EQ(job.model.output_init, 0.1);
   EXPECT_NE(run_seed(job, 0), run_seed(job, 1));
 
   auto error = [](const std::string& t) {
@@ -236,6 +238,8 @@ TEST(TrainJob, ReadsTheTrainTableWithPresetsAndOverrides) {
   EXPECT_NE(error("[train]\nphases = [\"a\"]\ntest = \"t\"\nepoch = 3\n").find("epoch"),
             std::string::npos);
   EXPECT_NE(error("[train]\nphases = [\"a\"]\n").find("test"), std::string::npos);
+  EXPECT_NE(error("[train]\nphases = [\"a\"]\ntest = \"t\"\noutput_init = 2\n").find("output_init"),
+            std::string::npos);
 }
 
 }  // namespace
