@@ -145,17 +145,18 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
       errors[static_cast<std::size_t>(rep - first)] = std::current_exception();
     }
   };
+  // Whole rounds of `threads` runs take one thread each; the runs left over (fewer than
+  // `threads`) take all of them one after another, so no core idles through the last round.
+  // A run's bytes do not depend on its thread count.
   const int threads = std::max(1, opts.threads);
-  if (count >= threads && threads > 1) {
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-    for (int rep = first; rep < last; ++rep) {
-      omp_set_num_threads(1);  // the model's parallel regions inside this run: one thread
-      one(rep);
-    }
-  } else {
-    omp_set_num_threads(threads);
-    for (int rep = first; rep < last; ++rep) one(rep);
+  const int rounds_end = threads > 1 ? first + count / threads * threads : first;
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (rounds_end > first)
+  for (int rep = first; rep < rounds_end; ++rep) {
+    omp_set_num_threads(1);  // the model's parallel regions inside this run: one thread
+    one(rep);
   }
+  omp_set_num_threads(threads);
+  for (int rep = rounds_end; rep < last; ++rep) one(rep);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   progress.finish();

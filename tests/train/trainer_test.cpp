@@ -131,18 +131,19 @@ TEST(Trainer, RepsInParallelEqualRepsInSequence) {
   const TrainJob job = read_train_job(cfg);
   cfg.finish();
   JobOptions o;
-  o.reps = 2;
+  o.reps = 3;
   o.quiet = true;
-  o.threads = 2;  // reps >= threads: one run per thread
+  o.threads = 2;  // runs 0 and 1 one per thread, then run 2 on both threads
   o.out = dir / "par";
   const auto par = run_job(job, o);
   o.threads = 1;
   o.out = dir / "seq";
   const auto seq = run_job(job, o);
   EXPECT_EQ(read_file(dir / "par" / kMetricsFile), read_file(dir / "seq" / kMetricsFile));
-  for (int r = 0; r < 2; ++r) EXPECT_EQ(par[r].params, seq[r].params);
+  for (int r = 0; r < 3; ++r) EXPECT_EQ(par[r].params, seq[r].params);
   EXPECT_NE(par[0].params, par[1].params);  // independently seeded
-  EXPECT_TRUE(fs::exists(run_dir(dir / "par", 1, 1) / kCheckpointFile));
+  EXPECT_NE(par[1].params, par[2].params);
+  EXPECT_TRUE(fs::exists(run_dir(dir / "par", 1, 2) / kCheckpointFile));
   fs::remove_all(dir);
 }
 
