@@ -61,7 +61,9 @@ Model::Model(const ModelOptions& opts, std::uint64_t init_seed)
           impl_->params[off + i] = static_cast<float>(rng.uniform(-lim, lim));
   };
   std::uint64_t idx = 0;
-  auto conv = [&](const ParamLayout::Conv& c) { init(c.w, 9.0 * c.cin, 9.0 * c.cout, idx++); };
+  auto conv = [&](const ParamLayout::Conv& c, double gain = 1.0) {
+    init(c.w, 9.0 * c.cin, 9.0 * c.cout, idx++, gain);
+  };
   auto dense = [&](const ParamLayout::Dense& d) { init(d.w, d.in, d.out, idx++); };
   for (const auto& c : L.vconv) conv(c);
   dense(L.vfc);
@@ -73,8 +75,7 @@ Model::Model(const ModelOptions& opts, std::uint64_t init_seed)
   for (int k = 0; k < ndec; ++k) {
     dense(L.dec[k].fc);
     conv(L.dec[k].c1);
-    const auto& c = L.dec[k].c2;
-    init(c.w, 9.0 * c.cin, 9.0 * c.cout, idx++, opts.output_init);
+    conv(L.dec[k].c2, opts.output_init);
   }
 }
 
