@@ -16,12 +16,13 @@ cmake --preset default >/dev/null
 cmake --build --preset default -j "$(nproc)" --target efference
 
 # DS1 is the training collection; DS2 and DS3 are only tested on, so only their test part
-# (the last 5%) is generated, with the same arm movements as DS1's test part. About 2,850
+# (the last 5%) is generated, with the same arm movements as DS1's test part. About 3,800
 # training steps per run on 32 episodes: with fewer, or on fewer episodes, more runs stay
-# near the mean-flow predictor (src/nn/VARIANTS.md, "Populations").
+# near the mean-flow predictor (src/nn/VARIANTS.md, "Populations"), and with 6 epochs exp. 1
+# against exp. 2 in validation loss is not significant (README, "The quick reproduction").
 samples=${QUICK_SAMPLES:-16000}
 reps=${QUICK_REPS:-2}
-epochs=${QUICK_EPOCHS:-6}
+epochs=${QUICK_EPOCHS:-8}
 variant=${QUICK_VARIANT:-as-coded}
 output=${QUICK_OUTPUT:-leaky}
 output_init=${QUICK_OUTPUT_INIT:-0.1}
