@@ -2,10 +2,10 @@
 
 #include <omp.h>
 
-#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <system_error>
 
 #include "core/error.hpp"
 
@@ -112,11 +112,11 @@ std::vector<std::string> ArgParser::all(const std::string& name) const {
 
 long long ArgParser::get_int(const std::string& name, long long lo, long long hi) const {
   const std::string v = get(name);
-  char* end = nullptr;
-  errno = 0;
-  const long long x = std::strtoll(v.c_str(), &end, 10);
-  // strtoll clamps an out-of-range number to LLONG_MIN/MAX and says so only in errno.
-  if (v.empty() || *end != '\0' || errno == ERANGE || x < lo || x > hi)
+  // from_chars, not strtoll: strtoll skips leading blanks and takes a '+', so ' 5' would pass
+  // for 5; here the whole value is the number, or it is refused.
+  long long x = 0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (v.empty() || ec != std::errc{} || end != v.data() + v.size() || x < lo || x > hi)
     throw UsageError("--" + name + ": expected an integer in [" + std::to_string(lo) + ", " +
                      std::to_string(hi) + "], got '" + v + "'");
   return x;
@@ -124,11 +124,11 @@ long long ArgParser::get_int(const std::string& name, long long lo, long long hi
 
 double ArgParser::get_double(const std::string& name) const {
   const std::string v = get(name);
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  // Every option that takes a number means a finite one: nan and inf are refused here.
-  if (v.empty() || *end != '\0' || !std::isfinite(x) ||
-      v.find_first_of("xXpP") != std::string::npos)
+  // from_chars in the general format: no leading blanks, no hex; every option that takes a
+  // number means a finite one, so nan and inf are refused too.
+  double x = 0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (v.empty() || ec != std::errc{} || end != v.data() + v.size() || !std::isfinite(x))
     throw UsageError("--" + name + ": expected a finite number, got '" + v + "'");
   return x;
 }

@@ -18,7 +18,7 @@ int run_run(const Args& args) {
               "DIR/analysis/tables/. --resume continues a killed job; the result is the same\n"
               "bytes as an uninterrupted run.");
   p.positional("JOB.toml", "experiment job file");
-  p.option("out", "DIR", "output directory");
+  p.option("out", "DIR", "output directory (not needed with --stage generate)");
   p.option("data", "DIR", "where datasets are kept, as <name>-<config hash>.h5", "data");
   p.option("samples", "N", "samples of every dataset (overrides the job and scenarios)");
   p.option("test-samples", "N",
@@ -38,13 +38,15 @@ int run_run(const Args& args) {
   p.option("set", "KEY=VALUE", "override a key of the job file", std::nullopt, true);
   p.flag("quiet", "no progress output");
   if (!p.parse(args)) return 0;
-  if (!p.has("out")) throw UsageError("missing --out DIR (see --help)");
   experiment::RunOptions o;
+  o.stage = experiment::parse_stage(p.get("stage"));
+  // The generate stage writes only datasets, under --data.
+  if (!p.has("out") && o.stage != experiment::Stage::Generate)
+    throw UsageError("missing --out DIR (see --help)");
   o.threads = apply_threads(p);
-  o.out = p.get("out");
+  if (p.has("out")) o.out = p.get("out");
   o.resume = p.flag_set("resume");
   o.quiet = p.flag_set("quiet");
-  o.stage = experiment::parse_stage(p.get("stage"));
   if (p.has("runs")) o.runs = p.get("runs");
   if (p.has("reps")) o.reps = static_cast<int>(p.get_int("reps", 1, 10000));
   std::optional<std::int64_t> samples;

@@ -89,7 +89,11 @@ TEST(Run, StagesAndSlicesMergeToTheBytesOfOneRun) {
   EXPECT_NE(early.err.find("run --stage generate first"), std::string::npos) << early.err;
 
   ASSERT_EQ(run_cli(common + " --out " + whole, dir.path).code, 0);
-  ASSERT_EQ(run_cli(common + " --out " + sliced + " --stage generate", dir.path).code, 0);
+  // The generate stage writes only under --data: it needs no --out; the other stages do.
+  ASSERT_EQ(run_cli(common + " --stage generate", dir.path).code, 0);
+  const Result no_out = run_cli(common + " --stage train --runs 0", dir.path);
+  EXPECT_EQ(no_out.code, 2) << no_out.err;
+  EXPECT_NE(no_out.err.find("missing --out DIR"), std::string::npos) << no_out.err;
   const Result t1 = run_cli(common + " --out " + sliced + " --stage train --runs 1:2", dir.path);
   ASSERT_EQ(t1.code, 0) << t1.err;
   EXPECT_NE(t1.err.find("1 of 2 runs trained; not analysed"), std::string::npos) << t1.err;

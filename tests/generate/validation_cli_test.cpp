@@ -45,6 +45,11 @@ TEST(Validation, RefusedWithExitTwoAndAMessage) {
                             "/jobs/train_small.toml --out " + (dir.path / "t").string();
   const Case cases[] = {
       {"generate " + ds1 + x + " --seed 9223372036854775808", "expected an integer in [0, "},
+      // The whole value is the number: strtoll took ' 5' and '+5' for 5.
+      {"generate " + ds1 + x + " --seed ' 5'", "--seed: expected an integer in [0, "},
+      {"generate " + ds1 + x + " --seed +5", "--seed: expected an integer in [0, "},
+      {"preview " + hex.string() + " --out p --flow-max ' 1'", "expected a finite number"},
+      {"preview " + hex.string() + " --out p --flow-max 0x1p3", "expected a finite number"},
       {"generate " + self.string() + " --out " + self.string(), "is the scenario file itself"},
       {"generate " + dir.path.string() + x, "is a directory, expected a TOML file"},
       {"generate " + ds1 + x + " --set flow=1", "key 'flow': expected a table"},
@@ -90,6 +95,18 @@ TEST(Validation, AFailedPeerReportsItsExitCode) {
       "bench train --samples 64 --warmup 1 --peer --peer-script " + peer.string(), dir.path);
   EXPECT_EQ(r.code, 74) << r.err;
   EXPECT_NE(r.err.find("peer exited with 2: "), std::string::npos) << r.err;
+}
+
+// A peer killed by a signal (the OOM killer's 9) is reported as killed, not as the exit
+// status 137 its shell returns.
+TEST(Validation, AKilledPeerIsReportedAsKilled) {
+  efference::testing::TempDir dir("efference-validate", "peer-killed");
+  const fs::path peer = dir.path / "peer.py";
+  std::ofstream(peer) << "import os, signal\nos.kill(os.getpid(), signal.SIGKILL)\n";
+  const auto r = run_cli(
+      "bench train --samples 64 --warmup 1 --peer --peer-script " + peer.string(), dir.path);
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_NE(r.err.find("peer was killed by signal 9"), std::string::npos) << r.err;
 }
 
 }  // namespace
