@@ -86,27 +86,23 @@ TEST(Validation, RefusedWithExitTwoAndAMessage) {
 }
 
 // A failed PyTorch peer is reported by its exit code, not the raw wait status (exit 2 used
-// to read "exit 512").
-TEST(Validation, AFailedPeerReportsItsExitCode) {
+// to read "exit 512"), and a peer killed by a signal (the OOM killer's 9) as killed, not by
+// the exit status 137 its shell returns.
+TEST(Validation, AFailedPeerSaysHowItFailed) {
   efference::testing::TempDir dir("efference-validate", "peer");
-  const fs::path peer = dir.path / "peer.py";
-  std::ofstream(peer) << "import sys\nsys.exit(2)\n";
-  const auto r = run_cli(
-      "bench train --samples 64 --warmup 1 --peer --peer-script " + peer.string(), dir.path);
-  EXPECT_EQ(r.code, 74) << r.err;
-  EXPECT_NE(r.err.find("peer exited with 2: "), std::string::npos) << r.err;
-}
-
-// A peer killed by a signal (the OOM killer's 9) is reported as killed, not as the exit
-// status 137 its shell returns.
-TEST(Validation, AKilledPeerIsReportedAsKilled) {
-  efference::testing::TempDir dir("efference-validate", "peer-killed");
-  const fs::path peer = dir.path / "peer.py";
-  std::ofstream(peer) << "import os, signal\nos.kill(os.getpid(), signal.SIGKILL)\n";
-  const auto r = run_cli(
-      "bench train --samples 64 --warmup 1 --peer --peer-script " + peer.string(), dir.path);
-  EXPECT_EQ(r.code, 74) << r.err;
-  EXPECT_NE(r.err.find("peer was killed by signal 9"), std::string::npos) << r.err;
+  const Case cases[] = {
+      {"import sys\nsys.exit(2)\n", "peer exited with 2: "},
+      {"import os, signal\nos.kill(os.getpid(), signal.SIGKILL)\n", "peer was killed by signal 9"},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    const fs::path peer = dir.path / ("peer" + std::to_string(i++) + ".py");
+    std::ofstream(peer) << c.args;
+    const auto r = run_cli(
+        "bench train --samples 64 --warmup 1 --peer --peer-script " + peer.string(), dir.path);
+    EXPECT_EQ(r.code, 74) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace
