@@ -160,6 +160,18 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   progress.finish();
+  if (!opts.quiet) {
+    double train_s = 0, eval_s = 0, hook_s = 0;
+    for (const auto& r : results) {
+      train_s += r.loop.train_seconds;
+      eval_s += r.loop.eval_seconds;
+      hook_s += r.loop.hook_seconds;
+    }
+    std::fprintf(stderr,
+                 "train exp %d: time in the runs (summed over %d runs, this call): training "
+                 "%.1f s, test-set evaluation %.1f s, detection %.1f s\n",
+                 job.experiment, count, train_s, eval_s, hook_s);
+  }
 
   if (!opts.out.empty() && whole) {
     std::vector<MetricRow> all;

@@ -233,6 +233,7 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
         throw_if_stop_requested(run_name(spec) + " phase " + std::to_string(phase) + " epoch " +
                                 std::to_string(epoch + 1));
       }
+      const auto t_eval = clock::now();
       const EpochMetrics m = evaluate_test(spec, *data.test, model, buf, train_sum, train.count);
       for (double v : {m.train_loss, m.val_loss, m.miw[0], m.miw[1], m.miw[2]})
         if (!std::isfinite(v))
@@ -246,10 +247,14 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
         on_epoch(end);
       }
       advance_to(units);
+      const auto t_end = clock::now();
+      const auto seconds = [](auto d) { return std::chrono::duration<double>(d).count(); };
+      result.train_seconds += seconds(t_eval - t_start);
+      result.eval_seconds += seconds(t_hook - t_eval);
+      result.hook_seconds += seconds(t_end - t_hook);
       if (hook_units > 0) {
-        const double hook_s = std::chrono::duration<double>(clock::now() - t_hook).count();
-        const double all_s = std::chrono::duration<double>(clock::now() - t_start).count();
-        if (all_s > 0) hook_share = hook_s / all_s;
+        const double all_s = seconds(t_end - t_start);
+        if (all_s > 0) hook_share = seconds(t_end - t_hook) / all_s;
       }
       result.metrics.insert(result.metrics.end(), rows.begin(), rows.end());
       ++result.epochs_trained;

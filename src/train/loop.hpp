@@ -86,6 +86,9 @@ struct LoopResult {
   std::vector<MetricRow> metrics;  // all rows of the run (also those of resumed epochs)
   int epochs_trained = 0;          // in this call (0 if a finished run was resumed)
   std::uint64_t adam_steps = 0;
+  // Wall seconds of this call in the training steps, the test-set evaluation and the hook
+  // (detection): the split a run's log reports. Never part of the metrics or checkpoint.
+  double train_seconds = 0, eval_seconds = 0, hook_seconds = 0;
 };
 
 inline constexpr const char* kCheckpointFile = "checkpoint.bin";

@@ -44,6 +44,10 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
   EXPECT_NE(a.err.find("run: 1 datasets generated, 0 reused; 2 of 2 runs trained"),
             std::string::npos)
       << a.err;
+  // The split of the runs' time, which the reproductions report.
+  EXPECT_NE(a.err.find("train exp 1: time in the runs (summed over 2 runs, this call): training "),
+            std::string::npos)
+      << a.err;
   const std::string csv = slurp(dir.path / "a" / "metrics.csv");
   // 8 conditions x 2 runs x 2 epochs of markers rows.
   EXPECT_EQ(count_lines_with(csv, ",markers,"), 32) << csv;
