@@ -64,25 +64,18 @@ std::vector<MetricRow> parse_csv(std::string_view text, const std::string& name)
   constexpr std::size_t kFields = std::size(kColumns);
   std::vector<MetricRow> rows;
   std::set<Key> seen;
-  std::size_t line_no = 0, pos = 0;
   bool have_header = false;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    const std::string_view line = trim(text.substr(pos, end - pos));
-    pos = end + 1;
-    ++line_no;
+  for_each_line(text, [&](std::size_t line_no, std::string_view line) {
     auto fail = [&](const std::string& what) {
       throw InputError(name + ":" + std::to_string(line_no) + ": " + what);
     };
-    if (line.empty()) continue;
     const std::vector<std::string_view> f = split(line);
     if (!have_header) {
       bool ok = f.size() == kFields;
       for (std::size_t i = 0; ok && i < kFields; ++i) ok = f[i] == kColumns[i];
       if (!ok) fail("expected the header '" + header() + "', got '" + std::string(line) + "'");
       have_header = true;
-      continue;
+      return;
     }
     if (f.size() != kFields)
       fail("expected " + std::to_string(kFields) + " fields, got " + std::to_string(f.size()));
@@ -119,7 +112,7 @@ std::vector<MetricRow> parse_csv(std::string_view text, const std::string& name)
            " run " + std::to_string(r.run) + " epoch " + std::to_string(r.epoch) + " " +
            r.condition + " " + r.metric);
     rows.push_back(std::move(r));
-  }
+  });
   if (!have_header) throw InputError(name + ": empty file (expected the metrics header)");
   return rows;
 }

@@ -22,18 +22,11 @@ std::string_view unquote(std::string_view s) {
 std::vector<Sample> parse_groups_csv(std::string_view text, const std::string& name) {
   std::vector<Sample> groups;
   std::map<std::string, std::size_t> index;
-  std::size_t line_no = 0, pos = 0;
   bool header = false;
-  auto fail = [&](const std::string& what) {
-    throw InputError(name + ":" + std::to_string(line_no) + ": " + what);
-  };
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    const std::string_view line = trim(text.substr(pos, end - pos));
-    pos = end + 1;
-    ++line_no;
-    if (line.empty()) continue;
+  for_each_line(text, [&](std::size_t line_no, std::string_view line) {
+    auto fail = [&](const std::string& what) {
+      throw InputError(name + ":" + std::to_string(line_no) + ": " + what);
+    };
     const std::size_t comma = line.find(',');
     if (comma == std::string_view::npos || line.find(',', comma + 1) != std::string_view::npos)
       fail("expected 2 comma-separated fields (group,value), got '" + std::string(line) + "'");
@@ -43,7 +36,7 @@ std::vector<Sample> parse_groups_csv(std::string_view text, const std::string& n
       if (f1 != "group" || f2 != "value")
         fail("expected the header 'group,value', got '" + std::string(line) + "'");
       header = true;
-      continue;
+      return;
     }
     if (f1.empty()) fail("empty group label");
     const std::string num(f2);
@@ -62,7 +55,7 @@ std::vector<Sample> parse_groups_csv(std::string_view text, const std::string& n
       groups.push_back({label, {}});
     }
     groups[it->second].values.push_back(v);
-  }
+  });
   if (!header) throw InputError(name + ": empty file (expected the header 'group,value')");
   if (groups.empty()) throw InputError(name + ": no data rows after the header");
   return groups;
