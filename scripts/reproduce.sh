@@ -9,6 +9,8 @@
 # exp. 1, and reused. Kill-safe: every `efference run` is started with --resume, so running
 # the script again continues each experiment from its last finished epoch and skips what is
 # done. On a cluster: slurm/submit-paper.sh OUT submits the same work.
+# EXPS="4 5" runs only those experiments (then compares what OUT holds): the whole paper
+# takes about 4 hours on 2 cores, so a shorter sitting can do it a few experiments at a time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/paper}
@@ -16,8 +18,15 @@ out=${1:-out/paper}
 case $out in -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;; esac
 efference=${EFFERENCE:-build/efference}
 [ -x "$efference" ] || cmake --build --preset default --target efference
+exps=${EXPS:-1 2 3 4 5 6 7}
+for k in $exps; do
+  case $k in
+    [1-7]) ;;
+    *) echo "reproduce.sh: EXPS: expected experiment numbers 1-7, got '$k'" >&2; exit 2 ;;
+  esac
+done
 mkdir -p "$out"
-for k in 1 2 3 4 5 6 7; do
+for k in $exps; do
   echo "== experiment $k of 7"
   "$efference" run "jobs/exp$k.toml" --out "$out/exp$k" --data "$out/data" --resume "$@"
 done
