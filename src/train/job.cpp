@@ -168,7 +168,7 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
       hook_s += r.loop.hook_seconds;
     }
     std::fprintf(stderr,
-                 "train exp %d: time in the runs (summed over %d runs, this call): training "
+                 "time in the runs of exp %d (summed over %d runs, this call): training "
                  "%.1f s, test-set evaluation %.1f s, detection %.1f s\n",
                  job.experiment, count, train_s, eval_s, hook_s);
   }

@@ -45,7 +45,7 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
             std::string::npos)
       << a.err;
   // The split of the runs' time, which the reproductions report.
-  EXPECT_NE(a.err.find("train exp 1: time in the runs (summed over 2 runs, this call): training "),
+  EXPECT_NE(a.err.find("time in the runs of exp 1 (summed over 2 runs, this call): training "),
             std::string::npos)
       << a.err;
   const std::string csv = slurp(dir.path / "a" / "metrics.csv");
