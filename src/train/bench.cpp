@@ -28,8 +28,10 @@ std::string peer_mode(const std::string& variant) {
 
 PeerResult run_peer(const std::string& script, int threads, const std::string& mode,
                     long long samples) {
-  const std::string cmd = "/usr/bin/python3 '" + script + "' --threads " + std::to_string(threads) +
-                          " --mode " + mode + " --samples " + std::to_string(samples);
+  // exec: the shell becomes the peer, so a signal that kills it reaches pclose as a signal.
+  const std::string cmd = "exec /usr/bin/python3 '" + script + "' --threads " +
+                          std::to_string(threads) + " --mode " + mode + " --samples " +
+                          std::to_string(samples);
   FILE* f = ::popen(cmd.c_str(), "r");
   if (!f) throw IoError("cannot run " + cmd);
   std::string out;
@@ -38,13 +40,8 @@ PeerResult run_peer(const std::string& script, int threads, const std::string& m
   const int rc = ::pclose(f);
   if (rc != 0) {
     // pclose returns a wait status (exit 2 reads as 512): say what happened to the peer.
-    // The peer runs under sh -c, which reports a child killed by signal N (the OOM killer's
-    // 9, say) as its own exit status 128 + N.
-    const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    const std::string how = rc == -1     ? "could not be waited for"
-                            : code > 128 ? "was killed by signal " + std::to_string(code - 128) +
-                                               " (shell exit status " + std::to_string(code) + ")"
-                            : code >= 0 ? "exited with " + std::to_string(code)
+    const std::string how = rc == -1        ? "could not be waited for"
+                            : WIFEXITED(rc) ? "exited with " + std::to_string(WEXITSTATUS(rc))
                             : WIFSIGNALED(rc)
                                 ? "was killed by signal " + std::to_string(WTERMSIG(rc))
                                 : "failed";

@@ -86,8 +86,8 @@ TEST(Validation, RefusedWithExitTwoAndAMessage) {
 }
 
 // A failed PyTorch peer is reported by its exit code, not the raw wait status (exit 2 used
-// to read "exit 512"), and a peer killed by a signal (the OOM killer's 9) as killed, not by
-// the exit status 137 its shell returns.
+// to read "exit 512"), and a peer killed by a signal (the OOM killer's 9) as killed: it runs
+// under exec, so no shell turns the signal into exit status 137.
 TEST(Validation, AFailedPeerSaysHowItFailed) {
   efference::testing::TempDir dir("efference-validate", "peer");
   const Case cases[] = {
