@@ -75,7 +75,7 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
   const int* ch = kVisualChannels;
   const int C = ch[kVisualConvs];
   dense_backward(e.x5, kVisualFlat, dF, kFused, S, kVisualFlat, kFeature, P + L.vfc.w, G + L.vfc.w,
-                 G + L.vfc.b, w.dx5, kVisualFlat, false);
+                 G + L.vfc.b, w.dx5, kVisualFlat, false, w.first_write(L.vfc.w, L.vfc.b));
   T* g = w.gB;
   std::fill(g, g + S * C * kPlaneMap, T(0));
   for (int s = 0; s < S; ++s)
@@ -84,26 +84,31 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
         for (int x = 0; x < kSideMap; ++x)
           g[(s * C + k) * kPlaneMap + (y + 1) * kPitchMap + x + 1] =
               w.dx5[s * kVisualFlat + (y * kSideMap + x) * C + k];
-  maxpool2_backward(w.gB, e.a5, S, ch[5], kSideQuarter, w.gA);
-  relu_dropout_backward(w.gA, e.a5, S * ch[5] * kPlaneQuarter, sc);
-  conv3x3_backward_weights(w.gA, e.p2, S, ch[4], ch[5], kSideQuarter, G + c[4].w, G + c[4].b);
+  // A pool's input is a ReLU (and dropout) output: its mask is applied in the pool's backward
+  // pass. (Applying the conv inputs' masks in the convolution's stores measured slower: the
+  // activations are out of cache and the loads stall the blocks.)
+  maxpool2_relu_backward(w.gB, e.a5, S, ch[5], kSideQuarter, w.gA, sc);
+  conv3x3_backward_weights(w.gA, e.p2, S, ch[4], ch[5], kSideQuarter, G + c[4].w, G + c[4].b,
+                           w.first_write(c[4].w, c[4].b));
   conv3x3_backward_data(w.gA, S, ch[4], ch[5], kSideQuarter, P + c[4].w, w.gB, w.wt);
   relu_dropout_backward(w.gB, e.p2, S * ch[4] * kPlaneQuarter, sc);
-  maxpool2_backward(w.gB, e.a4, S, ch[4], kSideHalf, w.gA);
-  relu_dropout_backward(w.gA, e.a4, S * ch[4] * kPlaneHalf, sc);
-  conv3x3_backward_weights(w.gA, e.a3, S, ch[3], ch[4], kSideHalf, G + c[3].w, G + c[3].b);
+  maxpool2_relu_backward(w.gB, e.a4, S, ch[4], kSideHalf, w.gA, sc);
+  conv3x3_backward_weights(w.gA, e.a3, S, ch[3], ch[4], kSideHalf, G + c[3].w, G + c[3].b,
+                           w.first_write(c[3].w, c[3].b));
   conv3x3_backward_data(w.gA, S, ch[3], ch[4], kSideHalf, P + c[3].w, w.gB, w.wt);
   relu_dropout_backward(w.gB, e.a3, S * ch[3] * kPlaneHalf, sc);
-  conv3x3_backward_weights(w.gB, e.p1, S, ch[2], ch[3], kSideHalf, G + c[2].w, G + c[2].b);
+  conv3x3_backward_weights(w.gB, e.p1, S, ch[2], ch[3], kSideHalf, G + c[2].w, G + c[2].b,
+                           w.first_write(c[2].w, c[2].b));
   conv3x3_backward_data(w.gB, S, ch[2], ch[3], kSideHalf, P + c[2].w, w.gA, w.wt);
   relu_dropout_backward(w.gA, e.p1, S * ch[2] * kPlaneHalf, sc);
-  maxpool2_backward(w.gA, e.a2, S, ch[2], kSideFull, w.gB);
-  relu_dropout_backward(w.gB, e.a2, S * ch[2] * kPlaneFull, sc);
-  conv3x3_backward_weights(w.gB, e.a1, S, ch[1], ch[2], kSideFull, G + c[1].w, G + c[1].b);
+  maxpool2_relu_backward(w.gA, e.a2, S, ch[2], kSideFull, w.gB, sc);
+  conv3x3_backward_weights(w.gB, e.a1, S, ch[1], ch[2], kSideFull, G + c[1].w, G + c[1].b,
+                           w.first_write(c[1].w, c[1].b));
   conv3x3_backward_data(w.gB, S, ch[1], ch[2], kSideFull, P + c[1].w, w.gA, w.wt);
   relu_dropout_backward(w.gA, e.a1, S * ch[1] * kPlaneFull, sc);
   // The image needs no gradient: only conv1's weights.
-  conv3x3_backward_weights(w.gA, x0, S, ch[0], ch[1], kSideFull, G + c[0].w, G + c[0].b);
+  conv3x3_backward_weights(w.gA, x0, S, ch[0], ch[1], kSideFull, G + c[0].w, G + c[0].b,
+                           w.first_write(c[0].w, c[0].b));
 }
 
 // x (S,16) -> dense 32 -> dense 64 -> dense 128 -> dense 256, relu after each, dropout after
@@ -142,7 +147,7 @@ void vector_backward(const ParamLayout& L, const T* P, T* G, int branch, const T
     // The inputs need no gradient: the first layer writes none.
     T* gprev = i == 0 ? nullptr : (gcur == w.dv[0] ? w.dv[1] : w.dv[0]);
     dense_backward(X, ldx, gcur, ldg, S, d[i].in, d[i].out, P + d[i].w, G + d[i].w, G + d[i].b,
-                   gprev, d[i].in, false);
+                   gprev, d[i].in, false, w.first_write(d[i].w, d[i].b));
     if (i > 0) relu_dropout_backward(gprev, e.h[branch][i - 1], S * d[i].in, sc);
     gcur = gprev;
     ldg = i > 0 ? d[i].in : 0;
@@ -183,9 +188,9 @@ void gate_backward(const ParamLayout& L, const T* P, T* G, const T* F, const Gat
                    const T* dw, int S, T* dF, ShardWork<T>& w) {
   softmax_sigmoid_backward(dw, g.s, g.w, S, w.da);
   dense_backward(g.g1, kGateHidden, w.da, kModalities, S, kGateHidden, kModalities, P + L.g2.w,
-                 G + L.g2.w, G + L.g2.b, w.dg1, kGateHidden, false);
+                 G + L.g2.w, G + L.g2.b, w.dg1, kGateHidden, false, w.first_write(L.g2.w, L.g2.b));
   dense_backward(F, kFused, w.dg1, kGateHidden, S, kFused, kGateHidden, P + L.g1.w, G + L.g1.w,
-                 G + L.g1.b, dF, kFused, true);
+                 G + L.g1.b, dF, kFused, true, w.first_write(L.g1.w, L.g1.b));
 }
 
 template <class T>
@@ -247,16 +252,18 @@ void decoder_backward(const ParamLayout::Decoder& D, const T* P, T* G, int S, co
     leaky_relu_backward(go, d.o, static_cast<std::size_t>(S) * kPlaneFull, slope);
   else
     relu_dropout_backward(go, d.o, S * kPlaneFull, T(1));
-  conv3x3_backward_weights(go, d.u, S, kDecoderChannels, 1, kSideFull, G + D.c2.w, G + D.c2.b);
+  conv3x3_backward_weights(go, d.u, S, kDecoderChannels, 1, kSideFull, G + D.c2.w, G + D.c2.b,
+                           w.first_write(D.c2.w, D.c2.b));
   conv3x3_backward_data(go, S, kDecoderChannels, 1, kSideFull, P + D.c2.w, w.gB, w.wt);
   upsample2_backward(w.gB, S, kDecoderChannels, kSideHalf, w.gA);
   relu_dropout_backward(w.gA, d.d1, S * kDecoderChannels * kPlaneHalf, T(1));
-  conv3x3_backward_weights(w.gA, d.hp, S, 1, kDecoderChannels, kSideHalf, G + D.c1.w, G + D.c1.b);
+  conv3x3_backward_weights(w.gA, d.hp, S, 1, kDecoderChannels, kSideHalf, G + D.c1.w, G + D.c1.b,
+                           w.first_write(D.c1.w, D.c1.b));
   conv3x3_backward_data(w.gA, S, 1, kDecoderChannels, kSideHalf, P + D.c1.w, w.gB, w.wt);
   unpack_planes(w.gB, S, kSideHalf, w.dh);
   relu_dropout_backward(w.dh, d.h, S * kDecoderHidden, T(1));
   dense_backward(d.z, kFeature, w.dh, kDecoderHidden, S, kFeature, kDecoderHidden, P + D.fc.w,
-                 G + D.fc.w, G + D.fc.b, dZ, kFeature, false);
+                 G + D.fc.w, G + D.fc.b, dZ, kFeature, false, w.first_write(D.fc.w, D.fc.b));
 }
 
 template <class T>

@@ -90,7 +90,7 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
 
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
-                    T* dK, T* db, T* dX, int lddx, bool accumulate) {
+                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const int ov = out / VL * VL;
@@ -98,20 +98,21 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
   for (int i = 0; i < in; ++i) {
     T* dk = dK + static_cast<std::size_t>(i) * out;
     for (int o0 = 0; o0 < ov; o0 += VL) {
-      V acc = loadu<V>(dk + o0);
+      V acc = assign_grads ? V{} : loadu<V>(dk + o0);
       for (int s = 0; s < S; ++s)
         acc += X[static_cast<std::size_t>(s) * ldx + i] *
                loadu<V>(dY + static_cast<std::size_t>(s) * lddy + o0);
       storeu(dk + o0, acc);
     }
     for (int o = ov; o < out; ++o) {
-      T acc = dk[o];
+      T acc = assign_grads ? T(0) : dk[o];
       for (int s = 0; s < S; ++s)
         acc +=
             X[static_cast<std::size_t>(s) * ldx + i] * dY[static_cast<std::size_t>(s) * lddy + o];
       dk[o] = acc;
     }
   }
+  if (assign_grads) std::fill(db, db + out, T(0));
   for (int s = 0; s < S; ++s)
     for (int o = 0; o < out; ++o) db[o] += dY[static_cast<std::size_t>(s) * lddy + o];
   if (dX) {
@@ -130,8 +131,8 @@ template void dense_forward<float>(const float*, int, int, int, int, const float
 template void dense_forward<double>(const double*, int, int, int, int, const double*, const double*,
                                     double*, int, bool);
 template void dense_backward<float>(const float*, int, const float*, int, int, int, int,
-                                    const float*, float*, float*, float*, int, bool);
+                                    const float*, float*, float*, float*, int, bool, bool);
 template void dense_backward<double>(const double*, int, const double*, int, int, int, int,
-                                     const double*, double*, double*, double*, int, bool);
+                                     const double*, double*, double*, double*, int, bool, bool);
 
 }  // namespace efference::nn

@@ -141,7 +141,8 @@ namespace {
 // taps [T0, T0+NT) at once: CB*NT vector accumulators, one (unaligned) input load per tap
 // feeds CB FMAs. (CB=4 with taps split 6+3 measured no faster than CB=2.)
 template <class T, int CB, int T0 = 0, int NT = 9>
-void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw) {
+void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw,
+                bool assign) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const std::size_t ps = plane_size(n);
@@ -171,7 +172,8 @@ void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int
       for (int t = 0; t < NT; ++t) {
         T sum = 0;
         for (int l = 0; l < VL; ++l) sum += acc[j][t][l];
-        dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + T0 + t] += sum;
+        T& d = dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + T0 + t];
+        d = (assign ? T(0) : d) + sum;
       }
   }
 }
@@ -190,7 +192,8 @@ inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::
 // wgrad_core for 2 output channels and all 9 taps, loading each of the three input rows
 // once per vector step (the next step's load supplies the shifted lanes).
 template <class T>
-void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw) {
+void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw,
+                 bool assign) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const std::size_t ps = plane_size(n);
@@ -225,7 +228,8 @@ void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, in
       for (int t = 0; t < 9; ++t) {
         T sum = 0;
         for (int l = 0; l < VL; ++l) sum += acc[j][t][l];
-        dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + t] += sum;
+        T& d = dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + t];
+        d = (assign ? T(0) : d) + sum;
       }
   }
 }
@@ -233,13 +237,13 @@ void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, in
 
 template <class T>
 void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int cout, int n, T* dw,
-                              T* db) {
+                              T* db, bool assign) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const std::size_t ps = plane_size(n);
   int co0 = 0;
-  for (; co0 + 2 <= cout; co0 += 2) wgrad_rows2<T>(gout, in, S, cin, cout, n, co0, dw);
-  for (; co0 < cout; ++co0) wgrad_core<T, 1>(gout, in, S, cin, cout, n, co0, dw);
+  for (; co0 + 2 <= cout; co0 += 2) wgrad_rows2<T>(gout, in, S, cin, cout, n, co0, dw, assign);
+  for (; co0 < cout; ++co0) wgrad_core<T, 1>(gout, in, S, cin, cout, n, co0, dw, assign);
   const int q0 = interior_first(n), L = round_up(interior_span(n), VL);
   for (int co = 0; co < cout; ++co) {
     V acc = V{};
@@ -249,7 +253,7 @@ void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int co
     }
     T sum = 0;
     for (int l = 0; l < VL; ++l) sum += acc[l];
-    db[co] += sum;
+    db[co] = (assign ? T(0) : db[co]) + sum;
   }
 }
 
@@ -312,94 +316,6 @@ void dropout_rows(T* x, int S, int len, int ld, const std::uint64_t* keys, std::
           static_cast<std::uint32_t>(mix64(keys[s] + static_cast<std::uint64_t>(e)) >> 32) >= thr;
       row[e] = keep ? row[e] * scale : T(0);
     }
-  }
-}
-
-template <class T>
-void maxpool2_forward(const T* in, int S, int C, int n, T* out) {
-  const int m = n / 2, P = pitch(n), Q = pitch(m);
-  const std::size_t pi = plane_size(n), po = plane_size(m);
-  for (int sc = 0; sc < S * C; ++sc) {
-    const T* a = in + sc * pi;
-    T* o = out + sc * po;
-    std::fill(o, o + po, T(0));
-    for (int y = 0; y < m; ++y)
-      for (int x = 0; x < m; ++x) {
-        const T* r0 = a + (2 * y + 1) * P + 2 * x + 1;
-        const T* r1 = r0 + P;
-        o[(y + 1) * Q + x + 1] = std::max(std::max(r0[0], r0[1]), std::max(r1[0], r1[1]));
-      }
-  }
-}
-
-namespace {
-// One row of windows; __restrict__ and select-only logic let GCC vectorise it.
-template <class T>
-void pool_back_row(const T* __restrict__ r0, const T* __restrict__ r1, const T* __restrict__ g,
-                   T* __restrict__ d0, T* __restrict__ d1, int m) {
-  for (int x = 0; x < m; ++x) {
-    const T v0 = r0[2 * x], v1 = r0[2 * x + 1], v2 = r1[2 * x], v3 = r1[2 * x + 1];
-    const T mx = std::max(std::max(v0, v1), std::max(v2, v3));
-    // the first maximum in the order (0,0), (0,1), (1,0), (1,1) takes the gradient
-    T rem = g[x];
-    d0[2 * x] = v0 == mx ? rem : T(0);
-    rem = v0 == mx ? T(0) : rem;
-    d0[2 * x + 1] = v1 == mx ? rem : T(0);
-    rem = v1 == mx ? T(0) : rem;
-    d1[2 * x] = v2 == mx ? rem : T(0);
-    rem = v2 == mx ? T(0) : rem;
-    d1[2 * x + 1] = rem;
-  }
-}
-}  // namespace
-
-template <class T>
-void maxpool2_backward(const T* gout, const T* in, int S, int C, int n, T* gin) {
-  // The argmax is recomputed from the inputs: the stored output may be scaled by dropout.
-  // Windows tile the interior, so every interior element is written once.
-  const int m = n / 2, P = pitch(n), Q = pitch(m);
-  const std::size_t pi = plane_size(n), po = plane_size(m);
-  for (int sc = 0; sc < S * C; ++sc) {
-    const T* a = in + sc * pi;
-    const T* g = gout + sc * po;
-    T* d = gin + sc * pi;
-    for (int y = 0; y < m; ++y)
-      pool_back_row(a + (2 * y + 1) * P + 1, a + (2 * y + 2) * P + 1, g + (y + 1) * Q + 1,
-                    d + (2 * y + 1) * P + 1, d + (2 * y + 2) * P + 1, m);
-  }
-  zero_border(gin, S * C, n);
-}
-
-template <class T>
-void upsample2_forward(const T* in, int S, int C, int n, T* out) {
-  const int m = 2 * n, P = pitch(n), Q = pitch(m);
-  const std::size_t pi = plane_size(n), po = plane_size(m);
-  for (int sc = 0; sc < S * C; ++sc) {
-    const T* a = in + sc * pi;
-    T* o = out + sc * po;
-    for (int y = 0; y < n; ++y) {
-      const T* r = a + (y + 1) * P + 1;
-      T* o0 = o + (2 * y + 1) * Q + 1;
-      for (int x = 0; x < m; ++x) o0[x] = r[x / 2];
-      std::copy(o0, o0 + m, o0 + Q);
-    }
-  }
-  zero_border(out, S * C, m);
-}
-
-template <class T>
-void upsample2_backward(const T* gout, int S, int C, int n, T* gin) {
-  const int m = 2 * n, P = pitch(n), Q = pitch(m);
-  const std::size_t pi = plane_size(n), po = plane_size(m);
-  for (int sc = 0; sc < S * C; ++sc) {
-    const T* g = gout + sc * po;
-    T* d = gin + sc * pi;
-    std::fill(d, d + pi, T(0));
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x) {
-        const T* r = g + (2 * y + 1) * Q + 2 * x + 1;
-        d[(y + 1) * P + x + 1] = (r[0] + r[1]) + (r[Q] + r[Q + 1]);
-      }
   }
 }
 
@@ -475,30 +391,26 @@ void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
   for (int i = 0; i < 3 * B; ++i) dw[i] = (T(1) - beta) * dout[i];
 }
 
-#define EFFERENCE_NN_INSTANTIATE(T)                                                             \
-  template void zero_border<T>(T*, int, int);                                                   \
-  template void pack_planes<T>(const T*, int, int, T*);                                         \
-  template void unpack_planes<T>(const T*, int, int, T*);                                       \
-  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*, bool); \
-  template void leaky_relu_forward<T>(T*, std::size_t, T);                                      \
-  template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                           \
-  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);       \
-  template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*);    \
-  template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                         \
-  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);   \
-  template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);     \
-  template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                      \
-  template void maxpool2_forward<T>(const T*, int, int, int, T*);                               \
-  template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);                    \
-  template void upsample2_forward<T>(const T*, int, int, int, T*);                              \
-  template void upsample2_backward<T>(const T*, int, int, int, T*);                             \
-  template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                              \
-  template void softmax_sigmoid_backward<T>(const T*, const T*, const T*, int, T*);             \
-  template T reg_target<T>(T);                                                                  \
-  template T reg_target_deriv<T>(T);                                                            \
-  template void regulariser_ascoded_forward<T>(const T*, int, T, T*);                           \
-  template void regulariser_ascoded_backward<T>(const T*, const T*, int, T, T*);                \
-  template void regulariser_paper_forward<T>(const T*, const T*, int, T, T*);                   \
+#define EFFERENCE_NN_INSTANTIATE(T)                                                                \
+  template void zero_border<T>(T*, int, int);                                                      \
+  template void pack_planes<T>(const T*, int, int, T*);                                            \
+  template void unpack_planes<T>(const T*, int, int, T*);                                          \
+  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*, bool);    \
+  template void leaky_relu_forward<T>(T*, std::size_t, T);                                         \
+  template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                              \
+  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);          \
+  template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*, bool); \
+  template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                            \
+  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);      \
+  template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);        \
+  template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                         \
+  template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                                 \
+  template void softmax_sigmoid_backward<T>(const T*, const T*, const T*, int, T*);                \
+  template T reg_target<T>(T);                                                                     \
+  template T reg_target_deriv<T>(T);                                                               \
+  template void regulariser_ascoded_forward<T>(const T*, int, T, T*);                              \
+  template void regulariser_ascoded_backward<T>(const T*, const T*, int, T, T*);                   \
+  template void regulariser_paper_forward<T>(const T*, const T*, int, T, T*);                      \
   template void regulariser_paper_backward<T>(const T*, int, T, T*);
 
 EFFERENCE_NN_INSTANTIATE(float)

@@ -39,10 +39,11 @@ void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, c
 template <class T>
 void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
                            T* wt);
-// dw (cout, cin, 3, 3) += sum_s corr(gout, in); db (cout) += sum gout
+// dw (cout, cin, 3, 3) += sum_s corr(gout, in); db (cout) += sum gout. With assign, dw and db
+// are written as if they had been zero (0 + sum): the buffers need not be cleared.
 template <class T>
 void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int cout, int n, T* dw,
-                              T* db);
+                              T* db, bool assign = false);
 
 // After a ReLU (optionally followed by inverted dropout), y > 0 exactly where the
 // derivative is nonzero, and there it is `scale` (1, or 1/(1-p) with dropout):
@@ -78,6 +79,10 @@ void maxpool2_forward(const T* in, int S, int C, int n, T* out);
 // gin (S, C planes n) = route gout to the first maximum of each window of `in` (overwritten)
 template <class T>
 void maxpool2_backward(const T* gout, const T* in, int S, int C, int n, T* gin);
+// maxpool2_backward, then relu_dropout_backward(gin, in, scale) in the same pass (the same
+// bits as the two calls): for a pool whose input is a ReLU (and dropout) output.
+template <class T>
+void maxpool2_relu_backward(const T* gout, const T* in, int S, int C, int n, T* gin, T scale);
 // in (S, C planes n) -> out (S, C planes 2n), nearest
 template <class T>
 void upsample2_forward(const T* in, int S, int C, int n, T* out);
@@ -89,10 +94,11 @@ template <class T>
 void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, const T* b, T* Y,
                    int ldy, bool relu);
 // dY (S, out) (already multiplied by the activation derivative) -> dK += X^T dY,
-// db += colsum dY, dX (= or +=, if accumulate) dY K^T (dX may be null).
+// db += colsum dY, dX (= or +=, if accumulate) dY K^T (dX may be null). With assign_grads,
+// dK and db are written as if they had been zero.
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
-                    T* dK, T* db, T* dX, int lddx, bool accumulate);
+                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads = false);
 
 // Fusion gate head: a (S,3) -> s = sigmoid(a), w = softmax(s) (rows).
 template <class T>

@@ -121,7 +121,7 @@ void Engine<T>::State::encode_and_aux_heads(const T* P, const BatchT<T>& batch, 
   const T* J = batch.joints + f * kJoints;
   const T* C = batch.commands + f * kJoints;
   const T* Y = batch.flow + f * kPixels;
-  std::fill(w.grad, w.grad + L.total, T(0));
+  w.begin_gradient(L);
   pack_planes(batch.image + f * kPixels, S, kImage, w.x0);
   for (T* dF : w.dF)
     if (dF) std::fill(dF, dF + S * kFused, T(0));
@@ -249,6 +249,7 @@ void Engine<T>::State::gates_and_encoders_backward(const T* P, const BatchT<T>& 
     encoder_backward(L, P, w.grad, w.x0, J, C, S, w.enc[kPassB], w.dF[kPassB], masked, w);
     encoder_backward(L, P, w.grad, w.x0, J, C, S, w.enc[kPassPlain], w.dF[kPassPlain], T(1), w);
   }
+  w.end_gradient(L);
 }
 
 // The shard gradients summed in shard order: each element's sum has a fixed order.

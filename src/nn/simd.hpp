@@ -3,6 +3,7 @@
 // (split into narrower ones by the compiler when the ISA has no 512-bit vectors). Keeps
 // accumulators in registers where plain arrays would spill.
 #include <cstring>
+#include <utility>
 
 namespace efference::nn::simd {
 
@@ -21,6 +22,35 @@ inline V loadu(const T* p) {
 template <class V, class T>
 inline void storeu(T* p, const V& v) {
   std::memcpy(p, &v, sizeof v);
+}
+
+// N lanes of T (the pooling kernels' rows: a row of 2N inputs is split into its even and odd
+// columns, which are the 2x2 windows' left and right halves).
+template <class T, int N>
+struct VecN {
+  typedef T type __attribute__((vector_size(N * sizeof(T))));
+};
+
+template <std::size_t F, class V, std::size_t... I>
+inline V every_other(const V& a, const V& b, std::index_sequence<I...>) {
+  return __builtin_shufflevector(a, b, (2 * I + F)...);
+}
+// Lanes F, F + 2, F + 4, ... of the 2N lanes a, b: the even (F = 0) or odd (F = 1) ones.
+template <int N, std::size_t F, class V>
+inline V even_odd(const V& a, const V& b) {
+  return every_other<F>(a, b, std::make_index_sequence<N>{});
+}
+
+template <class V, std::size_t H, std::size_t... I>
+inline V interleave_half(const V& e, const V& o, std::index_sequence<I...>) {
+  constexpr std::size_t N = sizeof...(I);
+  return __builtin_shufflevector(e, o, ((I % 2 == 0 ? 0 : N) + H * N / 2 + I / 2)...);
+}
+// The inverse of even_odd: e0 o0 e1 o1 ... as two vectors, the first half (h = 0) or the
+// second (h = 1).
+template <int N, std::size_t H, class V>
+inline V interleave(const V& e, const V& o) {
+  return interleave_half<V, H>(e, o, std::make_index_sequence<N>{});
 }
 
 }  // namespace efference::nn::simd

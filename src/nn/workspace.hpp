@@ -2,6 +2,8 @@
 // The activations and scratch of one shard (training) or one chunk (evaluate, predict),
 // carved from one arena so a step allocates nothing. Shapes are per call of S samples;
 // "planes n" are the padded planes of kernels.hpp.
+#include <algorithm>
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -100,7 +102,7 @@ struct ShardWork {
   T *dZ, *dh, *dx5, *dv[2];         // decoder/visual/vector scratch
   T *dw, *dg1, *da;                 // gate scratch
   T* wt;                            // transposed conv kernel scratch
-  T* grad;                          // this shard's gradient buffer
+  T* grad;                          // this shard's gradient buffer (see begin_gradient)
   std::vector<std::uint64_t> keys;  // (kDropLayers, S) dropout keys of one pass
   std::vector<T> se, coef;          // per-sample scalars
 
@@ -124,6 +126,27 @@ struct ShardWork {
     wt = A.take(kVisualChannels[5] * kVisualChannels[4] * 9);
     grad = A.take(nparams);
   }
+  // The gradient buffer is never cleared: the first write of a tensor in a step assigns
+  // (0 + x, the bits of adding to a cleared buffer) and later ones add. begin_gradient starts
+  // a step; first_write(w, b) says whether the layer with those tensor offsets is written for
+  // the first time (and marks both); end_gradient zeroes the tensors no layer wrote.
+  void begin_gradient(const ParamLayout& L) {
+    if (offsets.empty())
+      for (const auto& t : L.tensors) offsets.push_back(t.offset);
+    written.assign(offsets.size(), 0);
+  }
+  bool first_write(std::size_t w_offset, std::size_t b_offset) {
+    const bool fresh = mark(w_offset);
+    [[maybe_unused]] const bool bias_fresh = mark(b_offset);
+    assert(fresh == bias_fresh);
+    return fresh;
+  }
+  void end_gradient(const ParamLayout& L) {
+    for (std::size_t i = 0; i < written.size(); ++i)
+      if (!written[i])
+        std::fill(grad + L.tensors[i].offset, grad + L.tensors[i].offset + L.tensors[i].size, T(0));
+  }
+
   ShardWork(int S, std::size_t nparams, bool custom) : cap(S) {
     layout(S, nparams, custom);
     A.buf.assign(A.used, T(0));
@@ -133,6 +156,18 @@ struct ShardWork {
     keys.assign(static_cast<std::size_t>(kDropLayers) * S, 0);
     se.assign(S, T(0));
     coef.assign(S, T(0));
+  }
+
+ private:
+  std::vector<std::size_t> offsets;  // of ParamLayout::tensors, ascending
+  std::vector<std::uint8_t> written;
+  bool mark(std::size_t offset) {
+    const auto it = std::lower_bound(offsets.begin(), offsets.end(), offset);
+    assert(it != offsets.end() && *it == offset);
+    std::uint8_t& flag = written[static_cast<std::size_t>(it - offsets.begin())];
+    const bool fresh = flag == 0;
+    flag = 1;
+    return fresh;
   }
 };
 

@@ -106,6 +106,51 @@ TEST(Kernels, PoolAndUpsampleAgreeWithReference) {
   pool_upsample_agree<float>(2, 8, 32);
   pool_upsample_agree<double>(2, 16, 8);
   pool_upsample_agree<float>(3, 8, 16);
+  // rows of 12 and 6 windows: the 4-wide and the one-at-a-time paths
+  pool_upsample_agree<float>(2, 3, 24);
+  pool_upsample_agree<double>(1, 2, 12);
+}
+
+// A ReLU-and-dropout output: about half zeros, and values from a few levels, so pooling
+// windows hold ties (the first maximum takes the gradient).
+template <class T>
+std::vector<T> relu_like(std::size_t n, std::uint64_t seed) {
+  Rng r(seed, "kernels_test_relu");
+  std::vector<T> v(n);
+  for (auto& x : v) x = r.uniform(0, 1) < 0.5 ? T(0) : T(0.25) * T(1 + r.below(3));
+  return v;
+}
+
+// The pool's fused mask against maxpool2_backward followed by relu_dropout_backward: the same
+// bits; and the routing of ties.
+template <class T>
+void fused_masks_match(int S, int C, int n) {
+  const std::size_t ps = plane_size(n), ph = plane_size(n / 2);
+  const T scale = T(1) / T(0.6);
+  auto y = relu_like<T>(S * C * n * n, 12);
+  std::vector<T> yp(S * C * ps);
+  pack_planes(y.data(), S * C, n, yp.data());
+  auto g = rnd<T>(S * C * n * n / 4, 13);
+  std::vector<T> gp(S * C * ph), two(S * C * ps), fused(S * C * ps, T(7));
+  pack_planes(g.data(), S * C, n / 2, gp.data());
+  maxpool2_backward(gp.data(), yp.data(), S, C, n, two.data());
+  relu_dropout_backward(two.data(), yp.data(), two.size(), scale);
+  maxpool2_relu_backward(gp.data(), yp.data(), S, C, n, fused.data(), scale);
+  EXPECT_EQ(fused, two) << "pool, n = " << n;
+  std::vector<T> gin(S * C * n * n), gref(gin.size()), ginp(S * C * ps);
+  auto g2 = rnd<T>(S * C * n * n / 4, 14);
+  pack_planes(g2.data(), S * C, n / 2, gp.data());
+  maxpool2_backward(gp.data(), yp.data(), S, C, n, ginp.data());
+  unpack_planes(ginp.data(), S * C, n, gin.data());
+  reference::maxpool2_backward(g2.data(), y.data(), S, C, n, gref.data());
+  EXPECT_EQ(gin, gref) << "pool with ties, n = " << n;
+}
+
+TEST(Kernels, FusedPoolMaskGivesTheBitsOfTheTwoPasses) {
+  fused_masks_match<float>(2, 8, 32);
+  fused_masks_match<float>(2, 16, 16);
+  fused_masks_match<double>(2, 16, 8);
+  fused_masks_match<float>(1, 8, 24);
 }
 
 template <class T>

@@ -115,6 +115,21 @@ TEST(Model, TrainStepBitwiseOverThreadsAsCoded) {
   expect_thread_invariant(ModelOptions::as_coded(), 23);
 }
 
+// The shards' gradient buffers are never cleared (the first write of a step assigns): a step
+// must not see what the one before it wrote, whatever its batch size.
+TEST(Model, TrainStepDoesNotSeeThePreviousStep) {
+  for (const auto& o : {ModelOptions::paper(), ModelOptions::as_coded()}) {
+    Data a(32), b(23, 4);
+    Model m(o, 7);
+    std::vector<float> first(m.num_params()), other(m.num_params()), again(m.num_params());
+    m.train_step(a.batch(32), 5, first);
+    m.train_step(b.batch(23), 6, other);
+    m.train_step(a.batch(32), 5, again);
+    EXPECT_NE(0, std::memcmp(first.data(), other.data(), first.size() * sizeof(float)));
+    EXPECT_EQ(0, std::memcmp(first.data(), again.data(), first.size() * sizeof(float)));
+  }
+}
+
 TEST(Model, TrainStepInsideOuterParallelRegion) {
   // The trainer runs one model per core inside its own parallel region.
   Data d(23);

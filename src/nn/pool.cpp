@@ -1,0 +1,231 @@
+// The 2x2 pooling and nearest upsampling kernels on padded planes (kernels.hpp), vectorised
+// over a row's windows: the even and odd columns of two input rows are a window group's four
+// corners.
+#include <algorithm>
+#include <type_traits>
+
+#include "nn/kernels.hpp"
+#include "nn/simd.hpp"
+
+namespace efference::nn {
+
+using simd::loadu;
+using simd::storeu;
+
+namespace {
+using simd::even_odd;
+using simd::interleave;
+using simd::VecN;
+
+// std::max's choice lane by lane (b where a < b, else a), so the vector kernels give the
+// scalar ones' bits, NaNs included.
+template <class V>
+inline V vmax(const V& a, const V& b) {
+  return a < b ? b : a;
+}
+
+// M adjacent 2x2 windows: r0, r1 point at 2M values of two input rows.
+template <class T, int M>
+struct Windows {
+  using V = typename VecN<T, M>::type;
+  V v0, v1, v2, v3;  // the windows' (0,0), (0,1), (1,0), (1,1)
+  Windows(const T* r0, const T* r1) {
+    const V a = loadu<V>(r0), b = loadu<V>(r0 + M), c = loadu<V>(r1), d = loadu<V>(r1 + M);
+    v0 = even_odd<M, 0>(a, b);
+    v1 = even_odd<M, 1>(a, b);
+    v2 = even_odd<M, 0>(c, d);
+    v3 = even_odd<M, 1>(c, d);
+  }
+  V max() const { return vmax(vmax(v0, v1), vmax(v2, v3)); }
+};
+
+// 2M values e0 o0 e1 o1 ... to p.
+template <int M, class T, class V>
+inline void store_interleaved(T* p, const V& e, const V& o) {
+  storeu(p, interleave<M, 0>(e, o));
+  storeu(p + M, interleave<M, 1>(e, o));
+}
+
+// Windows of one output row, M at a time (the vector width that divides the row), else one
+// at a time: f(M-tag, x) for the first window x of each group.
+template <class F>
+void by_window_groups(int m, F&& f) {
+  int x = 0;
+  if (m % 16 == 0)
+    for (; x < m; x += 16) f(std::integral_constant<int, 16>{}, x);
+  else if (m % 8 == 0)
+    for (; x < m; x += 8) f(std::integral_constant<int, 8>{}, x);
+  else if (m % 4 == 0)
+    for (; x < m; x += 4) f(std::integral_constant<int, 4>{}, x);
+  for (; x < m; ++x) f(std::integral_constant<int, 1>{}, x);
+}
+
+template <class T, int M>
+inline void pool_forward_group(const T* r0, const T* r1, T* o) {
+  if constexpr (M == 1) {
+    o[0] = std::max(std::max(r0[0], r0[1]), std::max(r1[0], r1[1]));
+  } else {
+    storeu(o, Windows<T, M>(r0, r1).max());
+  }
+}
+
+// gout routed to the first maximum of each window in the order (0,0), (0,1), (1,0), (1,1);
+// with Relu, then g <- v > 0 ? g * scale : 0 (relu_dropout_backward on the window's inputs).
+template <class T, int M, bool Relu>
+inline void pool_backward_group(const T* r0, const T* r1, const T* g, T* d0, T* d1, T scale) {
+  if constexpr (M == 1) {
+    const T v0 = r0[0], v1 = r0[1], v2 = r1[0], v3 = r1[1];
+    const T mx = std::max(std::max(v0, v1), std::max(v2, v3));
+    T rem = g[0];
+    T a = v0 == mx ? rem : T(0);
+    rem = v0 == mx ? T(0) : rem;
+    T b = v1 == mx ? rem : T(0);
+    rem = v1 == mx ? T(0) : rem;
+    T c = v2 == mx ? rem : T(0);
+    rem = v2 == mx ? T(0) : rem;
+    T d = rem;
+    if constexpr (Relu) {
+      a = v0 > T(0) ? a * scale : T(0);
+      b = v1 > T(0) ? b * scale : T(0);
+      c = v2 > T(0) ? c * scale : T(0);
+      d = v3 > T(0) ? d * scale : T(0);
+    }
+    d0[0] = a;
+    d0[1] = b;
+    d1[0] = c;
+    d1[1] = d;
+  } else {
+    using V = typename VecN<T, M>::type;
+    const Windows<T, M> w(r0, r1);
+    const V mx = w.max(), z = V{};
+    V rem = loadu<V>(g);
+    V a = w.v0 == mx ? rem : z;
+    rem = w.v0 == mx ? z : rem;
+    V b = w.v1 == mx ? rem : z;
+    rem = w.v1 == mx ? z : rem;
+    V c = w.v2 == mx ? rem : z;
+    rem = w.v2 == mx ? z : rem;
+    V d = rem;
+    if constexpr (Relu) {
+      a = w.v0 > z ? a * scale : z;
+      b = w.v1 > z ? b * scale : z;
+      c = w.v2 > z ? c * scale : z;
+      d = w.v3 > z ? d * scale : z;
+    }
+    store_interleaved<M>(d0, a, b);
+    store_interleaved<M>(d1, c, d);
+  }
+}
+
+template <class T, bool Relu>
+void maxpool2_backward_impl(const T* gout, const T* in, int S, int C, int n, T* gin, T scale) {
+  // The argmax is recomputed from the inputs: the stored output may be scaled by dropout.
+  // Windows tile the interior, so every interior element is written once.
+  const int m = n / 2, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* a = in + sc * pi;
+    const T* g = gout + sc * po;
+    T* d = gin + sc * pi;
+    for (int y = 0; y < m; ++y) {
+      const int i0 = (2 * y + 1) * P + 1, i1 = i0 + P, o = (y + 1) * Q + 1;
+      by_window_groups(m, [&](auto tag, int x) {
+        pool_backward_group<T, decltype(tag)::value, Relu>(
+            a + i0 + 2 * x, a + i1 + 2 * x, g + o + x, d + i0 + 2 * x, d + i1 + 2 * x, scale);
+      });
+    }
+  }
+  zero_border(gin, S * C, n);
+}
+}  // namespace
+
+template <class T>
+void maxpool2_forward(const T* in, int S, int C, int n, T* out) {
+  const int m = n / 2, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* a = in + sc * pi;
+    T* o = out + sc * po;
+    for (int y = 0; y < m; ++y) {
+      const T* r0 = a + (2 * y + 1) * P + 1;
+      T* orow = o + (y + 1) * Q + 1;
+      by_window_groups(m, [&](auto tag, int x) {
+        pool_forward_group<T, decltype(tag)::value>(r0 + 2 * x, r0 + P + 2 * x, orow + x);
+      });
+    }
+  }
+  zero_border(out, S * C, m);
+}
+
+template <class T>
+void maxpool2_backward(const T* gout, const T* in, int S, int C, int n, T* gin) {
+  maxpool2_backward_impl<T, false>(gout, in, S, C, n, gin, T(1));
+}
+
+template <class T>
+void maxpool2_relu_backward(const T* gout, const T* in, int S, int C, int n, T* gin, T scale) {
+  maxpool2_backward_impl<T, true>(gout, in, S, C, n, gin, scale);
+}
+
+template <class T>
+void upsample2_forward(const T* in, int S, int C, int n, T* out) {
+  const int m = 2 * n, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* a = in + sc * pi;
+    T* o = out + sc * po;
+    for (int y = 0; y < n; ++y) {
+      const T* r = a + (y + 1) * P + 1;
+      T* o0 = o + (2 * y + 1) * Q + 1;
+      // output pixel 2x and 2x + 1 of the row copy input pixel x: the windows of maxpool.
+      by_window_groups(n, [&](auto tag, int x) {
+        constexpr int M = decltype(tag)::value;
+        if constexpr (M == 1) {
+          o0[2 * x] = o0[2 * x + 1] = r[x];
+        } else {
+          const auto v = loadu<typename VecN<T, M>::type>(r + x);
+          store_interleaved<M>(o0 + 2 * x, v, v);
+        }
+      });
+      std::copy(o0, o0 + m, o0 + Q);
+    }
+  }
+  zero_border(out, S * C, m);
+}
+
+template <class T>
+void upsample2_backward(const T* gout, int S, int C, int n, T* gin) {
+  const int m = 2 * n, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* g = gout + sc * po;
+    T* d = gin + sc * pi;
+    for (int y = 0; y < n; ++y) {
+      const T* r = g + (2 * y + 1) * Q + 1;
+      T* drow = d + (y + 1) * P + 1;
+      by_window_groups(n, [&](auto tag, int x) {
+        constexpr int M = decltype(tag)::value;
+        const T* r0 = r + 2 * x;
+        if constexpr (M == 1) {
+          drow[x] = (r0[0] + r0[1]) + (r0[Q] + r0[Q + 1]);
+        } else {
+          const Windows<T, M> w(r0, r0 + Q);
+          storeu(drow + x, (w.v0 + w.v1) + (w.v2 + w.v3));
+        }
+      });
+    }
+  }
+  zero_border(gin, S * C, n);
+}
+
+#define EFFERENCE_NN_POOL(T)                                                         \
+  template void maxpool2_forward<T>(const T*, int, int, int, T*);                    \
+  template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);         \
+  template void maxpool2_relu_backward<T>(const T*, const T*, int, int, int, T*, T); \
+  template void upsample2_forward<T>(const T*, int, int, int, T*);                   \
+  template void upsample2_backward<T>(const T*, int, int, int, T*);
+
+EFFERENCE_NN_POOL(float)
+EFFERENCE_NN_POOL(double)
+
+}  // namespace efference::nn
