@@ -94,7 +94,12 @@ TEST(Run, StagesAndSlicesMergeToTheBytesOfOneRun) {
 
   ASSERT_EQ(run_cli(common + " --out " + whole, dir.path).code, 0);
   // The generate stage writes only under --data: it needs no --out; the other stages do.
-  ASSERT_EQ(run_cli(common + " --stage generate", dir.path).code, 0);
+  const Result gen = run_cli(common + " --stage generate", dir.path);
+  ASSERT_EQ(gen.code, 0) << gen.err;
+  EXPECT_NE(gen.err.find("run: 0 datasets generated, 1 reused, under " + data.string()),
+            std::string::npos)
+      << gen.err;
+  EXPECT_EQ(gen.err.find("runs trained"), std::string::npos) << gen.err;
   const Result no_out = run_cli(common + " --stage train --runs 0", dir.path);
   EXPECT_EQ(no_out.code, 2) << no_out.err;
   EXPECT_NE(no_out.err.find("missing --out DIR"), std::string::npos) << no_out.err;
