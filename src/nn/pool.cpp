@@ -60,15 +60,6 @@ void by_window_groups(int m, F&& f) {
   for (; x < m; ++x) f(std::integral_constant<int, 1>{}, x);
 }
 
-template <class T, int M>
-inline void pool_forward_group(const T* r0, const T* r1, T* o) {
-  if constexpr (M == 1) {
-    o[0] = std::max(std::max(r0[0], r0[1]), std::max(r1[0], r1[1]));
-  } else {
-    storeu(o, Windows<T, M>(r0, r1).max());
-  }
-}
-
 // gout routed to the first maximum of each window in the order (0,0), (0,1), (1,0), (1,1);
 // with Relu, then g <- v > 0 ? g * scale : 0 (relu_dropout_backward on the window's inputs).
 template <class T, int M, bool Relu>
@@ -137,24 +128,40 @@ void maxpool2_backward_impl(const T* gout, const T* in, int S, int C, int n, T* 
   }
   zero_border(gin, S * C, n);
 }
-}  // namespace
-
-template <class T>
-void maxpool2_forward(const T* in, int S, int C, int n, T* out) {
-  const int m = n / 2, P = pitch(n), Q = pitch(m);
-  const std::size_t pi = plane_size(n), po = plane_size(m);
-  for (int sc = 0; sc < S * C; ++sc) {
-    const T* a = in + sc * pi;
-    T* o = out + sc * po;
+// Each 2x2 window of the planes `big` (side 2m) reduced to one pixel of `small` (side m) by
+// f(v00, v01, v10, v11), on scalars or lane by lane on vectors of M windows.
+template <class T, class F>
+void reduce_windows(const T* big, int count, int m, T* small, F&& f) {
+  const int P = pitch(2 * m), Q = pitch(m);
+  const std::size_t pb = plane_size(2 * m), psm = plane_size(m);
+  for (int c = 0; c < count; ++c) {
+    const T* a = big + c * pb;
+    T* o = small + c * psm;
     for (int y = 0; y < m; ++y) {
       const T* r0 = a + (2 * y + 1) * P + 1;
       T* orow = o + (y + 1) * Q + 1;
       by_window_groups(m, [&](auto tag, int x) {
-        pool_forward_group<T, decltype(tag)::value>(r0 + 2 * x, r0 + P + 2 * x, orow + x);
+        constexpr int M = decltype(tag)::value;
+        const T* w0 = r0 + 2 * x;
+        if constexpr (M == 1) {
+          orow[x] = f(w0[0], w0[1], w0[P], w0[P + 1]);
+        } else {
+          const Windows<T, M> w(w0, w0 + P);
+          storeu(orow + x, f(w.v0, w.v1, w.v2, w.v3));
+        }
       });
     }
   }
-  zero_border(out, S * C, m);
+  zero_border(small, count, m);
+}
+}  // namespace
+
+template <class T>
+void maxpool2_forward(const T* in, int S, int C, int n, T* out) {
+  reduce_windows(in, S * C, n / 2, out,
+                 [](const auto& a, const auto& b, const auto& c, const auto& d) {
+                   return vmax(vmax(a, b), vmax(c, d));
+                 });
 }
 
 template <class T>
@@ -195,27 +202,10 @@ void upsample2_forward(const T* in, int S, int C, int n, T* out) {
 
 template <class T>
 void upsample2_backward(const T* gout, int S, int C, int n, T* gin) {
-  const int m = 2 * n, P = pitch(n), Q = pitch(m);
-  const std::size_t pi = plane_size(n), po = plane_size(m);
-  for (int sc = 0; sc < S * C; ++sc) {
-    const T* g = gout + sc * po;
-    T* d = gin + sc * pi;
-    for (int y = 0; y < n; ++y) {
-      const T* r = g + (2 * y + 1) * Q + 1;
-      T* drow = d + (y + 1) * P + 1;
-      by_window_groups(n, [&](auto tag, int x) {
-        constexpr int M = decltype(tag)::value;
-        const T* r0 = r + 2 * x;
-        if constexpr (M == 1) {
-          drow[x] = (r0[0] + r0[1]) + (r0[Q] + r0[Q + 1]);
-        } else {
-          const Windows<T, M> w(r0, r0 + Q);
-          storeu(drow + x, (w.v0 + w.v1) + (w.v2 + w.v3));
-        }
-      });
-    }
-  }
-  zero_border(gin, S * C, n);
+  // Each input pixel fed the four output pixels of its window.
+  reduce_windows(
+      gout, S * C, n, gin,
+      [](const auto& a, const auto& b, const auto& c, const auto& d) { return (a + b) + (c + d); });
 }
 
 #define EFFERENCE_NN_POOL(T)                                                         \
