@@ -57,14 +57,16 @@ int run_run(const Args& args) {
   const experiment::ExperimentJob job =
       experiment::read_experiment_job(cfg, p.get("data"), samples, test_samples);
   const experiment::RunSummary s = experiment::run_experiment(job, o);
-  if (!o.quiet && o.stage == experiment::Stage::Generate)
-    std::fprintf(stderr, "run: %d datasets generated, %d reused, under %s\n", s.generated, s.reused,
-                 p.get("data").c_str());
-  else if (!o.quiet)
-    std::fprintf(stderr, "run: %d datasets generated, %d reused; %d of %d runs trained; %s\n",
-                 s.generated, s.reused, s.trained, s.reps,
-                 s.analysed ? (s.metrics.string() + ", " + s.tables.string()).c_str()
-                            : "not analysed (--stage analyse merges and analyses)");
+  if (!o.quiet) {
+    if (o.stage == experiment::Stage::Generate)
+      std::fprintf(stderr, "run: %d datasets generated, %d reused, under %s\n", s.generated,
+                   s.reused, p.get("data").c_str());
+    else
+      std::fprintf(stderr, "run: %d datasets generated, %d reused; %d of %d runs trained; %s\n",
+                   s.generated, s.reused, s.trained, s.reps,
+                   s.analysed ? (s.metrics.string() + ", " + s.tables.string()).c_str()
+                              : "not analysed (--stage analyse merges and analyses)");
+  }
   return 0;
 }
 

@@ -43,7 +43,7 @@ void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const
 // are written as if they had been zero (0 + sum): the buffers need not be cleared.
 template <class T>
 void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int cout, int n, T* dw,
-                              T* db, bool assign = false);
+                              T* db, bool assign);
 
 // After a ReLU (optionally followed by inverted dropout), y > 0 exactly where the
 // derivative is nonzero, and there it is `scale` (1, or 1/(1-p) with dropout):
@@ -98,7 +98,7 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
 // dK and db are written as if they had been zero.
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
-                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads = false);
+                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads);
 
 // Fusion gate head: a (S,3) -> s = sigmoid(a), w = softmax(s) (rows).
 template <class T>

@@ -8,13 +8,12 @@
 #include "nn/simd.hpp"
 
 namespace efference::nn {
-
-using simd::loadu;
-using simd::storeu;
-
 namespace {
+
 using simd::even_odd;
 using simd::interleave;
+using simd::loadu;
+using simd::storeu;
 using simd::VecN;
 
 // std::max's choice lane by lane (b where a < b, else a), so the vector kernels give the

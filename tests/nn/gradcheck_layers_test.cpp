@@ -62,7 +62,7 @@ void check_conv(int S, int cin, int cout, int n, bool dropout) {
       wt(cin * cout * 9);
   pack_planes(r.data(), S * cout, n, g.data());
   relu_dropout_backward(g.data(), y.data(), g.size(), dropout ? sc : 1.0);
-  conv3x3_backward_weights(g.data(), xp.data(), S, cin, cout, n, dw.data(), db.data());
+  conv3x3_backward_weights(g.data(), xp.data(), S, cin, cout, n, dw.data(), db.data(), false);
   conv3x3_backward_data(g.data(), S, cin, cout, n, w.data(), gx.data(), wt.data());
   unpack_planes(gx.data(), S * cin, n, gxu.data());
   test::check_entries("conv.input", x, some(x.size(), 5), gxu, f, kTol, kAtol);
@@ -95,7 +95,7 @@ TEST(GradcheckLayers, DenseReluDropout) {
     V g = r, dK(K.size(), 0), db(out, 0), dx(x.size());
     if (relu) relu_dropout_backward(g.data(), y.data(), g.size(), 1 / 0.6);
     dense_backward(x.data(), in, g.data(), out, S, in, out, K.data(), dK.data(), db.data(),
-                   dx.data(), in, false);
+                   dx.data(), in, false, false);
     test::check_entries("dense.input", x, all(x.size()), dx, f, kTol, kAtol);
     test::check_entries("dense.kernel", K, some(K.size(), 14), dK, f, kTol, kAtol);
     test::check_entries("dense.bias", b, all(b.size()), db, f, kTol, kAtol);

@@ -49,15 +49,22 @@ void conv_agrees(int S, int cin, int cout, int n, double tol) {
   std::vector<T> gin_ref(S * cin * n * n), dw_ref(w.size(), 0), db_ref(cout, 0);
   reference::conv3x3_backward(gpre.data(), in.data(), S, cin, cout, n, w.data(), gin_ref.data(),
                               dw_ref.data(), db_ref.data());
-  std::vector<T> gp(S * cout * ps), ginp(S * cin * ps), gin(S * cin * n * n), dw(w.size(), 0),
-      db(cout, 0), wt(cin * cout * 9);
+  // The gradient buffers start as garbage: the first write assigns.
+  std::vector<T> gp(S * cout * ps), ginp(S * cin * ps), gin(S * cin * n * n), dw(w.size(), T(7)),
+      db(cout, T(7)), wt(cin * cout * 9);
   pack_planes(gpre.data(), S * cout, n, gp.data());
   conv3x3_backward_data(gp.data(), S, cin, cout, n, w.data(), ginp.data(), wt.data());
-  conv3x3_backward_weights(gp.data(), inp.data(), S, cin, cout, n, dw.data(), db.data());
+  conv3x3_backward_weights(gp.data(), inp.data(), S, cin, cout, n, dw.data(), db.data(), true);
   unpack_planes(ginp.data(), S * cin, n, gin.data());
   expect_close(gin, gin_ref, tol, "backward data");
   expect_close(dw, dw_ref, tol * n * n * S, "backward weights");
   expect_close(db, db_ref, tol * n * n * S, "backward bias");
+  // A second write adds.
+  conv3x3_backward_weights(gp.data(), inp.data(), S, cin, cout, n, dw.data(), db.data(), false);
+  for (auto* v : {&dw_ref, &db_ref})
+    for (auto& x : *v) x *= 2;
+  expect_close(dw, dw_ref, tol * n * n * S, "accumulated weights");
+  expect_close(db, db_ref, tol * n * n * S, "accumulated bias");
 }
 
 TEST(Kernels, ConvAgreesWithReference) {
@@ -70,45 +77,61 @@ TEST(Kernels, ConvAgreesWithReference) {
   }
 }
 
+// planes (count planes of side n) hold zeros wherever they are not interior pixels.
+template <class T>
+void expect_zero_outside(const std::vector<T>& planes, int count, int n, const char* what) {
+  std::vector<T> inner(static_cast<std::size_t>(count) * n * n), again(planes.size());
+  unpack_planes(planes.data(), count, n, inner.data());
+  pack_planes(inner.data(), count, n, again.data());
+  EXPECT_EQ(again, planes) << what << ": borders or slack not zero";
+}
+
 template <class T>
 void pool_upsample_agree(int S, int C, int n) {
   const std::size_t ps = plane_size(n), ph = plane_size(n / 2), pd = plane_size(2 * n);
   auto in = rnd<T>(S * C * n * n, 5, 0, 1);
-  std::vector<T> inp(S * C * ps), outp(S * C * ph), out(S * C * n * n / 4), ref(out.size());
+  // Outputs start as garbage: every kernel writes its borders too.
+  std::vector<T> inp(S * C * ps), outp(S * C * ph, T(7)), out(S * C * n * n / 4), ref(out.size());
   pack_planes(in.data(), S * C, n, inp.data());
   maxpool2_forward(inp.data(), S, C, n, outp.data());
   unpack_planes(outp.data(), S * C, n / 2, out.data());
   reference::maxpool2_forward(in.data(), S, C, n, ref.data());
   EXPECT_EQ(out, ref);
+  expect_zero_outside(outp, S * C, n / 2, "pool forward");
   auto g = rnd<T>(out.size(), 6);
-  std::vector<T> gp(S * C * ph), ginp(S * C * ps), gin(in.size()), gref(in.size());
+  std::vector<T> gp(S * C * ph), ginp(S * C * ps, T(7)), gin(in.size()), gref(in.size());
   pack_planes(g.data(), S * C, n / 2, gp.data());
   maxpool2_backward(gp.data(), inp.data(), S, C, n, ginp.data());
   unpack_planes(ginp.data(), S * C, n, gin.data());
   reference::maxpool2_backward(g.data(), in.data(), S, C, n, gref.data());
   EXPECT_EQ(gin, gref);
+  expect_zero_outside(ginp, S * C, n, "pool backward");
 
-  std::vector<T> up(S * C * pd), upu(S * C * 4 * n * n), upr(upu.size());
+  std::vector<T> up(S * C * pd, T(7)), upu(S * C * 4 * n * n), upr(upu.size());
   upsample2_forward(inp.data(), S, C, n, up.data());
   unpack_planes(up.data(), S * C, 2 * n, upu.data());
   reference::upsample2_forward(in.data(), S, C, n, upr.data());
   EXPECT_EQ(upu, upr);
+  expect_zero_outside(up, S * C, 2 * n, "upsample forward");
   auto gu = rnd<T>(upu.size(), 7);
-  std::vector<T> gup(S * C * pd), gdp(S * C * ps), gd(in.size()), gdr(in.size());
+  std::vector<T> gup(S * C * pd), gdp(S * C * ps, T(7)), gd(in.size()), gdr(in.size());
   pack_planes(gu.data(), S * C, 2 * n, gup.data());
   upsample2_backward(gup.data(), S, C, n, gdp.data());
   unpack_planes(gdp.data(), S * C, n, gd.data());
   reference::upsample2_backward(gu.data(), S, C, n, gdr.data());
   expect_close(gd, gdr, 1e-6, "upsample backward");
+  expect_zero_outside(gdp, S * C, n, "upsample backward");
 }
 
 TEST(Kernels, PoolAndUpsampleAgreeWithReference) {
   pool_upsample_agree<float>(2, 8, 32);
   pool_upsample_agree<double>(2, 16, 8);
   pool_upsample_agree<float>(3, 8, 16);
-  // rows of 12 and 6 windows: the 4-wide and the one-at-a-time paths
+  // other row widths: pools of 12, 6 and 3 windows a row (the 4-wide and the one-at-a-time
+  // paths), upsampling rows of 24, 12 and 6
   pool_upsample_agree<float>(2, 3, 24);
   pool_upsample_agree<double>(1, 2, 12);
+  pool_upsample_agree<float>(1, 2, 6);
 }
 
 // A ReLU-and-dropout output: about half zeros, and values from a few levels, so pooling
@@ -151,6 +174,7 @@ TEST(Kernels, FusedPoolMaskGivesTheBitsOfTheTwoPasses) {
   fused_masks_match<float>(2, 16, 16);
   fused_masks_match<double>(2, 16, 8);
   fused_masks_match<float>(1, 8, 24);
+  fused_masks_match<double>(1, 2, 12);  // rows of 6 windows: the one-at-a-time path
 }
 
 template <class T>
@@ -162,10 +186,10 @@ void dense_agrees(int S, int in, int out, int ld_extra, double tol) {
   for (int s = 0; s < S; ++s)
     for (int o = 0; o < out; ++o) ASSERT_NEAR(Y[s * (out + ld_extra) + o], Yr[s * out + o], tol);
   auto dY = rnd<T>(S * out, 11);
-  std::vector<T> dK(K.size(), 0), db(out, 0), dX(X.size()), dKr(K.size(), 0), dbr(out, 0),
+  std::vector<T> dK(K.size(), T(7)), db(out, T(7)), dX(X.size()), dKr(K.size(), 0), dbr(out, 0),
       dXr(X.size());
   dense_backward(X.data(), in, dY.data(), out, S, in, out, K.data(), dK.data(), db.data(),
-                 dX.data(), in, false);
+                 dX.data(), in, false, true);
   reference::dense_backward(X.data(), dY.data(), S, in, out, K.data(), dKr.data(), dbr.data(),
                             dXr.data());
   expect_close(dK, dKr, tol, "dK");
