@@ -47,6 +47,10 @@ for _ in $(seq 100); do
   squeue -h -t PD -o %i 2>/dev/null | grep -qx "$task" && break
   sleep 0.1
 done
+# Not in the second of the requeue: slurmd revokes the old run's credential with a time of
+# whole seconds and refuses a new one issued in that second ("Job credential revoked"; the
+# task then fails instead of resuming, seen once under ASan).
+sleep 2
 scontrol update JobId="$task" StartTime=now || true
 for _ in $(seq 1200); do
   squeue -h 2>/dev/null | grep -q . || break
