@@ -7,10 +7,18 @@
 
 namespace efference::nn::simd {
 
+// N lanes of T (the pooling kernels' rows: a row of 2N inputs is split into its even and odd
+// columns, which are the 2x2 windows' left and right halves).
+template <class T, int N>
+struct VecN {
+  typedef T type __attribute__((vector_size(N * sizeof(T))));
+};
+
+// One 64-byte register of T: the kernels' accumulators.
 template <class T>
 struct Vec {
-  typedef T type __attribute__((vector_size(64)));
   static constexpr int lanes = 64 / static_cast<int>(sizeof(T));
+  using type = typename VecN<T, lanes>::type;
 };
 
 template <class V, class T>
@@ -23,13 +31,6 @@ template <class V, class T>
 inline void storeu(T* p, const V& v) {
   std::memcpy(p, &v, sizeof v);
 }
-
-// N lanes of T (the pooling kernels' rows: a row of 2N inputs is split into its even and odd
-// columns, which are the 2x2 windows' left and right halves).
-template <class T, int N>
-struct VecN {
-  typedef T type __attribute__((vector_size(N * sizeof(T))));
-};
 
 template <std::size_t F, class V, std::size_t... I>
 inline V every_other(const V& a, const V& b, std::index_sequence<I...>) {
