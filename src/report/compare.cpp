@@ -317,11 +317,20 @@ std::vector<std::filesystem::path> find_metrics_files(const std::filesystem::pat
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw InputError(dir.string() + ": not a directory (expected a reproduction's output)");
+  // A missing metrics.csv is an answer, not an error: the probes get their own error code,
+  // so that only the listing's own failure is reported (a reproduction's data/ has none).
+  auto has_metrics = [](const fs::path& d) {
+    std::error_code probe;
+    return fs::is_regular_file(d / "metrics.csv", probe);
+  };
   std::vector<std::string> rel;
-  if (fs::is_regular_file(dir / "metrics.csv", ec)) rel.push_back("metrics.csv");
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
-    if (e.is_directory(ec) && fs::is_regular_file(e.path() / "metrics.csv", ec))
-      rel.push_back(e.path().filename().string() + "/metrics.csv");
+  if (has_metrics(dir)) rel.push_back("metrics.csv");
+  fs::directory_iterator it(dir, ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    std::error_code probe;
+    if (it->is_directory(probe) && has_metrics(it->path()))
+      rel.push_back(it->path().filename().string() + "/metrics.csv");
+  }
   if (ec) throw IoError("cannot list " + dir.string() + ": " + ec.message());
   if (rel.empty())
     throw InputError(dir.string() + ": no metrics.csv in it or in its subdirectories");

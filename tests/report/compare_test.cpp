@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <string>
 
 #include "common/scratch.hpp"
 #include "core/error.hpp"
@@ -259,6 +260,20 @@ TEST(CompareReproduction, FindsTheFilesInNameOrder) {
   EXPECT_EQ(files[2], t.path / "exp10" / "metrics.csv");
   EXPECT_THROW(find_metrics_files(t.path / "notes"), InputError);
   EXPECT_THROW(find_metrics_files(t.path / "missing"), InputError);
+}
+
+// A reproduction's OUT holds data/ and other folders without metrics. Listed after the
+// experiments, such a folder once left its probe's ENOENT behind as a listing error
+// ("cannot list OUT"), depending on the file system's order: with 15 of 16 folders
+// without metrics, that order is almost surely hit.
+TEST(CompareReproduction, FoldersWithoutMetricsAreSkippedInAnyOrder) {
+  efference::testing::TempDir t("efference-report", "skip");
+  fs::create_directories(t.path / "exp5");
+  std::ofstream(t.path / "exp5" / "metrics.csv") << "";
+  for (int i = 0; i < 15; ++i) fs::create_directories(t.path / ("data" + std::to_string(i)));
+  const auto files = find_metrics_files(t.path);
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0], t.path / "exp5" / "metrics.csv");
 }
 
 TEST(CompareReproduction, SameBytesOnRerunAndTheOutputReplacedWhole) {
