@@ -109,15 +109,15 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
       calls(static_cast<std::size_t>(n), 0), exact(static_cast<std::size_t>(n), 0);
   const SparseMask mask(w, h, threshold_);
   PredictChunks chunks(model, test, conditions_);
-  std::vector<const float*> pred(nc, nullptr);
+  std::vector<bool> hard(nc);
+  for (std::size_t c = 0; c < nc; ++c)
+    hard[c] = conditions_[c].attenuated && !conditions_[c].soft();
   // Only the images where some crop differs from the background: elsewhere no mask changes
   // a crop's pixel, and every board keeps its raw answer.
   for (std::size_t f = 0; f < reach_.size(); f += kPredictChunk) {
     const std::size_t k = std::min<std::size_t>(kPredictChunk, reach_.size() - f);
     const std::span<const std::int64_t> chunk(reach_.data() + f, k);
-    for (std::size_t c = 0; c < nc; ++c)
-      if (conditions_[c].attenuated && !conditions_[c].soft())
-        pred[c] = chunks.predict(chunk, c).data();
+    const std::vector<const float*> pred = chunks.predict_each(chunk, hard);
 #pragma omp parallel
     {
       markers::MarkerDetector det;

@@ -30,11 +30,18 @@ class PredictChunks {
     const int k = static_cast<int>(std::min<std::int64_t>(kPredictChunk, test_.count - first));
     return run(buf_.range(test_, first, k), c);
   }
-  // Samples idx (at most kPredictChunk) under conditions[c]. A sample's prediction does not
-  // depend on the others in its batch (board_crops_test checks it), so these are bit for
-  // bit the predictions of the chunks above.
-  const std::vector<float>& predict(std::span<const std::int64_t> idx, std::size_t c) {
-    return run(buf_.gather(test_, idx), c);
+  // The same chunk under every condition c with wanted[c] at once: the encoders run once,
+  // and each prediction is bit for bit the one above (model_test checks it). [c]: (k, 32,
+  // 32), or null where not wanted.
+  std::vector<const float*> predict_each(std::int64_t first, const std::vector<bool>& wanted) {
+    const int k = static_cast<int>(std::min<std::int64_t>(kPredictChunk, test_.count - first));
+    return run_each(buf_.range(test_, first, k), wanted);
+  }
+  // Samples idx (at most kPredictChunk). A sample's prediction does not depend on the others
+  // in its batch (board_crops_test checks it), so these are bit for bit the chunks' above.
+  std::vector<const float*> predict_each(std::span<const std::int64_t> idx,
+                                         const std::vector<bool>& wanted) {
+    return run_each(buf_.gather(test_, idx), wanted);
   }
 
  private:
@@ -44,6 +51,24 @@ class PredictChunks {
     const Condition& cond = conditions_[c];
     model_.predict(batch, p.data(), nullptr, cond.weights ? &*cond.weights : nullptr);
     return p;
+  }
+
+  std::vector<const float*> run_each(const nn::Batch& batch, const std::vector<bool>& wanted) {
+    std::vector<const std::array<float, 3>*> weights;
+    std::vector<float*> outs;
+    std::vector<const float*> result(conditions_.size(), nullptr);
+    weights.reserve(conditions_.size());
+    outs.reserve(conditions_.size());
+    for (std::size_t c = 0; c < conditions_.size(); ++c) {
+      if (!wanted[c]) continue;
+      std::vector<float>& p = pred_[c];
+      p.resize(static_cast<std::size_t>(batch.size) * train::kPixels);
+      weights.push_back(conditions_[c].weights ? &*conditions_[c].weights : nullptr);
+      outs.push_back(p.data());
+      result[c] = p.data();
+    }
+    model_.predict_each(batch, weights, outs);
+    return result;
   }
 
   nn::Model& model_;

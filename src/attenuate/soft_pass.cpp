@@ -45,11 +45,11 @@ void EpochDetector::measure_soft_crops(nn::Model& model, const train::SampleSet&
   const std::uint8_t* background = images_.background.data();
   std::vector<SoftStats> stats(static_cast<std::size_t>(n));  // per image, reduced in order
   PredictChunks chunks(model, test, conditions_);
-  std::vector<const float*> pred(nc, nullptr);
+  std::vector<bool> soft(nc);
+  for (std::size_t c = 0; c < nc; ++c) soft[c] = conditions_[c].soft();
   for (std::int64_t f = 0; f < n; f += kPredictChunk) {
     const std::int64_t k = std::min<std::int64_t>(kPredictChunk, n - f);
-    for (std::size_t c = 0; c < nc; ++c)
-      if (conditions_[c].soft()) pred[c] = chunks.predict(f, c).data();
+    const std::vector<const float*> pred = chunks.predict_each(f, soft);
 #pragma omp parallel
     {
       markers::MarkerDetector det;

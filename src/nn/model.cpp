@@ -1,6 +1,8 @@
 #include "nn/model.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -101,7 +103,15 @@ LossTerms Model::evaluate(const Batch& batch) {
 
 void Model::predict(const Batch& batch, float* flow_out, float* miw_out,
                     const std::array<float, 3>* weights) {
-  impl_->engine.predict(impl_->params.data(), to_batch(batch), flow_out, miw_out, weights);
+  predict_each(batch, {&weights, 1}, {&flow_out, 1}, miw_out);
+}
+
+void Model::predict_each(const Batch& batch, std::span<const std::array<float, 3>* const> weights,
+                         std::span<float* const> flow_out, float* miw_out) {
+  if (weights.size() != flow_out.size())
+    throw std::invalid_argument("Model::predict_each: " + std::to_string(weights.size()) +
+                                " weightings but " + std::to_string(flow_out.size()) + " outputs");
+  impl_->engine.predict(impl_->params.data(), to_batch(batch), weights, flow_out, miw_out);
 }
 
 double Model::train_flops_per_sample() const { return train_flops(impl_->opts); }

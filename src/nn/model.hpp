@@ -133,6 +133,11 @@ class Model {
   // learned MIW (WS0..WS5 and time-varying weights), no renormalisation.
   void predict(const Batch& batch, float* flow_out, float* miw_out,
                const std::array<float, 3>* weights = nullptr);
+  // predict() under several weightings at once (weights[c] null: the learned MIW) into
+  // flow_out[c] (null: not wanted). The encoders and the gate run once for all of them; each
+  // output is bit for bit predict()'s with that weighting.
+  void predict_each(const Batch& batch, std::span<const std::array<float, 3>* const> weights,
+                    std::span<float* const> flow_out, float* miw_out = nullptr);
 
   // FLOPs of one training sample's forward+backward (for the benchmark).
   double train_flops_per_sample() const;

@@ -402,8 +402,10 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
 }
 
 template <class T>
-void Engine<T>::predict(const T* P, const BatchT<T>& batch, T* flow_out, T* miw_out,
-                        const std::array<T, 3>* weights) {
+void Engine<T>::predict(const T* P, const BatchT<T>& batch,
+                        std::span<const std::array<T, 3>* const> weights,
+                        std::span<T* const> flow_out, T* miw_out) {
+  assert(weights.size() == flow_out.size());
   State& st = *st_;
   const int B = batch.size;
   const int nchunks = (B + kChunk - 1) / kChunk;
@@ -415,14 +417,17 @@ void Engine<T>::predict(const T* P, const BatchT<T>& batch, T* flow_out, T* miw_
     st.plain_forward(P, batch, r, w);
     const T* gate_w = w.gate[1].w;
     if (miw_out) std::copy(gate_w, gate_w + kModalities * r.size, miw_out + kModalities * r.first);
-    T given[kModalities * kChunk];
-    if (weights)
-      for (int s = 0; s < r.size; ++s)
-        std::copy(weights->begin(), weights->end(), given + kModalities * s);
-    DecActs<T>& d = w.dec[kHeadMain];
-    fuse_forward(w.enc[kPassA].F, weights ? given : gate_w, r.size, d.z);
-    decoder_forward(st.L.dec[kHeadMain], P, r.size, OutputActivation::Relu, T(0), d);
-    if (flow_out) unpack_planes(d.o, r.size, kImage, flow_out + r.first * kPixels);
+    // The encoders and the gate do not depend on the weighting: one pass serves them all.
+    for (std::size_t c = 0; c < weights.size(); ++c) {
+      T given[kModalities * kChunk];
+      if (weights[c])
+        for (int s = 0; s < r.size; ++s)
+          std::copy(weights[c]->begin(), weights[c]->end(), given + kModalities * s);
+      DecActs<T>& d = w.dec[kHeadMain];
+      fuse_forward(w.enc[kPassA].F, weights[c] ? given : gate_w, r.size, d.z);
+      decoder_forward(st.L.dec[kHeadMain], P, r.size, OutputActivation::Relu, T(0), d);
+      if (flow_out[c]) unpack_planes(d.o, r.size, kImage, flow_out[c] + r.first * kPixels);
+    }
   }
 }
 

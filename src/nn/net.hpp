@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "nn/model.hpp"
@@ -81,8 +82,10 @@ class Engine {
   LossTerms train_step(const T* params, const BatchT<T>& batch, std::uint64_t dropout_seed,
                        T* grads);
   LossTerms evaluate(const T* params, const BatchT<T>& batch);
-  void predict(const T* params, const BatchT<T>& batch, T* flow_out, T* miw_out,
-               const std::array<T, 3>* weights);
+  // One prediction per weighting (null: the learned MIW) into flow_out[c] (null: none).
+  void predict(const T* params, const BatchT<T>& batch,
+               std::span<const std::array<T, 3>* const> weights, std::span<T* const> flow_out,
+               T* miw_out);
   // Gradient-check hook: while on, the quantities the step treats as constants (aux-term
   // weights without aux_weight_gradient, the Paper target's L_aux, the custom pass's
   // regularised w) keep the values of the last step run with the hook off, so central

@@ -4,9 +4,11 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "core/rng.hpp"
@@ -226,6 +228,41 @@ TEST(Model, EvaluateAndPredict) {
     EXPECT_GT(e.total, e.main_se + 0.5 * 0.155 * aux);
     EXPECT_LT(e.total, e.main_se + 0.5 * 0.577 * aux);
     EXPECT_EQ(e.count, B);
+  }
+}
+
+// Detection predicts each test chunk under MIW and WS0-5: one encoder pass for all seven
+// must give each weighting's predict() bit for bit, at any thread count.
+TEST(Model, PredictEachIsPredictOneWeightingAtATime) {
+  const int B = 19;  // two full chunks of kChunk and a partial one
+  Data d(B);
+  const std::array<float, 3> ws0{0.6f, 0.3f, 0.1f}, ws1{0.1f, 0.1f, 0.8f};
+  const std::vector<const std::array<float, 3>*> weights{nullptr, &ws0, &ws1};
+  for (const ModelOptions& o : {ModelOptions::paper(), leaky(ModelOptions::as_coded())}) {
+    Model m(o, 5);
+    const int saved = omp_get_max_threads();
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      std::vector<std::vector<float>> each(weights.size(), std::vector<float>(B * 1024, -1.0f));
+      std::vector<float*> outs(each.size());
+      for (std::size_t c = 0; c < each.size(); ++c) outs[c] = each[c].data();
+      outs[1] = nullptr;  // a weighting nobody wants is skipped, the others unchanged
+      std::vector<float> miw(B * 3), miw1(B * 3), one(B * 1024);
+      m.predict_each(d.batch(B), weights, outs, miw.data());
+      for (std::size_t c = 0; c < weights.size(); ++c) {
+        m.predict(d.batch(B), one.data(), miw1.data(), weights[c]);
+        if (c == 1) {
+          EXPECT_TRUE(std::all_of(each[c].begin(), each[c].end(), [](float v) { return v == -1; }));
+          continue;
+        }
+        EXPECT_EQ(std::memcmp(each[c].data(), one.data(), one.size() * sizeof(float)), 0)
+            << "weighting " << c << ", " << threads << " thread(s)";
+        EXPECT_EQ(std::memcmp(miw.data(), miw1.data(), miw.size() * sizeof(float)), 0);
+      }
+    }
+    omp_set_num_threads(saved);
+    std::vector<float*> two(2, nullptr);
+    EXPECT_THROW(m.predict_each(d.batch(B), weights, two), std::invalid_argument);
   }
 }
 
