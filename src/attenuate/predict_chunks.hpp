@@ -46,11 +46,10 @@ class PredictChunks {
 
  private:
   const std::vector<float>& run(const nn::Batch& batch, std::size_t c) {
-    std::vector<float>& p = pred_[c];
-    p.resize(static_cast<std::size_t>(batch.size) * train::kPixels);
-    const Condition& cond = conditions_[c];
-    model_.predict(batch, p.data(), nullptr, cond.weights ? &*cond.weights : nullptr);
-    return p;
+    std::vector<bool> one(conditions_.size(), false);
+    one[c] = true;
+    run_each(batch, one);
+    return pred_[c];
   }
 
   std::vector<const float*> run_each(const nn::Batch& batch, const std::vector<bool>& wanted) {
