@@ -1,6 +1,7 @@
 // The BoardCrops path of EpochDetector (epoch_detector.hpp): the set-up on the raw images
 // and the per-epoch pass.
 #include <algorithm>
+#include <bit>
 #include <cstring>
 
 #include "attenuate/epoch_detector.hpp"
@@ -29,6 +30,13 @@ struct FrameScratch {
   std::vector<std::uint64_t> bits;
   std::vector<std::uint8_t> crop, exact;
 };
+
+// Whether bits 0 .. n-1 are all set (the tail beyond n is zero).
+bool all_set(const std::vector<std::uint64_t>& bits, std::size_t n) {
+  std::size_t set = 0;
+  for (std::uint64_t word : bits) set += static_cast<std::size_t>(std::popcount(word));
+  return set == n;
+}
 
 }  // namespace
 
@@ -90,6 +98,11 @@ void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
     if (crop_begin_[static_cast<std::size_t>(i + 1) * nb] >
         crop_begin_[static_cast<std::size_t>(i) * nb])
       reach_.push_back(i);
+  markers::MarkerDetector det;
+  background_found_.clear();
+  for (const BoardCrop& c : boards_)
+    background_found_.push_back(
+        detect_in_crop(det, images_.background.data() + c.y0 * w + c.x0, w, c));
   crop_map_.assign(static_cast<std::size_t>(w) * images_.height, 0);
   for (const BoardCrop& c : boards_)
     for (int y = c.y0; y < c.y0 + c.height; ++y)
@@ -145,6 +158,11 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
               continue;
             }
             ++changed[u];
+            // Every changed pixel masked: the crop is the background's, whose answer is known.
+            if (all_set(s.bits, px.size())) {
+              count += background_found_[b];
+              continue;
+            }
             const auto same =
                 std::find_if(s.seen[b].begin(), s.seen[b].end(),
                              [&](const FrameScratch::Seen& e) { return e.bits == s.bits; });

@@ -114,6 +114,11 @@ TEST_P(BothPaths, ExtremeThresholdsGiveRawAndBackgroundCounts) {
   }
   EXPECT_GT(low.predicted_images(), 0);
   EXPECT_GT(all.changed, 0);
+  // Every changed pixel masked: each changed crop is the background's own, detected once per
+  // board when the detector is made, never again.
+  if (GetParam() == DetectionPath::BoardCrops) {
+    EXPECT_EQ(all.detector_calls, 0);
+  }
 }
 
 TEST_P(BothPaths, SameCountsForOneAndTwoThreads) {
