@@ -42,6 +42,49 @@ void dense_rows_block(const T* X, int ldx, int in, int out, const T* K, T* Y, in
   }
   for (int r = 0; r < R; ++r) storeu(Y + static_cast<std::size_t>(r) * ldy + o0, acc[r]);
 }
+// dK[i][o] (+)= sum_{r < R} X[r][i] dY[r][o] for every i and o in [o0, o0 + NV * VL), the R
+// rows of dY held in registers while the rows of dK stream past; each element is summed
+// over r in order, from 0 with assign.
+template <class T, int R, int NV>
+void dk_rows_block(const T* X, int ldx, const T* dY, int lddy, int in, int out, T* dK, int o0,
+                   bool assign) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  V dy[R][NV];
+  for (int r = 0; r < R; ++r)
+    for (int v = 0; v < NV; ++v)
+      dy[r][v] = loadu<V>(dY + static_cast<std::size_t>(r) * lddy + o0 + v * VL);
+  for (int i = 0; i < in; ++i) {
+    T* dk = dK + static_cast<std::size_t>(i) * out + o0;
+    V acc[NV];
+    for (int v = 0; v < NV; ++v) acc[v] = assign ? V{} : loadu<V>(dk + v * VL);
+    for (int r = 0; r < R; ++r) {
+      const T x = X[static_cast<std::size_t>(r) * ldx + i];
+      for (int v = 0; v < NV; ++v) acc[v] += x * dy[r][v];
+    }
+    for (int v = 0; v < NV; ++v) storeu(dk + v * VL, acc[v]);
+  }
+}
+
+template <class T, int NV>
+void dk_rows(const T* X, int ldx, const T* dY, int lddy, int R, int in, int out, T* dK, int o0,
+             bool assign) {
+  switch (R) {
+#define EFFERENCE_DK_CASE(r)                                            \
+  case r:                                                               \
+    dk_rows_block<T, r, NV>(X, ldx, dY, lddy, in, out, dK, o0, assign); \
+    break;
+    EFFERENCE_DK_CASE(1)
+    EFFERENCE_DK_CASE(2)
+    EFFERENCE_DK_CASE(3)
+    EFFERENCE_DK_CASE(4)
+    EFFERENCE_DK_CASE(5)
+    EFFERENCE_DK_CASE(6)
+    EFFERENCE_DK_CASE(7)
+    EFFERENCE_DK_CASE(8)
+#undef EFFERENCE_DK_CASE
+  }
+}
 }  // namespace
 
 template <class T>
@@ -91,19 +134,22 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
                     T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads) {
-  using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const int ov = out / VL * VL;
-  // dK += X^T dY: rank-S update streamed row by row of dK.
+  // dK += X^T dY: a rank-S update, kRows rows of dY at a time (in order, so each element's
+  // sum runs over s in order).
+  for (int s0 = 0; s0 < S; s0 += kRows) {
+    const int R = std::min(kRows, S - s0);
+    const T* Xs = X + static_cast<std::size_t>(s0) * ldx;
+    const T* dYs = dY + static_cast<std::size_t>(s0) * lddy;
+    const bool assign = assign_grads && s0 == 0;
+    int o0 = 0;
+    for (; o0 + 2 * VL <= ov; o0 += 2 * VL)
+      dk_rows<T, 2>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
+    for (; o0 < ov; o0 += VL) dk_rows<T, 1>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
+  }
   for (int i = 0; i < in; ++i) {
     T* dk = dK + static_cast<std::size_t>(i) * out;
-    for (int o0 = 0; o0 < ov; o0 += VL) {
-      V acc = assign_grads ? V{} : loadu<V>(dk + o0);
-      for (int s = 0; s < S; ++s)
-        acc += X[static_cast<std::size_t>(s) * ldx + i] *
-               loadu<V>(dY + static_cast<std::size_t>(s) * lddy + o0);
-      storeu(dk + o0, acc);
-    }
     for (int o = ov; o < out; ++o) {
       T acc = assign_grads ? T(0) : dk[o];
       for (int s = 0; s < S; ++s)
