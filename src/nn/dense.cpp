@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cassert>
 #include <cstddef>
 #include <cstring>
 
@@ -8,22 +9,16 @@
 // GCC 12 reports false -W(maybe-)uninitialized inside Eigen's AVX-512 packet code.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
-// EIGEN_DONT_PARALLELIZE is set by CMake: one GEMM never splits over threads.
+// Eigen computes the input gradient of one row, and gives the shape of its GEMM kernel,
+// whose order dense_input_gradient keeps for more.
 #include <Eigen/Core>
 
 namespace efference::nn {
 
-template <class T>
-using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-template <class T>
-using CMap = Eigen::Map<const RowMat<T>, 0, Eigen::OuterStride<>>;
-template <class T>
-using MMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
-
 // Small-batch dense layers (S <= a shard, a few rows): a GEMM library packs the whole
 // (in, out) kernel on every call, which costs as much as the product itself at 8 rows.
-// These loops stream the kernel once, vectorised over `out`, for Y = XK and for the
-// rank-S update dK += X^T dY; Eigen computes only the input gradient dX = dY K^T.
+// These loops stream the kernel once: vectorised over `out` for Y = XK and for the rank-S
+// update dK += X^T dY, and over the rows for the input gradient dX = dY K^T.
 namespace {
 using simd::loadu;
 using simd::storeu;
@@ -83,6 +78,80 @@ void dk_rows(const T* X, int ldx, const T* dY, int lddy, int R, int in, int out,
     EFFERENCE_DK_CASE(7)
     EFFERENCE_DK_CASE(8)
 #undef EFFERENCE_DK_CASE
+  }
+}
+// dX[s][i] (=, or += with accumulate) sum_o dY[s][o] K[i][o], eight rows s in the lanes of
+// a vector and eight rows i of K at a time, in the order of Eigen's GEMM, which computed it
+// before (so the same bits): Eigen takes the transposed product, i as its rows and s as its
+// columns, and sums each element over o in order from zero, then adds it to dX. Only its
+// one-packet micro kernel (the rows i past the last multiple of three and two packets, the
+// last 16 of 256 rows in float), for columns in whole groups of four, keeps two sums, the
+// even and the odd o of each 8-step, and joins them before the last depth % 8 terms.
+template <class T>
+void dense_input_gradient(const T* dY, int lddy, int S, int in, int out, const T* K, T* dX,
+                          int lddx, bool accumulate) {
+  constexpr int kLanes = 8, kBlock = 8, kMaxDepth = 512;
+  using V = typename simd::VecN<T, kLanes>::type;
+  using Traits = Eigen::internal::gebp_traits<T, T>;
+  constexpr int P = Traits::LhsProgress;
+  const int mc3 = Traits::mr >= 3 * P ? in / (3 * P) * (3 * P) : 0;
+  const int split_from = Traits::mr >= 2 * P ? mc3 + (in - mc3) / (2 * P) * (2 * P) : 0;
+  const int cols4 = S / 4 * 4, peeled = out & ~7;
+  assert(out <= kMaxDepth);
+  alignas(64) T dyt[kMaxDepth * kLanes];  // dY^T of the eight rows: dyt[o * 8 + lane]
+  for (int s0 = 0; s0 < S; s0 += kLanes) {
+    const int R = std::min(kLanes, S - s0);
+    for (int o = 0; o < out; ++o)
+      for (int l = 0; l < kLanes; ++l)
+        dyt[o * kLanes + l] = l < R ? dY[static_cast<std::size_t>(s0 + l) * lddy + o] : T(0);
+    // Lanes whose column Eigen's one-packet kernel takes four at a time.
+    V grouped;
+    for (int l = 0; l < kLanes; ++l) grouped[l] = s0 + l < cols4 ? T(1) : T(0);
+    for (int i0 = 0; i0 < in; i0 += kBlock) {
+      const int IB = std::min(kBlock, in - i0);
+      const T* k0 = K + static_cast<std::size_t>(i0) * out;
+      V acc[kBlock];
+      for (int b = 0; b < kBlock; ++b) acc[b] = V{};
+      const bool split = peeled > 0 && i0 + IB > split_from;
+      if (!split && IB == kBlock) {
+        for (int o = 0; o < out; ++o) {
+          const V d = simd::loadu<V>(dyt + o * kLanes);
+          for (int b = 0; b < kBlock; ++b) acc[b] += k0[static_cast<std::size_t>(b) * out + o] * d;
+        }
+      } else if (!split) {
+        for (int o = 0; o < out; ++o) {
+          const V d = simd::loadu<V>(dyt + o * kLanes);
+          for (int b = 0; b < IB; ++b) acc[b] += k0[static_cast<std::size_t>(b) * out + o] * d;
+        }
+      } else {
+        V odd[kBlock], seq[kBlock];
+        for (int b = 0; b < kBlock; ++b) odd[b] = seq[b] = V{};
+        for (int o = 0; o < peeled; o += 2) {
+          const V d0 = simd::loadu<V>(dyt + o * kLanes),
+                  d1 = simd::loadu<V>(dyt + (o + 1) * kLanes);
+          for (int b = 0; b < IB; ++b) {
+            const T* kb = k0 + static_cast<std::size_t>(b) * out;
+            acc[b] += kb[o] * d0;
+            odd[b] += kb[o + 1] * d1;
+            seq[b] += kb[o] * d0;
+            seq[b] += kb[o + 1] * d1;
+          }
+        }
+        for (int b = 0; b < IB; ++b) {
+          const bool row_split = i0 + b >= split_from;
+          const V joined = acc[b] + odd[b];
+          acc[b] = row_split ? (grouped > T(0) ? joined : seq[b]) : seq[b];
+        }
+        for (int o = peeled; o < out; ++o) {
+          const V d = simd::loadu<V>(dyt + o * kLanes);
+          for (int b = 0; b < IB; ++b) acc[b] += k0[static_cast<std::size_t>(b) * out + o] * d;
+        }
+      }
+      for (int l = 0; l < R; ++l) {
+        T* row = dX + static_cast<std::size_t>(s0 + l) * lddx + i0;
+        for (int b = 0; b < IB; ++b) row[b] = accumulate ? row[b] + acc[b][l] : acc[b][l];
+      }
+    }
   }
 }
 }  // namespace
@@ -161,15 +230,18 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
   if (assign_grads) std::fill(db, db + out, T(0));
   for (int s = 0; s < S; ++s)
     for (int o = 0; o < out; ++o) db[o] += dY[static_cast<std::size_t>(s) * lddy + o];
-  if (dX) {
-    CMap<T> g(dY, S, out, Eigen::OuterStride<>(lddy));
-    CMap<T> k(K, in, out, Eigen::OuterStride<>(out));
-    MMap<T> dx(dX, S, in, Eigen::OuterStride<>(lddx));
-    if (accumulate)
-      dx.noalias() += g * k.transpose();
-    else
-      dx.noalias() = g * k.transpose();
-  }
+  if (!dX) return;
+  if (S > 1) return dense_input_gradient(dY, lddy, S, in, out, K, dX, lddx, accumulate);
+  // One row: Eigen's matrix-vector product, with an order of its own (its sums of packets
+  // reduced across lanes), which it keeps computing.
+  using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Map<const RowMat, 0, Eigen::OuterStride<>> g(dY, S, out, Eigen::OuterStride<>(lddy)),
+      k(K, in, out, Eigen::OuterStride<>(out));
+  Eigen::Map<RowMat, 0, Eigen::OuterStride<>> dx(dX, S, in, Eigen::OuterStride<>(lddx));
+  if (accumulate)
+    dx.noalias() += g * k.transpose();
+  else
+    dx.noalias() = g * k.transpose();
 }
 
 template void dense_forward<float>(const float*, int, int, int, int, const float*, const float*,

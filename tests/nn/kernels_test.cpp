@@ -2,11 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "core/rng.hpp"
 #include "nn/kernels.hpp"
 #include "nn/reference_kernels.hpp"
+
+// GCC 12 reports false -W(maybe-)uninitialized inside Eigen's AVX-512 packet code.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#include <Eigen/Core>
 
 namespace efference::nn {
 namespace {
@@ -201,6 +207,42 @@ TEST(Kernels, DenseAgreesWithReference) {
   dense_agrees<float>(5, 512, 256, 512, 1e-4);
   dense_agrees<double>(3, 768, 16, 0, 1e-12);
   dense_agrees<float>(8, 16, 32, 0, 1e-5);
+}
+
+// dense_backward's input gradient gives the bits of the Eigen product that computed it
+// before, for every dense layer of the model with an input gradient, shard sizes 1-16,
+// leading dimensions wider than the rows, assigned and accumulated.
+TEST(Kernels, DenseInputGradientIsEigensProductBitForBit) {
+  using RowMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using CMap = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
+  using MMap = Eigen::Map<RowMat, 0, Eigen::OuterStride<>>;
+  const int shapes[][2] = {{512, 256}, {32, 64},  {64, 128}, {128, 256},
+                           {256, 256}, {768, 16}, {16, 3}};
+  std::uint64_t seed = 20;
+  for (const auto& sh : shapes)
+    for (int S = 1; S <= 16; ++S)
+      for (bool accumulate : {false, true}) {
+        const int in = sh[0], out = sh[1], lddy = out + 5, lddx = in + 3;
+        const auto dY = rnd<float>(static_cast<std::size_t>(S) * lddy, ++seed);
+        const auto K = rnd<float>(static_cast<std::size_t>(in) * out, ++seed);
+        const auto X = rnd<float>(static_cast<std::size_t>(S) * in, ++seed);
+        auto dX = rnd<float>(static_cast<std::size_t>(S) * lddx, ++seed);
+        auto want = dX;
+        std::vector<float> dK(K.size()), db(out);
+        dense_backward(X.data(), in, dY.data(), lddy, S, in, out, K.data(), dK.data(), db.data(),
+                       dX.data(), lddx, accumulate, true);
+        const CMap g(dY.data(), S, out, Eigen::OuterStride<>(lddy));
+        const CMap k(K.data(), in, out, Eigen::OuterStride<>(out));
+        MMap w(want.data(), S, in, Eigen::OuterStride<>(lddx));
+        if (accumulate)
+          w.noalias() += g * k.transpose();
+        else
+          w.noalias() = g * k.transpose();
+        int differ = 0;
+        for (std::size_t i = 0; i < dX.size(); ++i)
+          differ += std::memcmp(&dX[i], &want[i], sizeof(float)) != 0;
+        EXPECT_EQ(differ, 0) << in << "x" << out << " S " << S << " accumulate " << accumulate;
+      }
 }
 
 TEST(Kernels, DropoutRateDeterminismAndLayout) {
