@@ -74,8 +74,9 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
   const auto* c = L.vconv;
   const int* ch = kVisualChannels;
   const int C = ch[kVisualConvs];
-  dense_backward(e.x5, kVisualFlat, dF, kFused, S, kVisualFlat, kFeature, P + L.vfc.w, G + L.vfc.w,
-                 G + L.vfc.b, w.dx5, kVisualFlat, false, w.first_write(L.vfc.w, L.vfc.b));
+  const bool fresh = w.defer_wgrad(L.vfc, e.x5, kVisualFlat, dF, kFused, S);
+  dense_backward(e.x5, kVisualFlat, dF, kFused, S, kVisualFlat, kFeature, P + L.vfc.w,
+                 static_cast<T*>(nullptr), G + L.vfc.b, w.dx5, kVisualFlat, false, fresh);
   T* g = w.gB;
   std::fill(g, g + S * C * kPlaneMap, T(0));
   for (int s = 0; s < S; ++s)
@@ -145,9 +146,10 @@ void vector_backward(const ParamLayout& L, const T* P, T* G, int branch, const T
     const T* X = i == 0 ? x : e.h[branch][i - 1];
     const int ldx = i == 0 ? kJoints : d[i].in;
     // The inputs need no gradient: the first layer writes none.
-    T* gprev = i == 0 ? nullptr : (gcur == w.dv[0] ? w.dv[1] : w.dv[0]);
-    dense_backward(X, ldx, gcur, ldg, S, d[i].in, d[i].out, P + d[i].w, G + d[i].w, G + d[i].b,
-                   gprev, d[i].in, false, w.first_write(d[i].w, d[i].b));
+    T* gprev = i == 0 ? nullptr : e.dh[branch][i - 1];
+    const bool fresh = w.defer_wgrad(d[i], X, ldx, gcur, ldg, S);
+    dense_backward(X, ldx, gcur, ldg, S, d[i].in, d[i].out, P + d[i].w, static_cast<T*>(nullptr),
+                   G + d[i].b, gprev, d[i].in, false, fresh);
     if (i > 0) relu_dropout_backward(gprev, e.h[branch][i - 1], S * d[i].in, sc);
     gcur = gprev;
     ldg = i > 0 ? d[i].in : 0;
@@ -186,11 +188,13 @@ void gate_forward(const ParamLayout& L, const T* P, const T* F, int S, GateActs<
 template <class T>
 void gate_backward(const ParamLayout& L, const T* P, T* G, const T* F, const GateActs<T>& g,
                    const T* dw, int S, T* dF, ShardWork<T>& w) {
-  softmax_sigmoid_backward(dw, g.s, g.w, S, w.da);
-  dense_backward(g.g1, kGateHidden, w.da, kModalities, S, kGateHidden, kModalities, P + L.g2.w,
-                 G + L.g2.w, G + L.g2.b, w.dg1, kGateHidden, false, w.first_write(L.g2.w, L.g2.b));
-  dense_backward(F, kFused, w.dg1, kGateHidden, S, kFused, kGateHidden, P + L.g1.w, G + L.g1.w,
-                 G + L.g1.b, dF, kFused, true, w.first_write(L.g1.w, L.g1.b));
+  softmax_sigmoid_backward(dw, g.s, g.w, S, g.da);
+  bool fresh = w.defer_wgrad(L.g2, g.g1, kGateHidden, g.da, kModalities, S);
+  dense_backward(g.g1, kGateHidden, g.da, kModalities, S, kGateHidden, kModalities, P + L.g2.w,
+                 static_cast<T*>(nullptr), G + L.g2.b, g.dg1, kGateHidden, false, fresh);
+  fresh = w.defer_wgrad(L.g1, F, kFused, g.dg1, kGateHidden, S);
+  dense_backward(F, kFused, g.dg1, kGateHidden, S, kFused, kGateHidden, P + L.g1.w,
+                 static_cast<T*>(nullptr), G + L.g1.b, dF, kFused, true, fresh);
 }
 
 template <class T>
@@ -260,10 +264,11 @@ void decoder_backward(const ParamLayout::Decoder& D, const T* P, T* G, int S, co
   conv3x3_backward_weights(w.gA, d.hp, S, 1, kDecoderChannels, kSideHalf, G + D.c1.w, G + D.c1.b,
                            w.first_write(D.c1.w, D.c1.b));
   conv3x3_backward_data(w.gA, S, 1, kDecoderChannels, kSideHalf, P + D.c1.w, w.gB, w.wt);
-  unpack_planes(w.gB, S, kSideHalf, w.dh);
-  relu_dropout_backward(w.dh, d.h, S * kDecoderHidden, T(1));
-  dense_backward(d.z, kFeature, w.dh, kDecoderHidden, S, kFeature, kDecoderHidden, P + D.fc.w,
-                 G + D.fc.w, G + D.fc.b, dZ, kFeature, false, w.first_write(D.fc.w, D.fc.b));
+  unpack_planes(w.gB, S, kSideHalf, d.dh);
+  relu_dropout_backward(d.dh, d.h, S * kDecoderHidden, T(1));
+  const bool fresh = w.defer_wgrad(D.fc, d.z, kFeature, d.dh, kDecoderHidden, S);
+  dense_backward(d.z, kFeature, d.dh, kDecoderHidden, S, kFeature, kDecoderHidden, P + D.fc.w,
+                 static_cast<T*>(nullptr), G + D.fc.b, dZ, kFeature, false, fresh);
 }
 
 template <class T>

@@ -205,26 +205,28 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
                     T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads) {
   constexpr int VL = Vec<T>::lanes;
   const int ov = out / VL * VL;
-  // dK += X^T dY: a rank-S update, kRows rows of dY at a time (in order, so each element's
-  // sum runs over s in order).
-  for (int s0 = 0; s0 < S; s0 += kRows) {
-    const int R = std::min(kRows, S - s0);
-    const T* Xs = X + static_cast<std::size_t>(s0) * ldx;
-    const T* dYs = dY + static_cast<std::size_t>(s0) * lddy;
-    const bool assign = assign_grads && s0 == 0;
-    int o0 = 0;
-    for (; o0 + 2 * VL <= ov; o0 += 2 * VL)
-      dk_rows<T, 2>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
-    for (; o0 < ov; o0 += VL) dk_rows<T, 1>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
-  }
-  for (int i = 0; i < in; ++i) {
-    T* dk = dK + static_cast<std::size_t>(i) * out;
-    for (int o = ov; o < out; ++o) {
-      T acc = assign_grads ? T(0) : dk[o];
-      for (int s = 0; s < S; ++s)
-        acc +=
-            X[static_cast<std::size_t>(s) * ldx + i] * dY[static_cast<std::size_t>(s) * lddy + o];
-      dk[o] = acc;
+  if (dK) {
+    // dK += X^T dY: a rank-S update, kRows rows of dY at a time (in order, so each element's
+    // sum runs over s in order).
+    for (int s0 = 0; s0 < S; s0 += kRows) {
+      const int R = std::min(kRows, S - s0);
+      const T* Xs = X + static_cast<std::size_t>(s0) * ldx;
+      const T* dYs = dY + static_cast<std::size_t>(s0) * lddy;
+      const bool assign = assign_grads && s0 == 0;
+      int o0 = 0;
+      for (; o0 + 2 * VL <= ov; o0 += 2 * VL)
+        dk_rows<T, 2>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
+      for (; o0 < ov; o0 += VL) dk_rows<T, 1>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
+    }
+    for (int i = 0; i < in; ++i) {
+      T* dk = dK + static_cast<std::size_t>(i) * out;
+      for (int o = ov; o < out; ++o) {
+        T acc = assign_grads ? T(0) : dk[o];
+        for (int s = 0; s < S; ++s)
+          acc +=
+              X[static_cast<std::size_t>(s) * ldx + i] * dY[static_cast<std::size_t>(s) * lddy + o];
+        dk[o] = acc;
+      }
     }
   }
   if (assign_grads) std::fill(db, db + out, T(0));

@@ -4,6 +4,11 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#ifdef __AVX512F__
+#include <immintrin.h>
+#endif
+#include <mutex>
+#include <vector>
 
 #include "core/rng.hpp"
 #include "nn/simd.hpp"
@@ -21,6 +26,35 @@ void tap_offsets(int n, int* off) {
     for (int dx = 0; dx < 3; ++dx) off[dy * 3 + dx] = (dy - 1) * P + (dx - 1);
 }
 
+// Per position q of a plane of side n from interior_first(n): 1 on an interior pixel, 0 on
+// a border or slack one, covering every vector block of the kernels below.
+template <class T>
+const T* interior_mask(int n) {
+  constexpr int kMaxSide = 64;
+  assert(n >= 1 && n <= kMaxSide);
+  static std::once_flag once[kMaxSide + 1];
+  static std::vector<T> masks[kMaxSide + 1];
+  std::call_once(once[n], [n] {
+    const int P = pitch(n), q0 = interior_first(n);
+    std::vector<T>& m = masks[n];
+    m.assign(static_cast<std::size_t>(plane_size(n) - q0), T(0));
+    for (int y = 1; y <= n; ++y)
+      for (int x = 1; x <= n; ++x) m[static_cast<std::size_t>(y * P + x - q0)] = T(1);
+  });
+  return masks[n].data();
+}
+
+// Zero a plane outside [q0, end): the positions a kernel's masked stores do not reach.
+template <class T>
+void zero_outside(T* planes, int count, int n, int end) {
+  const int q0 = interior_first(n), ps = plane_size(n);
+  for (int c = 0; c < count; ++c) {
+    T* p = planes + static_cast<std::size_t>(c) * ps;
+    std::fill(p, p + q0, T(0));
+    std::fill(p + end, p + ps, T(0));
+  }
+}
+
 // Core of the direct convolution: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
 // for q over the interior span, CB output channels x NV vectors of pixels per register block.
 template <class T, int CB, int NV>
@@ -31,7 +65,11 @@ void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T*
   const int L = round_up(interior_span(n), VL * NV);
   int off[9];
   tap_offsets(n, off);
+  const T* mask = interior_mask<T>(n) - q0;
   for (int q = q0; q < q0 + L; q += VL * NV) {
+    // Border and slack outputs are stored as zeros, so the planes keep zero borders.
+    V inside[NV];
+    for (int v = 0; v < NV; ++v) inside[v] = loadu<V>(mask + q + v * VL);
     for (int co0 = 0; co0 < cout; co0 += CB) {
       V acc[CB][NV];
       for (int j = 0; j < CB; ++j) {
@@ -55,6 +93,7 @@ void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T*
         for (int v = 0; v < NV; ++v) {
           V a = acc[j][v];
           if (relu) a = a > V{} ? a : V{};
+          a = inside[v] != V{} ? a : V{};
           storeu(dst + v * VL, a);
         }
       }
@@ -71,7 +110,9 @@ void conv_dispatch(const T* in, int cin, int cout, int n, const T* w, const T* b
     assert(cout == 1);
     conv_core<T, 1, 4>(in, cin, cout, n, w, b, out, relu);
   }
-  zero_border(out, cout, n);
+  constexpr int VL = Vec<T>::lanes;
+  const int block = VL * (cout % 8 == 0 ? 2 : 4);
+  zero_outside(out, cout, n, interior_first(n) + round_up(interior_span(n), block));
 }
 
 }  // namespace
@@ -181,8 +222,20 @@ void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int
 // once and its three dx offsets are formed in registers.
 template <int K>
 inline Vec<float>::type shifted(const Vec<float>::type& a, const Vec<float>::type& b) {
+#ifdef __AVX512F__
+  // GCC makes the shuffle below a vpermt2ps, which overwrites a source (a register copy
+  // each) and has a longer latency; valignd is the same lanes.
+  static_assert(sizeof(Vec<float>::type) == sizeof(__m512i));
+#pragma GCC diagnostic push
+  // GCC 12 takes the intrinsic's undefined pass-through vector for an uninitialised read.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  return reinterpret_cast<Vec<float>::type>(
+      _mm512_alignr_epi32(reinterpret_cast<__m512i>(b), reinterpret_cast<__m512i>(a), K));
+#pragma GCC diagnostic pop
+#else
   return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7, K + 8,
                                  K + 9, K + 10, K + 11, K + 12, K + 13, K + 14, K + 15);
+#endif
 }
 template <int K>
 inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::type& b) {

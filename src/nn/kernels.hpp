@@ -94,8 +94,9 @@ template <class T>
 void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, const T* b, T* Y,
                    int ldy, bool relu);
 // dY (S, out) (already multiplied by the activation derivative) -> dK += X^T dY,
-// db += colsum dY, dX (= or +=, if accumulate) dY K^T (dX may be null). With assign_grads,
-// dK and db are written as if they had been zero.
+// db += colsum dY, dX (= or +=, if accumulate) dY K^T (dK and dX may be null: the training
+// step sums dK over its shards later, DenseWgrad). With assign_grads, dK and db are written
+// as if they had been zero.
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
                     T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads);

@@ -10,6 +10,7 @@
 
 #include "nn/blocks.hpp"
 #include "nn/kernels.hpp"
+#include "nn/shard_sum.hpp"
 #include "nn/workspace.hpp"
 
 namespace efference::nn {
@@ -35,6 +36,8 @@ struct Engine<T>::State {
   ParamLayout L;
   std::vector<std::unique_ptr<ShardWork<T>>> work;
   int cap = 0;
+  ShardSum<T> shard_sum;
+  std::vector<const ShardWork<T>*> nonempty;  // the training step's shards with samples
   // Batch-level per-sample values, (B, kModalities) or (B): the coupling between shards.
   // wA, wc: gate outputs of pass A and of the dropout-off pass; wr, wr_c their regularised
   // forms; laux the per-pixel aux losses (the Paper regulariser's target); dwr the gradient
@@ -87,7 +90,6 @@ struct Engine<T>::State {
   void main_and_custom_heads(const T* P, const BatchT<T>& batch, Range r, ShardWork<T>& w);
   void regularise_backward(int B);
   void gates_and_encoders_backward(const T* P, const BatchT<T>& batch, Range r, ShardWork<T>& w);
-  void reduce_gradients(int B, T* grads) const;
   void snapshot_detached(int B, const T* waux);
   LossTerms sum_losses(int B, const T* waux, bool custom) const;
 
@@ -252,24 +254,6 @@ void Engine<T>::State::gates_and_encoders_backward(const T* P, const BatchT<T>& 
   w.end_gradient(L);
 }
 
-// The shard gradients summed in shard order: each element's sum has a fixed order.
-template <class T>
-void Engine<T>::State::reduce_gradients(int B, T* grads) const {
-  constexpr std::size_t kBlock = 4096;
-  const std::size_t np = L.total;
-  const std::ptrdiff_t nblk = static_cast<std::ptrdiff_t>((np + kBlock - 1) / kBlock);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t blk = 0; blk < nblk; ++blk) {
-    const std::size_t lo = static_cast<std::size_t>(blk) * kBlock, hi = std::min(np, lo + kBlock);
-    for (std::size_t i = lo; i < hi; ++i) {
-      T acc = work[0]->grad[i];
-      for (int sh = 1; sh < kShards; ++sh)
-        if (shard_range(B, sh).size > 0) acc += work[sh]->grad[i];
-      grads[i] = acc;
-    }
-  }
-}
-
 template <class T>
 void Engine<T>::State::snapshot_detached(int B, const T* waux) {
   const int n = kModalities * B;
@@ -343,7 +327,10 @@ LossTerms Engine<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_
   each_shard([&](Range r, ShardWork<T>& w) { st.main_and_custom_heads(P, batch, r, w); });
   st.regularise_backward(B);
   each_shard([&](Range r, ShardWork<T>& w) { st.gates_and_encoders_backward(P, batch, r, w); });
-  st.reduce_gradients(B, grads);
+  st.nonempty.clear();
+  for (int sh = 0; sh < kShards; ++sh)
+    if (shard_range(B, sh).size > 0) st.nonempty.push_back(st.work[sh].get());
+  st.shard_sum.run(st.L, st.nonempty, grads);
   const T* waux = st.aux_weights(frz);
   if (!frz) st.snapshot_detached(B, waux);
   return st.sum_losses(B, waux, st.opts.custom_fusion_pass);

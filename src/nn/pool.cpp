@@ -183,17 +183,19 @@ void upsample2_forward(const T* in, int S, int C, int n, T* out) {
     for (int y = 0; y < n; ++y) {
       const T* r = a + (y + 1) * P + 1;
       T* o0 = o + (2 * y + 1) * Q + 1;
-      // output pixel 2x and 2x + 1 of the row copy input pixel x: the windows of maxpool.
+      T* o1 = o0 + Q;
+      // output pixels 2x and 2x + 1 of rows 2y and 2y + 1 copy input pixel x: the windows of
+      // maxpool.
       by_window_groups(n, [&](auto tag, int x) {
         constexpr int M = decltype(tag)::value;
         if constexpr (M == 1) {
-          o0[2 * x] = o0[2 * x + 1] = r[x];
+          o0[2 * x] = o0[2 * x + 1] = o1[2 * x] = o1[2 * x + 1] = r[x];
         } else {
           const auto v = loadu<typename VecN<T, M>::type>(r + x);
           store_interleaved<M>(o0 + 2 * x, v, v);
+          store_interleaved<M>(o1 + 2 * x, v, v);
         }
       });
-      std::copy(o0, o0 + m, o0 + Q);
     }
   }
   zero_border(out, S * C, m);

@@ -46,8 +46,9 @@ template <class T>
 struct EncActs {
   // visual: conv1, conv2, pool, conv3, conv4, pool, conv5, pool, NHWC flatten
   T *a1, *a2, *p1, *a3, *a4, *p2, *a5, *p3, *x5;
-  T* h[2][kVectorHidden];  // proprio/motor hidden layers
-  T* F;                    // (S, kFused) = [visual | proprio | motor] features
+  T* h[2][kVectorHidden];   // proprio/motor hidden layers
+  T* dh[2][kVectorHidden];  // the gradients at them (kept to the step's end: DenseWgrad)
+  T* F;                     // (S, kFused) = [visual | proprio | motor] features
   void alloc(Arena<T>& A, int S) {
     a1 = A.take(S * kVisualChannels[1] * kPlaneFull);
     a2 = A.take(S * kVisualChannels[2] * kPlaneFull);
@@ -59,7 +60,10 @@ struct EncActs {
     p3 = A.take(S * kVisualChannels[5] * kPlaneMap);
     x5 = A.take(S * kVisualFlat);
     for (int b = 0; b < 2; ++b)
-      for (int i = 0; i < kVectorHidden; ++i) h[b][i] = A.take(S * kVectorWidths[i + 1]);
+      for (int i = 0; i < kVectorHidden; ++i) {
+        h[b][i] = A.take(S * kVectorWidths[i + 1]);
+        dh[b][i] = A.take(S * kVectorWidths[i + 1]);
+      }
     F = A.take(S * kFused);
   }
 };
@@ -67,21 +71,26 @@ struct EncActs {
 template <class T>
 struct GateActs {
   T *g1, *a, *s, *w;  // hidden (S, kGateHidden); logits, sigmoid, softmax (S, kModalities)
+  T *dg1, *da;        // the gradients at g1 and a (kept to the step's end: DenseWgrad)
   void alloc(Arena<T>& A, int S) {
     g1 = A.take(S * kGateHidden);
     a = A.take(S * kModalities);
     s = A.take(S * kModalities);
     w = A.take(S * kModalities);
+    dg1 = A.take(S * kGateHidden);
+    da = A.take(S * kModalities);
   }
 };
 
 template <class T>
 struct DecActs {
-  // z (S, kFeature) in; dense h; h as one plane; conv1; upsampled; output (S, 1 plane full)
-  T *z, *h, *hp, *d1, *u, *o;
+  // z (S, kFeature) in; dense h; h as one plane; conv1; upsampled; output (S, 1 plane full);
+  // the gradient at h (kept to the step's end: DenseWgrad)
+  T *z, *h, *hp, *d1, *u, *o, *dh;
   void alloc(Arena<T>& A, int S) {
     z = A.take(S * kFeature);
     h = A.take(S * kDecoderHidden);
+    dh = A.take(S * kDecoderHidden);
     hp = A.take(S * kPlaneHalf);
     d1 = A.take(S * kDecoderChannels * kPlaneHalf);
     u = A.take(S * kDecoderChannels * kPlaneFull);
@@ -89,22 +98,37 @@ struct DecActs {
   }
 };
 
+// A dense layer's weight gradient dK += X^T dY of one call in a shard, left for after the
+// step's last phase: Engine sums every shard's calls of a kernel in one pass (net.cpp), in
+// the order and with the bits of per-shard buffers summed in shard order, without writing
+// those buffers. X and dY must live until then.
+template <class T>
+struct DenseWgrad {
+  std::size_t w = 0;  // offset of the kernel (in, out)
+  int in = 0, out = 0;
+  const T* X = nullptr;
+  int ldx = 0;
+  const T* dY = nullptr;
+  int lddy = 0, S = 0;
+};
+
 template <class T>
 struct ShardWork {
   int cap = 0;
   Arena<T> A;
-  T* x0;                            // (S, 1 plane full) padded image
-  EncActs<T> enc[3];                // per Pass
-  GateActs<T> gate[2];              // on kPassPlain, on kPassA
-  DecActs<T> dec[5];                // per Head
-  T *gA, *gB;                       // ping-pong gradient planes, (S, 8 planes full): the widest
-  T* dF[3];                         // (S, kFused) per Pass
-  T *dZ, *dh, *dx5, *dv[2];         // decoder/visual/vector scratch
-  T *dw, *dg1, *da;                 // gate scratch
-  T* wt;                            // transposed conv kernel scratch
-  T* grad;                          // this shard's gradient buffer (see begin_gradient)
-  std::vector<std::uint64_t> keys;  // (kDropLayers, S) dropout keys of one pass
-  std::vector<T> se, coef;          // per-sample scalars
+  T* x0;                              // (S, 1 plane full) padded image
+  EncActs<T> enc[3];                  // per Pass
+  GateActs<T> gate[2];                // on kPassPlain, on kPassA
+  DecActs<T> dec[5];                  // per Head
+  T *gA, *gB;                         // ping-pong gradient planes, (S, 8 planes full): the widest
+  T* dF[3];                           // (S, kFused) per Pass
+  T *dZ, *dx5;                        // decoder/visual scratch
+  T* dw;                              // gate scratch
+  T* wt;                              // transposed conv kernel scratch
+  T* grad;                            // this shard's gradient buffer (see begin_gradient)
+  std::vector<std::uint64_t> keys;    // (kDropLayers, S) dropout keys of one pass
+  std::vector<DenseWgrad<T>> wgrads;  // this step's dense weight gradients, in call order
+  std::vector<T> se, coef;            // per-sample scalars
 
   void layout(int S, std::size_t nparams, bool custom) {
     x0 = A.take(S * kPlaneFull);
@@ -117,12 +141,8 @@ struct ShardWork {
     gB = A.take(S * kVisualChannels[1] * kPlaneFull);
     for (int p = 0; p < 3; ++p) dF[p] = (p == kPassA || custom) ? A.take(S * kFused) : nullptr;
     dZ = A.take(S * kFeature);
-    dh = A.take(S * kDecoderHidden);
     dx5 = A.take(S * kVisualFlat);
-    for (int b = 0; b < 2; ++b) dv[b] = A.take(S * kFeature);
     dw = A.take(S * kModalities);
-    dg1 = A.take(S * kGateHidden);
-    da = A.take(S * kModalities);
     wt = A.take(kVisualChannels[5] * kVisualChannels[4] * 9);
     grad = A.take(nparams);
   }
@@ -134,6 +154,13 @@ struct ShardWork {
     if (offsets.empty())
       for (const auto& t : L.tensors) offsets.push_back(t.offset);
     written.assign(offsets.size(), 0);
+    wgrads.clear();
+  }
+  // The dense layer D's weight gradient from X (S, D.in) and dY (S, D.out), left for later
+  // (DenseWgrad); marks D's bias as first written or not, as first_write.
+  bool defer_wgrad(const ParamLayout::Dense& D, const T* X, int ldx, const T* dY, int lddy, int S) {
+    wgrads.push_back({D.w, D.in, D.out, X, ldx, dY, lddy, S});
+    return first_write(D.w, D.b);
   }
   bool first_write(std::size_t w_offset, std::size_t b_offset) {
     const bool fresh = mark(w_offset);
