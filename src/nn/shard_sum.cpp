@@ -34,7 +34,15 @@ void kernel_block(const std::vector<const ShardWork<T>*>& shards, const std::vec
         const T* dy = g.dY + static_cast<std::size_t>(s) * g.lddy + o0;
         const T* x = g.X + static_cast<std::size_t>(s) * g.ldx + i0;
         V d[NV];
-        for (int v = 0; v < NV; ++v) d[v] = loadu<V>(dy + v * VL);
+        for (int v = 0; v < NV; ++v) {
+          d[v] = loadu<V>(dy + v * VL);
+#ifdef __AVX512F__
+          // Kept in a register: GCC would otherwise load it again for every FMA (NB loads
+          // instead of one), and the loop is bound by loads. (Without AVX-512, V is two
+          // registers, which the constraint cannot name.)
+          asm("" : "+v"(d[v]));
+#endif
+        }
         for (int b = 0; b < NB; ++b) {
           const T xb = x[b];
           for (int v = 0; v < NV; ++v) part[b][v] += xb * d[v];
