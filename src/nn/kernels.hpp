@@ -6,8 +6,8 @@
 // a (n+2) x (n+2) grid with a zero border, followed by slack (plane_size(n) scalars per
 // channel). A 3x3 `same` convolution is then a sum of nine contiguous shifted vectors over
 // the flat range [first(n), first(n) + span(n)); the outputs that land on border or slack
-// positions are garbage and are zeroed afterwards, so every kernel reads zero borders and
-// writes zero borders.
+// positions are stored as zeros (masked) and the plane outside that range is zeroed, so every
+// kernel reads zero borders and writes zero borders.
 #include <cstddef>
 #include <cstdint>
 

@@ -99,9 +99,9 @@ struct DecActs {
 };
 
 // A dense layer's weight gradient dK += X^T dY of one call in a shard, left for after the
-// step's last phase: Engine sums every shard's calls of a kernel in one pass (net.cpp), in
-// the order and with the bits of per-shard buffers summed in shard order, without writing
-// those buffers. X and dY must live until then.
+// step's last phase: ShardSum (shard_sum.hpp) sums every shard's calls of a kernel in one
+// pass, in the order and with the bits of per-shard buffers summed in shard order, without
+// writing those buffers. X and dY must live until then.
 template <class T>
 struct DenseWgrad {
   std::size_t w = 0;  // offset of the kernel (in, out)
