@@ -16,6 +16,10 @@ option(EFFERENCE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(EFFERENCE_WERROR "Treat warnings as errors" ON)
 
 add_compile_options(-Wall -Wextra -march=${EFFERENCE_ISA})
+# Without AVX-512 (x86-64-v3), GCC warns that the kernels' 64-byte vector arguments change
+# the calling convention; every build compiles all of them with one ISA, so no call crosses
+# two conventions.
+add_compile_options(-Wno-psabi)
 if(EFFERENCE_WERROR)
   add_compile_options(-Werror)
 endif()
