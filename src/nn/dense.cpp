@@ -24,6 +24,9 @@ using simd::loadu;
 using simd::storeu;
 using simd::Vec;
 constexpr int kRows = 8;
+// Widest `out` the hand input gradient takes (its transposed rows of dY live on the stack);
+// the model's widest is 256.
+constexpr int kMaxInputGradientDepth = 512;
 
 // Y[s][o] = sum_i X[s][i] K[i][o] for s in [0, R), o in [o0, o0 + VL).
 template <class T, int R>
@@ -90,15 +93,15 @@ void dk_rows(const T* X, int ldx, const T* dY, int lddy, int R, int in, int out,
 template <class T>
 void dense_input_gradient(const T* dY, int lddy, int S, int in, int out, const T* K, T* dX,
                           int lddx, bool accumulate) {
-  constexpr int kLanes = 8, kBlock = 8, kMaxDepth = 512;
+  constexpr int kLanes = 8, kBlock = 8;
   using V = typename simd::VecN<T, kLanes>::type;
   using Traits = Eigen::internal::gebp_traits<T, T>;
   constexpr int P = Traits::LhsProgress;
   const int mc3 = Traits::mr >= 3 * P ? in / (3 * P) * (3 * P) : 0;
   const int split_from = Traits::mr >= 2 * P ? mc3 + (in - mc3) / (2 * P) * (2 * P) : 0;
   const int cols4 = S / 4 * 4, peeled = out & ~7;
-  assert(out <= kMaxDepth);
-  alignas(64) T dyt[kMaxDepth * kLanes];  // dY^T of the eight rows: dyt[o * 8 + lane]
+  assert(out <= kMaxInputGradientDepth);
+  alignas(64) T dyt[kMaxInputGradientDepth * kLanes];  // dY^T of the eight rows: dyt[o * 8 + lane]
   for (int s0 = 0; s0 < S; s0 += kLanes) {
     const int R = std::min(kLanes, S - s0);
     for (int o = 0; o < out; ++o)
@@ -233,9 +236,10 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
   for (int s = 0; s < S; ++s)
     for (int o = 0; o < out; ++o) db[o] += dY[static_cast<std::size_t>(s) * lddy + o];
   if (!dX) return;
-  if (S > 1) return dense_input_gradient(dY, lddy, S, in, out, K, dX, lddx, accumulate);
+  if (S > 1 && out <= kMaxInputGradientDepth)
+    return dense_input_gradient(dY, lddy, S, in, out, K, dX, lddx, accumulate);
   // One row: Eigen's matrix-vector product, with an order of its own (its sums of packets
-  // reduced across lanes), which it keeps computing.
+  // reduced across lanes), which it keeps computing; and layers wider than the model's.
   using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const Eigen::Map<const RowMat, 0, Eigen::OuterStride<>> g(dY, S, out, Eigen::OuterStride<>(lddy)),
       k(K, in, out, Eigen::OuterStride<>(out));
