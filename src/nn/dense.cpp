@@ -9,8 +9,8 @@
 // GCC 12 reports false -W(maybe-)uninitialized inside Eigen's AVX-512 packet code.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
-// Eigen computes the input gradient of one row, and gives the shape of its GEMM kernel,
-// whose order dense_input_gradient keeps for more.
+// Eigen computes the input gradient of a single row (and of layers wider than the model's),
+// and gives the shape of its GEMM kernel, whose order dense_input_gradient keeps otherwise.
 #include <Eigen/Core>
 
 namespace efference::nn {
