@@ -57,8 +57,9 @@ void zero_outside(T* planes, int count, int n, int end) {
 
 // Core of the direct convolution: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
 // for q over the interior span, CB output channels x NV vectors of pixels per register block.
+// Returns the end of the range it stored, [interior_first(n), end).
 template <class T, int CB, int NV>
-void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu) {
+int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const int ps = plane_size(n), q0 = interior_first(n);
@@ -99,20 +100,16 @@ void conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T*
       }
     }
   }
+  return q0 + L;
 }
 
 template <class T>
 void conv_dispatch(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out,
                    bool relu) {
-  if (cout % 8 == 0) {
-    conv_core<T, 8, 2>(in, cin, cout, n, w, b, out, relu);
-  } else {
-    assert(cout == 1);
-    conv_core<T, 1, 4>(in, cin, cout, n, w, b, out, relu);
-  }
-  constexpr int VL = Vec<T>::lanes;
-  const int block = VL * (cout % 8 == 0 ? 2 : 4);
-  zero_outside(out, cout, n, interior_first(n) + round_up(interior_span(n), block));
+  assert(cout % 8 == 0 || cout == 1);
+  const int end = cout % 8 == 0 ? conv_core<T, 8, 2>(in, cin, cout, n, w, b, out, relu)
+                                : conv_core<T, 1, 4>(in, cin, cout, n, w, b, out, relu);
+  zero_outside(out, cout, n, end);
 }
 
 }  // namespace

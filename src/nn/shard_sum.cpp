@@ -92,10 +92,27 @@ void ShardSum<T>::group(const std::vector<DenseWgrad<T>>& calls) {
     kernels_[k].calls.push_back(static_cast<int>(j));
   }
   kernels_.resize(n);
+}
+
+template <class T>
+void ShardSum<T>::plan(const ParamLayout& L) {
+  bool same = planned_.size() == kernels_.size();
+  for (std::size_t k = 0; same && k < kernels_.size(); ++k) same = planned_[k] == kernels_[k].w;
+  if (same) return;  // every step of a model makes the same calls
+  planned_.clear();
   dense_items_.clear();
-  for (std::size_t k = 0; k < n; ++k)
+  for (std::size_t k = 0; k < kernels_.size(); ++k) {
+    planned_.push_back(kernels_[k].w);
     for (int i0 = 0; i0 < kernels_[k].in; i0 += kRowBlock)
       dense_items_.emplace_back(k, static_cast<std::size_t>(i0));
+  }
+  // Every tensor that is not a deferred dense kernel comes from the shards' buffers.
+  buffer_ranges_.clear();
+  for (const Model::Tensor& t : L.tensors) {
+    if (std::find(planned_.begin(), planned_.end(), t.offset) != planned_.end()) continue;
+    for (std::size_t lo = t.offset; lo < t.offset + t.size; lo += kBlock)
+      buffer_ranges_.emplace_back(lo, std::min(t.offset + t.size, lo + kBlock));
+  }
 }
 
 template <class T>
@@ -106,15 +123,7 @@ void ShardSum<T>::run(const ParamLayout& L, const std::vector<const ShardWork<T>
   for ([[maybe_unused]] const ShardWork<T>* w : shards) {
     assert(w->wgrads.size() == shards.front()->wgrads.size());
   }
-  // Every tensor that is not a deferred dense kernel comes from the shards' buffers.
-  buffer_ranges_.clear();
-  for (const Model::Tensor& t : L.tensors) {
-    if (std::any_of(kernels_.begin(), kernels_.end(),
-                    [&](const Kernel& k) { return k.w == t.offset; }))
-      continue;
-    for (std::size_t lo = t.offset; lo < t.offset + t.size; lo += kBlock)
-      buffer_ranges_.emplace_back(lo, std::min(t.offset + t.size, lo + kBlock));
-  }
+  plan(L);
   const auto nbuf = static_cast<std::ptrdiff_t>(buffer_ranges_.size());
   const auto ndense = static_cast<std::ptrdiff_t>(dense_items_.size());
 #pragma omp parallel

@@ -26,10 +26,13 @@ class ShardSum {
     std::vector<int> calls;
   };
   void group(const std::vector<DenseWgrad<T>>& calls);
+  // The work items and buffer ranges, rebuilt only when the kernels change.
+  void plan(const ParamLayout& L);
   void sum_kernel_rows(const std::vector<const ShardWork<T>*>& shards, const Kernel& k, int i0,
                        int rows, T* grads) const;
 
   std::vector<Kernel> kernels_;
+  std::vector<std::size_t> planned_;  // the kernels' offsets the items below are for
   std::vector<std::pair<std::size_t, std::size_t>> dense_items_;    // (kernel, first row i)
   std::vector<std::pair<std::size_t, std::size_t>> buffer_ranges_;  // [lo, hi) of the rest
 };
