@@ -45,17 +45,17 @@ void visual_forward(const ParamLayout& L, const T* P, const T* x0, int S, const 
   drop(e.a1, ch[1], kSideFull, 0);
   conv3x3_forward(e.a1, S, ch[1], ch[2], kSideFull, P + c[1].w, P + c[1].b, e.a2);
   drop(e.a2, ch[2], kSideFull, 1);
-  maxpool2_forward(e.a2, S, ch[2], kSideFull, e.p1);
+  maxpool2_forward_code(e.a2, S, ch[2], kSideFull, e.p1, e.k1);
   drop(e.p1, ch[2], kSideHalf, 2);
   conv3x3_forward(e.p1, S, ch[2], ch[3], kSideHalf, P + c[2].w, P + c[2].b, e.a3);
   drop(e.a3, ch[3], kSideHalf, 3);
   conv3x3_forward(e.a3, S, ch[3], ch[4], kSideHalf, P + c[3].w, P + c[3].b, e.a4);
   drop(e.a4, ch[4], kSideHalf, 4);
-  maxpool2_forward(e.a4, S, ch[4], kSideHalf, e.p2);
+  maxpool2_forward_code(e.a4, S, ch[4], kSideHalf, e.p2, e.k2);
   drop(e.p2, ch[4], kSideQuarter, 5);
   conv3x3_forward(e.p2, S, ch[4], ch[5], kSideQuarter, P + c[4].w, P + c[4].b, e.a5);
   drop(e.a5, ch[5], kSideQuarter, 6);
-  maxpool2_forward(e.a5, S, ch[5], kSideQuarter, e.p3);
+  maxpool2_forward_code(e.a5, S, ch[5], kSideQuarter, e.p3, e.k3);
   // Keras flattens NHWC: index (y * side + x) * channels + c.
   const int C = ch[kVisualConvs];
   for (int s = 0; s < S; ++s)
@@ -86,14 +86,15 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
           g[(s * C + k) * kPlaneMap + (y + 1) * kPitchMap + x + 1] =
               w.dx5[s * kVisualFlat + (y * kSideMap + x) * C + k];
   // A pool's input is a ReLU (and dropout) output: its mask is applied in the pool's backward
-  // pass. (Applying the conv inputs' masks in the convolution's stores measured slower: the
-  // activations are out of cache and the loads stall the blocks.)
-  maxpool2_relu_backward(w.gB, e.a5, S, ch[5], kSideQuarter, w.gA, sc);
+  // pass, from the window codes of the forward pass. (Applying the conv inputs' masks in the
+  // convolution's stores measured slower: the activations are out of cache and the loads stall the
+  // blocks.)
+  maxpool2_code_backward(w.gB, e.k3, S, ch[5], kSideQuarter, w.gA, sc);
   conv3x3_backward_weights(w.gA, e.p2, S, ch[4], ch[5], kSideQuarter, G + c[4].w, G + c[4].b,
                            w.first_write(c[4].w, c[4].b));
   conv3x3_backward_data(w.gA, S, ch[4], ch[5], kSideQuarter, P + c[4].w, w.gB, w.wt);
   relu_dropout_backward(w.gB, e.p2, S * ch[4] * kPlaneQuarter, sc);
-  maxpool2_relu_backward(w.gB, e.a4, S, ch[4], kSideHalf, w.gA, sc);
+  maxpool2_code_backward(w.gB, e.k2, S, ch[4], kSideHalf, w.gA, sc);
   conv3x3_backward_weights(w.gA, e.a3, S, ch[3], ch[4], kSideHalf, G + c[3].w, G + c[3].b,
                            w.first_write(c[3].w, c[3].b));
   conv3x3_backward_data(w.gA, S, ch[3], ch[4], kSideHalf, P + c[3].w, w.gB, w.wt);
@@ -102,7 +103,7 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
                            w.first_write(c[2].w, c[2].b));
   conv3x3_backward_data(w.gB, S, ch[2], ch[3], kSideHalf, P + c[2].w, w.gA, w.wt);
   relu_dropout_backward(w.gA, e.p1, S * ch[2] * kPlaneHalf, sc);
-  maxpool2_relu_backward(w.gA, e.a2, S, ch[2], kSideFull, w.gB, sc);
+  maxpool2_code_backward(w.gA, e.k1, S, ch[2], kSideFull, w.gB, sc);
   conv3x3_backward_weights(w.gB, e.a1, S, ch[1], ch[2], kSideFull, G + c[1].w, G + c[1].b,
                            w.first_write(c[1].w, c[1].b));
   conv3x3_backward_data(w.gB, S, ch[1], ch[2], kSideFull, P + c[1].w, w.gA, w.wt);

@@ -8,6 +8,7 @@
 #include <immintrin.h>
 #endif
 #include <mutex>
+#include <type_traits>
 #include <vector>
 
 #include "core/rng.hpp"
@@ -256,9 +257,17 @@ void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, in
     for (int s = 0; s < S; ++s) {
       const T* x = in + (s * cin + ci) * ps + q0 - 1;  // dx = 0 column
       const T* g = gout + (s * cout + co0) * ps + q0;
+      // The planes of the next sample (or of the next input channel's first), fetched while
+      // this one is summed: the streams are too short for the hardware prefetcher.
+      const int sn = s + 1 < S ? s + 1 : 0, cn = s + 1 < S ? ci : ci + 1;
+      const T* xn = in + (sn * cin + std::min(cn, cin - 1)) * ps + q0 - 1 - P;
+      const T* gn = gout + (sn * cout + co0) * ps + q0;
       V cur[3];
       for (int dy = 0; dy < 3; ++dy) cur[dy] = loadu<V>(x + (dy - 1) * P);
       for (int q = 0; q < L; q += VL) {
+        __builtin_prefetch(xn + q);
+        __builtin_prefetch(gn + q);
+        __builtin_prefetch(gn + ps + q);
         const V g0 = loadu<V>(g + q), g1 = loadu<V>(g + ps + q);
 #pragma GCC unroll 3
         for (int dy = 0; dy < 3; ++dy) {
@@ -336,6 +345,36 @@ void dropout_mask(std::uint64_t key, int count, std::uint32_t thr, T scale, T* m
                : T(0);
 }
 
+namespace {
+// x[e] <- x[e] * scale where (mix64(base + e) >> 32) >= thr, else 0, for e in [0, count): the
+// hash in 8 lanes of 64 bits at a time (integer arithmetic: the same bits as the scalar loop).
+template <class T>
+void dropout_span(T* x, int count, std::uint64_t base, std::uint32_t thr, T scale) {
+  using U64 = std::uint64_t __attribute__((vector_size(64)));
+  using U32 = std::uint32_t __attribute__((vector_size(32)));
+  using M32 = std::int32_t __attribute__((vector_size(32)));
+  using V = typename simd::VecN<T, 8>::type;
+  using M = std::conditional_t<sizeof(T) == 4, M32, std::int64_t __attribute__((vector_size(64)))>;
+  int e = 0;
+  for (; e + 8 <= count; e += 8) {
+    U64 h = base + static_cast<std::uint64_t>(e) + U64{0, 1, 2, 3, 4, 5, 6, 7};
+    h += 0x9e3779b97f4a7c15ULL;
+    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+    h ^= h >> 31;
+    const U32 hi = __builtin_convertvector(h >> 32, U32);
+    const M keep = __builtin_convertvector(hi >= thr, M);
+    const V v = loadu<V>(x + e);
+    storeu(x + e, keep ? v * scale : V{});
+  }
+  for (; e < count; ++e) {
+    const bool keep =
+        static_cast<std::uint32_t>(mix64(base + static_cast<std::uint64_t>(e)) >> 32) >= thr;
+    x[e] = keep ? x[e] * scale : T(0);
+  }
+}
+}  // namespace
+
 template <class T>
 void dropout_planes(T* x, int S, int C, int n, const std::uint64_t* keys, std::uint32_t thr,
                     T scale) {
@@ -344,29 +383,17 @@ void dropout_planes(T* x, int S, int C, int n, const std::uint64_t* keys, std::u
   for (int s = 0; s < S; ++s)
     for (int c = 0; c < C; ++c) {
       T* p = x + (static_cast<std::size_t>(s) * C + c) * ps;
-      for (int y = 0; y < n; ++y) {
-        T* row = p + (y + 1) * P + 1;
-        const std::uint64_t base = keys[s] + static_cast<std::uint64_t>((c * n + y) * n);
-        for (int xi = 0; xi < n; ++xi) {
-          const bool keep =
-              static_cast<std::uint32_t>(mix64(base + static_cast<std::uint64_t>(xi)) >> 32) >= thr;
-          row[xi] = keep ? row[xi] * scale : T(0);
-        }
-      }
+      for (int y = 0; y < n; ++y)
+        dropout_span(p + (y + 1) * P + 1, n, keys[s] + static_cast<std::uint64_t>((c * n + y) * n),
+                     thr, scale);
     }
 }
 
 template <class T>
 void dropout_rows(T* x, int S, int len, int ld, const std::uint64_t* keys, std::uint32_t thr,
                   T scale) {
-  for (int s = 0; s < S; ++s) {
-    T* row = x + static_cast<std::size_t>(s) * ld;
-    for (int e = 0; e < len; ++e) {
-      const bool keep =
-          static_cast<std::uint32_t>(mix64(keys[s] + static_cast<std::uint64_t>(e)) >> 32) >= thr;
-      row[e] = keep ? row[e] * scale : T(0);
-    }
-  }
+  for (int s = 0; s < S; ++s)
+    dropout_span(x + static_cast<std::size_t>(s) * ld, len, keys[s], thr, scale);
 }
 
 template <class T>

@@ -83,6 +83,17 @@ void maxpool2_backward(const T* gout, const T* in, int S, int C, int n, T* gin);
 // bits as the two calls): for a pool whose input is a ReLU (and dropout) output.
 template <class T>
 void maxpool2_relu_backward(const T* gout, const T* in, int S, int C, int n, T* gin, T scale);
+// maxpool2_forward, and per window a code byte (S, C, n/2, n/2): the position of the
+// window's first maximum (0-3 in the order (0,0), (0,1), (1,0), (1,1), the order in which
+// maxpool2_backward routes) plus kPoolCodePositive when that input is > 0. With the codes,
+// maxpool2_code_backward gives the bits of maxpool2_relu_backward without reading `in`: the
+// training step keeps the codes (a byte per window) instead of the pools' inputs.
+inline constexpr int kPoolCodePositive = 4;
+template <class T>
+void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_t* code);
+template <class T>
+void maxpool2_code_backward(const T* gout, const std::uint8_t* code, int S, int C, int n, T* gin,
+                            T scale);
 // in (S, C planes n) -> out (S, C planes 2n), nearest
 template <class T>
 void upsample2_forward(const T* in, int S, int C, int n, T* out);

@@ -153,7 +153,100 @@ void reduce_windows(const T* big, int count, int m, T* small, F&& f) {
   }
   zero_border(small, count, m);
 }
+
+// The window code of maxpool2_forward_code: where the first maximum is, as pool_backward_group
+// finds it (the first lane equal to the max, else the last), and whether that input is > 0.
+template <class V>
+inline auto window_code(const V& v0, const V& v1, const V& v2, const V& v3, const V& mx) {
+  using I = decltype(v0 == mx);
+  const I e0 = v0 == mx, e1 = v1 == mx, e2 = v2 == mx;
+  const I pos = e0 ? I{} : e1 ? I{} + 1 : e2 ? I{} + 2 : I{} + 3;
+  const V at = e0 ? v0 : e1 ? v1 : e2 ? v2 : v3;
+  return pos | ((at > V{}) & (I{} + kPoolCodePositive));
+}
+inline int window_code(float v0, float v1, float v2, float v3, float mx) {
+  const int pos = v0 == mx ? 0 : v1 == mx ? 1 : v2 == mx ? 2 : 3;
+  const float at = pos == 0 ? v0 : pos == 1 ? v1 : pos == 2 ? v2 : v3;
+  return pos | (at > 0 ? kPoolCodePositive : 0);
+}
+inline int window_code(double v0, double v1, double v2, double v3, double mx) {
+  const int pos = v0 == mx ? 0 : v1 == mx ? 1 : v2 == mx ? 2 : 3;
+  const double at = pos == 0 ? v0 : pos == 1 ? v1 : pos == 2 ? v2 : v3;
+  return pos | (at > 0 ? kPoolCodePositive : 0);
+}
 }  // namespace
+
+template <class T>
+void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_t* code) {
+  const int m = n / 2, P = pitch(n), Q = pitch(m);
+  const std::size_t pb = plane_size(n), psm = plane_size(m);
+  for (int c = 0; c < S * C; ++c) {
+    const T* a = in + c * pb;
+    T* o = out + c * psm;
+    std::uint8_t* k = code + static_cast<std::size_t>(c) * m * m;
+    for (int y = 0; y < m; ++y) {
+      const T* r0 = a + (2 * y + 1) * P + 1;
+      T* orow = o + (y + 1) * Q + 1;
+      std::uint8_t* krow = k + y * m;
+      by_window_groups(m, [&](auto tag, int x) {
+        constexpr int M = decltype(tag)::value;
+        const T* w0 = r0 + 2 * x;
+        if constexpr (M == 1) {
+          const T v0 = w0[0], v1 = w0[1], v2 = w0[P], v3 = w0[P + 1];
+          const T mx = vmax(vmax(v0, v1), vmax(v2, v3));
+          orow[x] = mx;
+          krow[x] = static_cast<std::uint8_t>(window_code(v0, v1, v2, v3, mx));
+        } else {
+          const Windows<T, M> w(w0, w0 + P);
+          const auto mx = w.max();
+          storeu(orow + x, mx);
+          const auto kv = window_code(w.v0, w.v1, w.v2, w.v3, mx);
+          storeu(krow + x, __builtin_convertvector(kv, typename VecN<std::uint8_t, M>::type));
+        }
+      });
+    }
+  }
+  zero_border(out, S * C, m);
+}
+
+template <class T>
+void maxpool2_code_backward(const T* gout, const std::uint8_t* code, int S, int C, int n, T* gin,
+                            T scale) {
+  const int m = n / 2, P = pitch(n), Q = pitch(m);
+  const std::size_t pi = plane_size(n), po = plane_size(m);
+  for (int sc = 0; sc < S * C; ++sc) {
+    const T* g = gout + sc * po;
+    const std::uint8_t* k = code + static_cast<std::size_t>(sc) * m * m;
+    T* d = gin + sc * pi;
+    for (int y = 0; y < m; ++y) {
+      const int i0 = (2 * y + 1) * P + 1, i1 = i0 + P, o = (y + 1) * Q + 1;
+      by_window_groups(m, [&](auto tag, int x) {
+        constexpr int M = decltype(tag)::value;
+        T* d0 = d + i0 + 2 * x;
+        T* d1 = d + i1 + 2 * x;
+        if constexpr (M == 1) {
+          const int kx = k[y * m + x];
+          const T gs = kx & kPoolCodePositive ? g[o + x] * scale : T(0);
+          const int pos = kx & 3;
+          d0[0] = pos == 0 ? gs : T(0);
+          d0[1] = pos == 1 ? gs : T(0);
+          d1[0] = pos == 2 ? gs : T(0);
+          d1[1] = pos == 3 ? gs : T(0);
+        } else {
+          using V = typename VecN<T, M>::type;
+          using I = decltype(V{} == V{});
+          using B = typename VecN<std::uint8_t, M>::type;
+          const I kx = __builtin_convertvector(loadu<B>(k + y * m + x), I);
+          const V z = V{}, gs = loadu<V>(g + o + x) * scale;
+          const I on = (kx & kPoolCodePositive) != 0, pos = kx & 3;
+          store_interleaved<M>(d0, (on & (pos == 0)) ? gs : z, (on & (pos == 1)) ? gs : z);
+          store_interleaved<M>(d1, (on & (pos == 2)) ? gs : z, (on & (pos == 3)) ? gs : z);
+        }
+      });
+    }
+  }
+  zero_border(gin, S * C, n);
+}
 
 template <class T>
 void maxpool2_forward(const T* in, int S, int C, int n, T* out) {
@@ -209,11 +302,13 @@ void upsample2_backward(const T* gout, int S, int C, int n, T* gin) {
       [](const auto& a, const auto& b, const auto& c, const auto& d) { return (a + b) + (c + d); });
 }
 
-#define EFFERENCE_NN_POOL(T)                                                         \
-  template void maxpool2_forward<T>(const T*, int, int, int, T*);                    \
-  template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);         \
-  template void maxpool2_relu_backward<T>(const T*, const T*, int, int, int, T*, T); \
-  template void upsample2_forward<T>(const T*, int, int, int, T*);                   \
+#define EFFERENCE_NN_POOL(T)                                                                    \
+  template void maxpool2_forward<T>(const T*, int, int, int, T*);                               \
+  template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);                    \
+  template void maxpool2_relu_backward<T>(const T*, const T*, int, int, int, T*, T);            \
+  template void maxpool2_forward_code<T>(const T*, int, int, int, T*, std::uint8_t*);           \
+  template void maxpool2_code_backward<T>(const T*, const std::uint8_t*, int, int, int, T*, T); \
+  template void upsample2_forward<T>(const T*, int, int, int, T*);                              \
   template void upsample2_backward<T>(const T*, int, int, int, T*);
 
 EFFERENCE_NN_POOL(float)

@@ -42,22 +42,44 @@ struct Arena {
   }
 };
 
+// The inputs of the three pools (conv2, conv4, conv5 after dropout): read only by the pools'
+// forward pass, so every encoder pass of a shard writes the same buffers (the backward pass
+// routes through the pools' codes).
+template <class T>
+struct PoolInputs {
+  T *a2, *a4, *a5;
+  void alloc(Arena<T>& A, int S) {
+    a2 = A.take(S * kVisualChannels[2] * kPlaneFull);
+    a4 = A.take(S * kVisualChannels[4] * kPlaneHalf);
+    a5 = A.take(S * kVisualChannels[5] * kPlaneQuarter);
+  }
+};
+
 template <class T>
 struct EncActs {
-  // visual: conv1, conv2, pool, conv3, conv4, pool, conv5, pool, NHWC flatten
+  // visual: conv1, conv2, pool, conv3, conv4, pool, conv5, pool, NHWC flatten; a2, a4 and a5
+  // are the shard's PoolInputs
   T *a1, *a2, *p1, *a3, *a4, *p2, *a5, *p3, *x5;
+  // the pools' window codes (maxpool2_forward_code), (S, C, m, m) bytes each
+  std::uint8_t *k1, *k2, *k3;
   T* h[2][kVectorHidden];   // proprio/motor hidden layers
   T* dh[2][kVectorHidden];  // the gradients at them (kept to the step's end: DenseWgrad)
   T* F;                     // (S, kFused) = [visual | proprio | motor] features
-  void alloc(Arena<T>& A, int S) {
+  void alloc(Arena<T>& A, int S, const PoolInputs<T>& pools) {
+    const auto bytes = [&](int C, int m) {
+      return reinterpret_cast<std::uint8_t*>(A.take((S * C * m * m + sizeof(T) - 1) / sizeof(T)));
+    };
     a1 = A.take(S * kVisualChannels[1] * kPlaneFull);
-    a2 = A.take(S * kVisualChannels[2] * kPlaneFull);
+    a2 = pools.a2;
     p1 = A.take(S * kVisualChannels[2] * kPlaneHalf);
     a3 = A.take(S * kVisualChannels[3] * kPlaneHalf);
-    a4 = A.take(S * kVisualChannels[4] * kPlaneHalf);
+    a4 = pools.a4;
     p2 = A.take(S * kVisualChannels[4] * kPlaneQuarter);
-    a5 = A.take(S * kVisualChannels[5] * kPlaneQuarter);
+    a5 = pools.a5;
     p3 = A.take(S * kVisualChannels[5] * kPlaneMap);
+    k1 = bytes(kVisualChannels[2], kSideHalf);
+    k2 = bytes(kVisualChannels[4], kSideQuarter);
+    k3 = bytes(kVisualChannels[5], kSideMap);
     x5 = A.take(S * kVisualFlat);
     for (int b = 0; b < 2; ++b)
       for (int i = 0; i < kVectorHidden; ++i) {
@@ -117,6 +139,7 @@ struct ShardWork {
   int cap = 0;
   Arena<T> A;
   T* x0;                              // (S, 1 plane full) padded image
+  PoolInputs<T> pools;                // shared by the passes
   EncActs<T> enc[3];                  // per Pass
   GateActs<T> gate[2];                // on kPassPlain, on kPassA
   DecActs<T> dec[5];                  // per Head
@@ -132,8 +155,9 @@ struct ShardWork {
 
   void layout(int S, std::size_t nparams, bool custom) {
     x0 = A.take(S * kPlaneFull);
+    pools.alloc(A, S);
     for (int p = 0; p < 3; ++p)
-      if (p == kPassA || custom) enc[p].alloc(A, S);
+      if (p == kPassA || custom) enc[p].alloc(A, S, pools);
     for (int g = 0; g < 2; ++g) gate[g].alloc(A, S);
     for (int d = 0; d < 5; ++d)
       if (d < kHeadCustom || custom) dec[d].alloc(A, S);

@@ -166,6 +166,23 @@ void fused_masks_match(int S, int C, int n) {
   relu_dropout_backward(two.data(), yp.data(), two.size(), scale);
   maxpool2_relu_backward(gp.data(), yp.data(), S, C, n, fused.data(), scale);
   EXPECT_EQ(fused, two) << "pool, n = " << n;
+  // The codes give the same bits without the inputs, and the forward pass's output.
+  std::vector<T> pooled(S * C * ph, T(7)), pooled_ref(S * C * ph), coded(S * C * ps, T(7));
+  std::vector<std::uint8_t> code(S * C * n * n / 4, 99);
+  maxpool2_forward_code(yp.data(), S, C, n, pooled.data(), code.data());
+  maxpool2_forward(yp.data(), S, C, n, pooled_ref.data());
+  EXPECT_EQ(pooled, pooled_ref) << "pool forward with codes, n = " << n;
+  maxpool2_code_backward(gp.data(), code.data(), S, C, n, coded.data(), scale);
+  EXPECT_EQ(coded, fused) << "pool backward from codes, n = " << n;
+  // Windows whose maximum is negative or zero (with ties) take no gradient.
+  std::vector<T> yn(y.size());
+  for (std::size_t i = 0; i < y.size(); ++i) yn[i] = y[i] - T(0.25);
+  pack_planes(yn.data(), S * C, n, yp.data());
+  maxpool2_relu_backward(gp.data(), yp.data(), S, C, n, fused.data(), scale);
+  maxpool2_forward_code(yp.data(), S, C, n, pooled.data(), code.data());
+  maxpool2_code_backward(gp.data(), code.data(), S, C, n, coded.data(), scale);
+  EXPECT_EQ(coded, fused) << "pool backward from codes, negative windows, n = " << n;
+  pack_planes(y.data(), S * C, n, yp.data());
   std::vector<T> gin(S * C * n * n), gref(gin.size()), ginp(S * C * ps);
   auto g2 = rnd<T>(S * C * n * n / 4, 14);
   pack_planes(g2.data(), S * C, n / 2, gp.data());
@@ -255,20 +272,25 @@ TEST(Kernels, DropoutRateDeterminismAndLayout) {
     kept += v != 0;
   }
   EXPECT_NEAR(kept / 1e5, 0.6, 0.005);
-  // The plane and row forms apply exactly this mask, element e = c*n*n + y*n + x.
-  const int C = 3, n = 16;
-  auto x = rnd<float>(C * n * n, 12, 0.1, 1);
-  std::vector<float> xp(C * plane_size(n)), back(x.size());
-  pack_planes(x.data(), C, n, xp.data());
+  // The plane and row forms apply exactly this mask, element e = c*n*n + y*n + x, on every
+  // side the model uses and on rows with a tail shorter than a vector.
   const std::uint64_t key = 777;
-  dropout_planes(xp.data(), 1, C, n, &key, thr, 1 / 0.6f);
-  unpack_planes(xp.data(), C, n, back.data());
-  std::vector<float> mk(x.size());
-  dropout_mask<float>(key, int(x.size()), thr, 1 / 0.6f, mk.data());
-  for (std::size_t i = 0; i < x.size(); ++i) ASSERT_EQ(back[i], x[i] * mk[i]);
-  std::vector<float> row(x.begin(), x.begin() + 64);
-  dropout_rows(row.data(), 1, 64, 64, &key, thr, 1 / 0.6f);
-  for (int i = 0; i < 64; ++i) ASSERT_EQ(row[i], x[i] * mk[i]);
+  for (const int n : {8, 16, 32}) {
+    const int C = 3;
+    auto x = rnd<float>(C * n * n, 12, 0.1, 1);
+    std::vector<float> xp(C * plane_size(n)), back(x.size());
+    pack_planes(x.data(), C, n, xp.data());
+    dropout_planes(xp.data(), 1, C, n, &key, thr, 1 / 0.6f);
+    unpack_planes(xp.data(), C, n, back.data());
+    std::vector<float> mk(x.size());
+    dropout_mask<float>(key, int(x.size()), thr, 1 / 0.6f, mk.data());
+    for (std::size_t i = 0; i < x.size(); ++i) ASSERT_EQ(back[i], x[i] * mk[i]) << n << " " << i;
+    for (const int len : {64, 13, 5}) {
+      std::vector<float> row(x.begin(), x.begin() + len);
+      dropout_rows(row.data(), 1, len, len, &key, thr, 1 / 0.6f);
+      for (int i = 0; i < len; ++i) ASSERT_EQ(row[i], x[i] * mk[i]) << len << " " << i;
+    }
+  }
 }
 
 TEST(Kernels, GateWeightsSumToOne) {
