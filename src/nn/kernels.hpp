@@ -80,7 +80,8 @@ void maxpool2_forward(const T* in, int S, int C, int n, T* out);
 template <class T>
 void maxpool2_backward(const T* gout, const T* in, int S, int C, int n, T* gin);
 // maxpool2_backward, then relu_dropout_backward(gin, in, scale) in the same pass (the same
-// bits as the two calls): for a pool whose input is a ReLU (and dropout) output.
+// bits as the two calls): for a pool whose input is a ReLU (and dropout) output. Training
+// runs maxpool2_code_backward, which the tests hold to these bits.
 template <class T>
 void maxpool2_relu_backward(const T* gout, const T* in, int S, int C, int n, T* gin, T scale);
 // maxpool2_forward, and per window a code byte (S, C, n/2, n/2): the position of the
