@@ -155,23 +155,23 @@ void reduce_windows(const T* big, int count, int m, T* small, F&& f) {
 }
 
 // The window code of maxpool2_forward_code: where the first maximum is, as pool_backward_group
-// finds it (the first lane equal to the max, else the last), and whether that input is > 0.
+// finds it (the first lane equal to the max, else the last), and whether that input is > 0;
+// lane by lane on vectors of windows, or on one window's scalars.
 template <class V>
-inline auto window_code(const V& v0, const V& v1, const V& v2, const V& v3, const V& mx) {
+requires(!std::is_floating_point_v<V>) inline auto window_code(const V& v0, const V& v1,
+                                                               const V& v2, const V& v3,
+                                                               const V& mx) {
   using I = decltype(v0 == mx);
   const I e0 = v0 == mx, e1 = v1 == mx, e2 = v2 == mx;
   const I pos = e0 ? I{} : e1 ? I{} + 1 : e2 ? I{} + 2 : I{} + 3;
   const V at = e0 ? v0 : e1 ? v1 : e2 ? v2 : v3;
   return pos | ((at > V{}) & (I{} + kPoolCodePositive));
 }
-inline int window_code(float v0, float v1, float v2, float v3, float mx) {
+template <class T>
+requires std::is_floating_point_v<T>
+inline int window_code(T v0, T v1, T v2, T v3, T mx) {
   const int pos = v0 == mx ? 0 : v1 == mx ? 1 : v2 == mx ? 2 : 3;
-  const float at = pos == 0 ? v0 : pos == 1 ? v1 : pos == 2 ? v2 : v3;
-  return pos | (at > 0 ? kPoolCodePositive : 0);
-}
-inline int window_code(double v0, double v1, double v2, double v3, double mx) {
-  const int pos = v0 == mx ? 0 : v1 == mx ? 1 : v2 == mx ? 2 : 3;
-  const double at = pos == 0 ? v0 : pos == 1 ? v1 : pos == 2 ? v2 : v3;
+  const T at = pos == 0 ? v0 : pos == 1 ? v1 : pos == 2 ? v2 : v3;
   return pos | (at > 0 ? kPoolCodePositive : 0);
 }
 }  // namespace
