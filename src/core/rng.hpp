@@ -8,13 +8,16 @@
 
 namespace efference {
 
-// SplitMix64 finaliser: a bijective 64-bit mixer.
-constexpr std::uint64_t mix64(std::uint64_t x) {
+// SplitMix64 finaliser: a bijective 64-bit mixer. U is std::uint64_t or a GCC vector of
+// them, which mixes every lane alike (the dropout masks hash 8 elements at a time).
+template <class U>
+constexpr U mix64_lanes(U x) {
   x += 0x9e3779b97f4a7c15ULL;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
   return x ^ (x >> 31);
 }
+constexpr std::uint64_t mix64(std::uint64_t x) { return mix64_lanes(x); }
 
 // FNV-1a, for turning a purpose name into a stream key.
 constexpr std::uint64_t fnv1a(std::string_view s) {

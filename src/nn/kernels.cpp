@@ -357,11 +357,7 @@ void dropout_span(T* x, int count, std::uint64_t base, std::uint32_t thr, T scal
   using M = std::conditional_t<sizeof(T) == 4, M32, std::int64_t __attribute__((vector_size(64)))>;
   int e = 0;
   for (; e + 8 <= count; e += 8) {
-    U64 h = base + static_cast<std::uint64_t>(e) + U64{0, 1, 2, 3, 4, 5, 6, 7};
-    h += 0x9e3779b97f4a7c15ULL;
-    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
-    h ^= h >> 31;
+    const U64 h = mix64_lanes(base + static_cast<std::uint64_t>(e) + U64{0, 1, 2, 3, 4, 5, 6, 7});
     const U32 hi = __builtin_convertvector(h >> 32, U32);
     const M keep = __builtin_convertvector(hi >= thr, M);
     const V v = loadu<V>(x + e);
