@@ -76,7 +76,8 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
   const int C = ch[kVisualConvs];
   const bool fresh = w.defer_wgrad(L.vfc, e.x5, kVisualFlat, dF, kFused, S);
   dense_backward(e.x5, kVisualFlat, dF, kFused, S, kVisualFlat, kFeature, P + L.vfc.w,
-                 static_cast<T*>(nullptr), G + L.vfc.b, w.dx5, kVisualFlat, false, fresh);
+                 static_cast<T*>(nullptr), G + L.vfc.b, w.dx5, kVisualFlat, false, fresh,
+                 w.transposed(L.vfc.w));
   T* g = w.gB;
   std::fill(g, g + S * C * kPlaneMap, T(0));
   for (int s = 0; s < S; ++s)
@@ -150,7 +151,7 @@ void vector_backward(const ParamLayout& L, const T* P, T* G, int branch, const T
     T* gprev = i == 0 ? nullptr : e.dh[branch][i - 1];
     const bool fresh = w.defer_wgrad(d[i], X, ldx, gcur, ldg, S);
     dense_backward(X, ldx, gcur, ldg, S, d[i].in, d[i].out, P + d[i].w, static_cast<T*>(nullptr),
-                   G + d[i].b, gprev, d[i].in, false, fresh);
+                   G + d[i].b, gprev, d[i].in, false, fresh, w.transposed(d[i].w));
     if (i > 0) relu_dropout_backward(gprev, e.h[branch][i - 1], S * d[i].in, sc);
     gcur = gprev;
     ldg = i > 0 ? d[i].in : 0;
@@ -192,10 +193,12 @@ void gate_backward(const ParamLayout& L, const T* P, T* G, const T* F, const Gat
   softmax_sigmoid_backward(dw, g.s, g.w, S, g.da);
   bool fresh = w.defer_wgrad(L.g2, g.g1, kGateHidden, g.da, kModalities, S);
   dense_backward(g.g1, kGateHidden, g.da, kModalities, S, kGateHidden, kModalities, P + L.g2.w,
-                 static_cast<T*>(nullptr), G + L.g2.b, g.dg1, kGateHidden, false, fresh);
+                 static_cast<T*>(nullptr), G + L.g2.b, g.dg1, kGateHidden, false, fresh,
+                 w.transposed(L.g2.w));
   fresh = w.defer_wgrad(L.g1, F, kFused, g.dg1, kGateHidden, S);
   dense_backward(F, kFused, g.dg1, kGateHidden, S, kFused, kGateHidden, P + L.g1.w,
-                 static_cast<T*>(nullptr), G + L.g1.b, dF, kFused, true, fresh);
+                 static_cast<T*>(nullptr), G + L.g1.b, dF, kFused, true, fresh,
+                 w.transposed(L.g1.w));
 }
 
 template <class T>
@@ -269,7 +272,8 @@ void decoder_backward(const ParamLayout::Decoder& D, const T* P, T* G, int S, co
   relu_dropout_backward(d.dh, d.h, S * kDecoderHidden, T(1));
   const bool fresh = w.defer_wgrad(D.fc, d.z, kFeature, d.dh, kDecoderHidden, S);
   dense_backward(d.z, kFeature, d.dh, kDecoderHidden, S, kFeature, kDecoderHidden, P + D.fc.w,
-                 static_cast<T*>(nullptr), G + D.fc.b, dZ, kFeature, false, fresh);
+                 static_cast<T*>(nullptr), G + D.fc.b, dZ, kFeature, false, fresh,
+                 w.transposed(D.fc.w));
 }
 
 template <class T>

@@ -2,6 +2,7 @@
 #include <cassert>
 #include <cstddef>
 #include <cstring>
+#include <utility>
 
 #include "nn/kernels.hpp"
 #include "nn/simd.hpp"
@@ -28,17 +29,45 @@ constexpr int kRows = 8;
 // the model's widest is 256.
 constexpr int kMaxInputGradientDepth = 512;
 
-// Y[s][o] = sum_i X[s][i] K[i][o] for s in [0, R), o in [o0, o0 + VL).
-template <class T, int R>
+// Y[s][o] = sum_i X[s][i] K[i][o] for s in [0, R), o in [o0, o0 + NV * VL). Two vectors of
+// `out` give 16 independent sums at 8 rows: with one, the FMA latency binds the loop.
+template <class T, int R, int NV>
 void dense_rows_block(const T* X, int ldx, int in, int out, const T* K, T* Y, int ldy, int o0) {
   using V = typename Vec<T>::type;
-  V acc[R];
-  for (int r = 0; r < R; ++r) acc[r] = V{};
+  constexpr int VL = Vec<T>::lanes;
+  V acc[R][NV];
+  for (int r = 0; r < R; ++r)
+    for (int v = 0; v < NV; ++v) acc[r][v] = V{};
   for (int i = 0; i < in; ++i) {
-    const V k = loadu<V>(K + static_cast<std::size_t>(i) * out + o0);
-    for (int r = 0; r < R; ++r) acc[r] += X[static_cast<std::size_t>(r) * ldx + i] * k;
+    V k[NV];
+    for (int v = 0; v < NV; ++v)
+      k[v] = loadu<V>(K + static_cast<std::size_t>(i) * out + o0 + v * VL);
+    for (int r = 0; r < R; ++r) {
+      const T x = X[static_cast<std::size_t>(r) * ldx + i];
+      for (int v = 0; v < NV; ++v) acc[r][v] += x * k[v];
+    }
   }
-  for (int r = 0; r < R; ++r) storeu(Y + static_cast<std::size_t>(r) * ldy + o0, acc[r]);
+  for (int r = 0; r < R; ++r)
+    for (int v = 0; v < NV; ++v)
+      storeu(Y + static_cast<std::size_t>(r) * ldy + o0 + v * VL, acc[r][v]);
+}
+template <class T, int NV>
+void dense_rows(const T* X, int ldx, int R, int in, int out, const T* K, T* Y, int ldy, int o0) {
+  switch (R) {
+#define EFFERENCE_DENSE_CASE(r)                                 \
+  case r:                                                       \
+    dense_rows_block<T, r, NV>(X, ldx, in, out, K, Y, ldy, o0); \
+    break;
+    EFFERENCE_DENSE_CASE(1)
+    EFFERENCE_DENSE_CASE(2)
+    EFFERENCE_DENSE_CASE(3)
+    EFFERENCE_DENSE_CASE(4)
+    EFFERENCE_DENSE_CASE(5)
+    EFFERENCE_DENSE_CASE(6)
+    EFFERENCE_DENSE_CASE(7)
+    EFFERENCE_DENSE_CASE(8)
+#undef EFFERENCE_DENSE_CASE
+  }
 }
 // dK[i][o] (+)= sum_{r < R} X[r][i] dY[r][o] for every i and o in [o0, o0 + NV * VL), the R
 // rows of dY held in registers while the rows of dK stream past; each element is summed
@@ -157,6 +186,113 @@ void dense_input_gradient(const T* dY, int lddy, int S, int in, int out, const T
     }
   }
 }
+// dense_input_gradient's sums from Kt, K transposed in blocks of VL rows i (transpose_kernel),
+// which the training step makes once per step: the rows i in the lanes of full vectors and
+// dY[s][o] broadcast, so a vector FMA does twice the work of the one above (eight rows s in
+// half a register), and each block of Kt streams contiguously. Every element is the same sum
+// in the same order, the one-packet kernel's rows included. dyt: dY^T of the R rows,
+// dyt[o * kRows + r].
+template <class T, int R, int NV>
+void input_gradient_block(const T* dyt, int out, const T* Kt, int i0, bool grouped, bool split,
+                          T* dX, int lddx, bool accumulate) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  const T* kt = Kt + static_cast<std::size_t>(i0) * out;  // block i0 / VL
+  V acc[R][NV];
+  for (int r = 0; r < R; ++r)
+    for (int v = 0; v < NV; ++v) acc[r][v] = V{};
+  const int peeled = out & ~7;
+  if (!split) {
+    for (int o = 0; o < out; ++o) {
+      V k[NV];
+      for (int v = 0; v < NV; ++v)
+        k[v] = loadu<V>(kt + (static_cast<std::size_t>(v) * out + o) * VL);
+      for (int r = 0; r < R; ++r) {
+        const T d = dyt[o * kRows + r];
+        for (int v = 0; v < NV; ++v) acc[r][v] += d * k[v];
+      }
+    }
+  } else if constexpr (NV == 1) {  // the one-packet rows take one vector a block
+    V odd[R], seq[R];
+    for (int r = 0; r < R; ++r) odd[r] = seq[r] = V{};
+    for (int o = 0; o < peeled; o += 2) {
+      const V k0 = loadu<V>(kt + static_cast<std::size_t>(o) * VL),
+              k1 = loadu<V>(kt + static_cast<std::size_t>(o + 1) * VL);
+      for (int r = 0; r < R; ++r) {
+        const T d0 = dyt[o * kRows + r], d1 = dyt[(o + 1) * kRows + r];
+        acc[r][0] += d0 * k0;
+        odd[r] += d1 * k1;
+        seq[r] += d0 * k0;
+        seq[r] += d1 * k1;
+      }
+    }
+    // split_from is a multiple of the lanes: every row of a split block is a one-packet row.
+    for (int r = 0; r < R; ++r) acc[r][0] = grouped ? acc[r][0] + odd[r] : seq[r];
+    for (int o = peeled; o < out; ++o) {
+      const V k = loadu<V>(kt + static_cast<std::size_t>(o) * VL);
+      for (int r = 0; r < R; ++r) acc[r][0] += dyt[o * kRows + r] * k;
+    }
+  } else {
+    assert(false);
+  }
+  for (int r = 0; r < R; ++r)
+    for (int v = 0; v < NV; ++v) {
+      T* row = dX + static_cast<std::size_t>(r) * lddx + i0 + v * VL;
+      storeu(row, accumulate ? loadu<V>(row) + acc[r][v] : acc[r][v]);
+    }
+}
+
+template <class T, int NV>
+void input_gradient_rows(const T* dyt, int R, int out, const T* Kt, int i0, bool grouped,
+                         bool split, T* dX, int lddx, bool accumulate) {
+  switch (R) {
+#define EFFERENCE_DX_CASE(r) \
+  case r:                    \
+    return input_gradient_block<T, r, NV>(dyt, out, Kt, i0, grouped, split, dX, lddx, accumulate);
+    EFFERENCE_DX_CASE(1)
+    EFFERENCE_DX_CASE(2)
+    EFFERENCE_DX_CASE(3)
+    EFFERENCE_DX_CASE(4)
+    EFFERENCE_DX_CASE(5)
+    EFFERENCE_DX_CASE(6)
+    EFFERENCE_DX_CASE(7)
+    EFFERENCE_DX_CASE(8)
+#undef EFFERENCE_DX_CASE
+  }
+}
+
+// The rows s of Eigen's one-packet kernel take their columns four at a time: a group of four
+// rows s is summed in the split order, the rows past the last multiple of four are not.
+template <class T>
+void dense_input_gradient_t(const T* dY, int lddy, int S, int in, int out, const T* Kt, T* dX,
+                            int lddx, bool accumulate) {
+  constexpr int VL = Vec<T>::lanes;
+  using Traits = Eigen::internal::gebp_traits<T, T>;
+  constexpr int P = Traits::LhsProgress;
+  const int mc3 = Traits::mr >= 3 * P ? in / (3 * P) * (3 * P) : 0;
+  const int split_from = Traits::mr >= 2 * P ? mc3 + (in - mc3) / (2 * P) * (2 * P) : 0;
+  const int cols4 = S / 4 * 4, peeled = out & ~7;
+  assert(in % VL == 0 && split_from % VL == 0 && out <= kMaxInputGradientDepth);
+  alignas(64) T dyt[kMaxInputGradientDepth * kRows];
+  // Rows s in runs that are all grouped or all not (at most kRows).
+  for (int s0 = 0; s0 < S;) {
+    const int end = s0 < cols4 ? std::min(cols4, s0 + kRows) : std::min(S, s0 + kRows);
+    const int R = end - s0;
+    const bool grouped = s0 < cols4;
+    for (int o = 0; o < out; ++o)
+      for (int r = 0; r < R; ++r)
+        dyt[o * kRows + r] = dY[static_cast<std::size_t>(s0 + r) * lddy + o];
+    T* dx = dX + static_cast<std::size_t>(s0) * lddx;
+    int i0 = 0;
+    const auto split = [&](int rows) { return peeled > 0 && i0 + rows > split_from; };
+    // Two blocks of rows i while neither holds one-packet rows.
+    for (; i0 + 2 * VL <= in && !split(2 * VL); i0 += 2 * VL)
+      input_gradient_rows<T, 2>(dyt, R, out, Kt, i0, grouped, false, dx, lddx, accumulate);
+    for (; i0 < in; i0 += VL)
+      input_gradient_rows<T, 1>(dyt, R, out, Kt, i0, grouped, split(VL), dx, lddx, accumulate);
+    s0 = end;
+  }
+}
 }  // namespace
 
 template <class T>
@@ -168,23 +304,9 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
     const int R = std::min(kRows, S - s0);
     const T* Xs = X + static_cast<std::size_t>(s0) * ldx;
     T* Ys = Y + static_cast<std::size_t>(s0) * ldy;
-    for (int o0 = 0; o0 < ov; o0 += VL) {
-      switch (R) {
-#define EFFERENCE_DENSE_CASE(r)                               \
-  case r:                                                     \
-    dense_rows_block<T, r>(Xs, ldx, in, out, K, Ys, ldy, o0); \
-    break;
-        EFFERENCE_DENSE_CASE(1)
-        EFFERENCE_DENSE_CASE(2)
-        EFFERENCE_DENSE_CASE(3)
-        EFFERENCE_DENSE_CASE(4)
-        EFFERENCE_DENSE_CASE(5)
-        EFFERENCE_DENSE_CASE(6)
-        EFFERENCE_DENSE_CASE(7)
-        EFFERENCE_DENSE_CASE(8)
-#undef EFFERENCE_DENSE_CASE
-      }
-    }
+    int o0 = 0;
+    for (; o0 + 2 * VL <= ov; o0 += 2 * VL) dense_rows<T, 2>(Xs, ldx, R, in, out, K, Ys, ldy, o0);
+    for (; o0 < ov; o0 += VL) dense_rows<T, 1>(Xs, ldx, R, in, out, K, Ys, ldy, o0);
     for (int r = 0; r < R; ++r)  // the columns left over (out = 3 of the gate)
       for (int o = ov; o < out; ++o) {
         T acc = 0;
@@ -205,7 +327,8 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
 
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
-                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads) {
+                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads,
+                    const T* Kt) {
   constexpr int VL = Vec<T>::lanes;
   const int ov = out / VL * VL;
   if (dK) {
@@ -236,6 +359,8 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
   for (int s = 0; s < S; ++s)
     for (int o = 0; o < out; ++o) db[o] += dY[static_cast<std::size_t>(s) * lddy + o];
   if (!dX) return;
+  if (S > 1 && Kt && out <= kMaxInputGradientDepth)
+    return dense_input_gradient_t(dY, lddy, S, in, out, Kt, dX, lddx, accumulate);
   if (S > 1 && out <= kMaxInputGradientDepth)
     return dense_input_gradient(dY, lddy, S, in, out, K, dX, lddx, accumulate);
   // One row: Eigen's matrix-vector product, with an order of its own (its sums of packets
@@ -250,13 +375,63 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
     dx.noalias() = g * k.transpose();
 }
 
+namespace {
+// One stage of a VL x VL transpose in registers: rows i and i + K swap their off-diagonal
+// K x K blocks (concat(a, b) indices; after the stages K = 1, 2, .., VL / 2, row i holds
+// column i).
+template <int K, class V, std::size_t... J>
+V stage_low(V a, V b, std::index_sequence<J...>) {
+  return __builtin_shufflevector(a, b, ((J & K) ? int(sizeof...(J) + J - K) : int(J))...);
+}
+template <int K, class V, std::size_t... J>
+V stage_high(V a, V b, std::index_sequence<J...>) {
+  return __builtin_shufflevector(a, b, ((J & K) ? int(sizeof...(J) + J) : int(J + K))...);
+}
+template <int K, class V, int VL>
+void transpose_stage(V (&r)[VL]) {
+  if constexpr (K < VL) {
+    for (int i = 0; i < VL; ++i)
+      if (!(i & K)) {
+        const V a = r[i], b = r[i + K];
+        r[i] = stage_low<K>(a, b, std::make_index_sequence<VL>{});
+        r[i + K] = stage_high<K>(a, b, std::make_index_sequence<VL>{});
+      }
+    transpose_stage<2 * K, V, VL>(r);
+  }
+}
+}  // namespace
+
+template <class T>
+void transpose_kernel(const T* K, int in, int out, T* Kt) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  assert(in % VL == 0);
+  const int ov = out / VL * VL;
+  for (int i0 = 0; i0 < in; i0 += VL) {
+    T* block = Kt + static_cast<std::size_t>(i0) * out;
+    for (int o0 = 0; o0 < ov; o0 += VL) {
+      V r[VL];
+      for (int i = 0; i < VL; ++i) r[i] = loadu<V>(K + static_cast<std::size_t>(i0 + i) * out + o0);
+      transpose_stage<1, V, VL>(r);
+      for (int o = 0; o < VL; ++o) storeu(block + static_cast<std::size_t>(o0 + o) * VL, r[o]);
+    }
+    for (int o = ov; o < out; ++o)  // the columns left over, element by element
+      for (int i = 0; i < VL; ++i)
+        block[static_cast<std::size_t>(o) * VL + i] = K[static_cast<std::size_t>(i0 + i) * out + o];
+  }
+}
+
 template void dense_forward<float>(const float*, int, int, int, int, const float*, const float*,
                                    float*, int, bool);
 template void dense_forward<double>(const double*, int, int, int, int, const double*, const double*,
                                     double*, int, bool);
 template void dense_backward<float>(const float*, int, const float*, int, int, int, int,
-                                    const float*, float*, float*, float*, int, bool, bool);
+                                    const float*, float*, float*, float*, int, bool, bool,
+                                    const float*);
 template void dense_backward<double>(const double*, int, const double*, int, int, int, int,
-                                     const double*, double*, double*, double*, int, bool, bool);
+                                     const double*, double*, double*, double*, int, bool, bool,
+                                     const double*);
+template void transpose_kernel<float>(const float*, int, int, float*);
+template void transpose_kernel<double>(const double*, int, int, double*);
 
 }  // namespace efference::nn

@@ -108,10 +108,16 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
 // dY (S, out) (already multiplied by the activation derivative) -> dK += X^T dY,
 // db += colsum dY, dX (= or +=, if accumulate) dY K^T (dK and dX may be null: the training
 // step sums dK over its shards later, DenseWgrad). With assign_grads, dK and db are written
-// as if they had been zero.
+// as if they had been zero. Kt, if given, is K transposed by transpose_kernel: the same bits
+// of dX, faster.
 template <class T>
 void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, int out, const T* K,
-                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads);
+                    T* dK, T* db, T* dX, int lddx, bool accumulate, bool assign_grads,
+                    const T* Kt = nullptr);
+// K (in, out) -> Kt, K^T in blocks of a vector's lanes VL of rows i: Kt[(i / VL) * out * VL +
+// o * VL + i % VL] = K[i][o]. in must be a multiple of VL.
+template <class T>
+void transpose_kernel(const T* K, int in, int out, T* Kt);
 
 // Fusion gate head: a (S,3) -> s = sigmoid(a), w = softmax(s) (rows).
 template <class T>

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/rng.hpp"
 #include "nn/net.hpp"
 
@@ -37,7 +38,7 @@ ModelOptions ModelOptions::variant(const std::string& name) {
 struct Model::Impl {
   ModelOptions opts;
   ParamLayout layout;
-  std::vector<float> params;
+  HugeVector<float> params;
   Engine<float> engine;
   Impl(const ModelOptions& o)
       : opts(o), layout(o.aux_decoder), params(layout.total, 0.0f), engine(o, layout) {}

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cassert>
 
+#include "core/huge_pages.hpp"
 #include "nn/blocks.hpp"
 #include "nn/kernels.hpp"
 #include "nn/shard_sum.hpp"
@@ -50,8 +51,33 @@ struct Engine<T>::State {
   // Stop-gradient values of the last unfrozen step (gradient-check hook, freeze_detached).
   bool frozen = false;
   std::vector<T> snap_waux, snap_laux, snap_wr;
+  // The dense kernels whose input gradient the step takes, transposed (transpose_kernel) at
+  // their offsets: dense_backward's fast path, shared by the shards.
+  HugeVector<T> kt;
+  std::vector<const ParamLayout::Dense*> transposed;
 
-  State(const ModelOptions& o, const ParamLayout& l) : opts(o), L(l) {}
+  State(const ModelOptions& o, const ParamLayout& l) : opts(o), L(l) {
+    const auto add = [&](const ParamLayout::Dense& d) {
+      for (const auto* t : transposed)
+        if (t->w == d.w) return;  // Shared aux heads alias the main decoder
+      transposed.push_back(&d);
+    };
+    add(L.vfc);
+    for (const auto& branch : L.vec)
+      for (int i = 1; i < kVectorLayers; ++i) add(branch[i]);  // the first takes no dX
+    add(L.g1);
+    add(L.g2);
+    for (const auto& d : L.dec) add(d.fc);
+  }
+  void transpose_dense(const T* P) {
+    kt.resize(L.total);
+    const int n = static_cast<int>(transposed.size());
+#pragma omp parallel for schedule(dynamic)
+    for (int k = 0; k < n; ++k) {
+      const ParamLayout::Dense& d = *transposed[static_cast<std::size_t>(k)];
+      transpose_kernel(P + d.w, d.in, d.out, kt.data() + d.w);
+    }
+  }
 
   void ensure(int nwork, int S) {
     if (S > cap) {
@@ -314,6 +340,8 @@ LossTerms Engine<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_
   assert(B > 0 && batch.flow);
   st.ensure(kShards, (B + kShards - 1) / kShards);
   st.ensure_batch(B);
+  st.transpose_dense(P);
+  for (auto& w : st.work) w->kt = st.kt.data();
   const bool frz = st.frozen_for(B);
   const auto each_shard = [&](auto&& phase) {
 #pragma omp parallel for schedule(static)

@@ -13,7 +13,7 @@ using simd::storeu;
 using simd::Vec;
 
 constexpr std::size_t kBlock = 4096;  // elements of a buffer range per work item
-constexpr int kRowBlock = 4;          // rows i of a dense kernel per work item
+constexpr int kRowBlock = 8;          // rows i of a dense kernel per work item
 
 // Rows [i0, i0 + NB) and columns [o0, o0 + NV lanes) of the kernel whose calls are `calls`:
 // per shard, sum_{calls in order} sum_{s in order} X[s][i] dY[s][o] from zero (what the
@@ -67,6 +67,14 @@ void kernel_rows(const std::vector<const ShardWork<T>*>& shards, const std::vect
       return kernel_block<T, 2, NV>(shards, calls, i0, o0, dK, out);
     case 3:
       return kernel_block<T, 3, NV>(shards, calls, i0, o0, dK, out);
+    case 4:
+      return kernel_block<T, 4, NV>(shards, calls, i0, o0, dK, out);
+    case 5:
+      return kernel_block<T, 5, NV>(shards, calls, i0, o0, dK, out);
+    case 6:
+      return kernel_block<T, 6, NV>(shards, calls, i0, o0, dK, out);
+    case 7:
+      return kernel_block<T, 7, NV>(shards, calls, i0, o0, dK, out);
     default:
       return kernel_block<T, kRowBlock, NV>(shards, calls, i0, o0, dK, out);
   }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/huge_pages.hpp"
 #include "nn/kernels.hpp"
 #include "nn/net.hpp"
 
@@ -31,7 +32,7 @@ enum Head : int { kHeadMain = 0, kHeadAux = 1, kHeadCustom = 4 };  // aux k at k
 
 template <class T>
 struct Arena {
-  std::vector<T> buf;
+  HugeVector<T> buf;
   std::size_t used = 0;
   bool measuring = true;
   T* take(std::size_t n) {
@@ -149,6 +150,7 @@ struct ShardWork {
   T* dw;                              // gate scratch
   T* wt;                              // transposed conv kernel scratch
   T* grad;                            // this shard's gradient buffer (see begin_gradient)
+  const T* kt = nullptr;              // the step's dense kernels transposed (transpose_dense)
   std::vector<std::uint64_t> keys;    // (kDropLayers, S) dropout keys of one pass
   std::vector<DenseWgrad<T>> wgrads;  // this step's dense weight gradients, in call order
   std::vector<T> se, coef;            // per-sample scalars
@@ -186,6 +188,8 @@ struct ShardWork {
     wgrads.push_back({D.w, D.in, D.out, X, ldx, dY, lddy, S});
     return first_write(D.w, D.b);
   }
+  // Dense kernel w's transpose (transpose_kernel), if the step made one.
+  const T* transposed(std::size_t w_offset) const { return kt ? kt + w_offset : nullptr; }
   bool first_write(std::size_t w_offset, std::size_t b_offset) {
     const bool fresh = mark(w_offset);
     [[maybe_unused]] const bool bias_fresh = mark(b_offset);

@@ -17,6 +17,8 @@
 #include <span>
 #include <vector>
 
+#include "core/huge_pages.hpp"
+
 namespace efference::train {
 
 struct AdamOptions {
@@ -45,7 +47,7 @@ class Adam {
  private:
   AdamOptions opts_;
   std::uint64_t t_ = 0;
-  std::vector<float> m_, v_;
+  HugeVector<float> m_, v_;
 };
 
 }  // namespace efference::train

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/rng.hpp"
 #include "train/adam.hpp"
 #include "train/samples.hpp"
@@ -68,7 +69,7 @@ BenchResult bench_train(const nn::ModelOptions& opts, std::int64_t samples, int 
 
   nn::Model model(opts, 1);
   Adam adam(model.num_params());
-  std::vector<float> grads(model.num_params());
+  HugeVector<float> grads(model.num_params());
   BatchBuffer buf(batch);
   const auto perm = epoch_permutation(samples, 1, 0, 0);
   auto batch_at = [&](std::int64_t first) {

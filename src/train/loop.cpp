@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/output_dir.hpp"
 #include "core/rng.hpp"
 #include "core/stop.hpp"
@@ -190,7 +191,7 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
   // The hook's share of an epoch's time, as last measured (before that, of its units).
   double hook_share = -1;
 
-  std::vector<float> grads(params.size());
+  HugeVector<float> grads(params.size());
   BatchBuffer buf(spec.batch);
   const int phases = static_cast<int>(data.phases.size());
   for (int phase = start.phase; phase < phases; ++phase) {

@@ -228,7 +228,8 @@ TEST(Kernels, DenseAgreesWithReference) {
 
 // dense_backward's input gradient gives the bits of the Eigen product that computed it
 // before, for every dense layer of the model with an input gradient, shard sizes 1-16,
-// leading dimensions wider than the rows, assigned and accumulated.
+// leading dimensions wider than the rows, assigned and accumulated; from K and from its
+// transpose (the training step's path).
 TEST(Kernels, DenseInputGradientIsEigensProductBitForBit) {
   using RowMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   using CMap = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
@@ -244,10 +245,13 @@ TEST(Kernels, DenseInputGradientIsEigensProductBitForBit) {
         const auto K = rnd<float>(static_cast<std::size_t>(in) * out, ++seed);
         const auto X = rnd<float>(static_cast<std::size_t>(S) * in, ++seed);
         auto dX = rnd<float>(static_cast<std::size_t>(S) * lddx, ++seed);
-        auto want = dX;
-        std::vector<float> dK(K.size()), db(out);
+        auto want = dX, dXt = dX;
+        std::vector<float> dK(K.size()), db(out), Kt(K.size());
         dense_backward(X.data(), in, dY.data(), lddy, S, in, out, K.data(), dK.data(), db.data(),
                        dX.data(), lddx, accumulate, true);
+        transpose_kernel(K.data(), in, out, Kt.data());
+        dense_backward(X.data(), in, dY.data(), lddy, S, in, out, K.data(), dK.data(), db.data(),
+                       dXt.data(), lddx, accumulate, true, Kt.data());
         const CMap g(dY.data(), S, out, Eigen::OuterStride<>(lddy));
         const CMap k(K.data(), in, out, Eigen::OuterStride<>(out));
         MMap w(want.data(), S, in, Eigen::OuterStride<>(lddx));
@@ -255,11 +259,37 @@ TEST(Kernels, DenseInputGradientIsEigensProductBitForBit) {
           w.noalias() += g * k.transpose();
         else
           w.noalias() = g * k.transpose();
-        int differ = 0;
-        for (std::size_t i = 0; i < dX.size(); ++i)
+        int differ = 0, differ_t = 0;
+        for (std::size_t i = 0; i < dX.size(); ++i) {
           differ += std::memcmp(&dX[i], &want[i], sizeof(float)) != 0;
+          differ_t += std::memcmp(&dXt[i], &want[i], sizeof(float)) != 0;
+        }
         EXPECT_EQ(differ, 0) << in << "x" << out << " S " << S << " accumulate " << accumulate;
+        EXPECT_EQ(differ_t, 0) << in << "x" << out << " S " << S << " accumulate " << accumulate
+                               << " (from K transposed)";
       }
+}
+
+template <class T>
+void transposes(int in, int out) {
+  const auto K = rnd<T>(static_cast<std::size_t>(in) * out, 7 + in + out);
+  std::vector<T> Kt(K.size(), T(-1));  // -1 is not among rnd's values
+  transpose_kernel(K.data(), in, out, Kt.data());
+  constexpr int VL = 64 / sizeof(T);
+  int wrong = 0;
+  for (int i = 0; i < in; ++i)
+    for (int o = 0; o < out; ++o)
+      wrong += Kt[static_cast<std::size_t>(i / VL) * out * VL + o * VL + i % VL] !=
+               K[static_cast<std::size_t>(i) * out + o];
+  EXPECT_EQ(wrong, 0) << in << "x" << out;
+}
+
+// The in-register tiles and the element-by-element columns left over; every block filled.
+TEST(Kernels, TransposeKernel) {
+  for (const auto& sh : {std::pair{512, 256}, {16, 3}, {768, 16}, {48, 19}, {16, 16}, {32, 40}}) {
+    transposes<float>(sh.first, sh.second);
+    transposes<double>(sh.first, sh.second);
+  }
 }
 
 TEST(Kernels, DropoutRateDeterminismAndLayout) {
