@@ -12,6 +12,10 @@ constexpr int kPitchFull = pitch(kSideFull), kPitchMap = pitch(kSideMap);
 // Interior pixel (y, x) of a padded plane of side kImage.
 constexpr int interior(int y, int x) { return (y + 1) * kPitchFull + x + 1; }
 
+// The activations' planes: each buffer of EncActs and DecActs holds planes of one side only,
+// written in their interior (dropout too), so their zero borders outlast the step.
+constexpr Border kept = Border::Kept;
+
 template <class T>
 T keep_scale(double dropout) {
   return T(1) / (T(1) - T(dropout));
@@ -41,21 +45,21 @@ void visual_forward(const ParamLayout& L, const T* P, const T* x0, int S, const 
   };
   const auto* c = L.vconv;
   const int* ch = kVisualChannels;
-  conv3x3_forward(x0, S, ch[0], ch[1], kSideFull, P + c[0].w, P + c[0].b, e.a1);
+  conv3x3_forward(x0, S, ch[0], ch[1], kSideFull, P + c[0].w, P + c[0].b, e.a1, true, kept);
   drop(e.a1, ch[1], kSideFull, 0);
-  conv3x3_forward(e.a1, S, ch[1], ch[2], kSideFull, P + c[1].w, P + c[1].b, e.a2);
+  conv3x3_forward(e.a1, S, ch[1], ch[2], kSideFull, P + c[1].w, P + c[1].b, e.a2, true, kept);
   drop(e.a2, ch[2], kSideFull, 1);
-  maxpool2_forward_code(e.a2, S, ch[2], kSideFull, e.p1, e.k1);
+  maxpool2_forward_code(e.a2, S, ch[2], kSideFull, e.p1, e.k1, kept);
   drop(e.p1, ch[2], kSideHalf, 2);
-  conv3x3_forward(e.p1, S, ch[2], ch[3], kSideHalf, P + c[2].w, P + c[2].b, e.a3);
+  conv3x3_forward(e.p1, S, ch[2], ch[3], kSideHalf, P + c[2].w, P + c[2].b, e.a3, true, kept);
   drop(e.a3, ch[3], kSideHalf, 3);
-  conv3x3_forward(e.a3, S, ch[3], ch[4], kSideHalf, P + c[3].w, P + c[3].b, e.a4);
+  conv3x3_forward(e.a3, S, ch[3], ch[4], kSideHalf, P + c[3].w, P + c[3].b, e.a4, true, kept);
   drop(e.a4, ch[4], kSideHalf, 4);
-  maxpool2_forward_code(e.a4, S, ch[4], kSideHalf, e.p2, e.k2);
+  maxpool2_forward_code(e.a4, S, ch[4], kSideHalf, e.p2, e.k2, kept);
   drop(e.p2, ch[4], kSideQuarter, 5);
-  conv3x3_forward(e.p2, S, ch[4], ch[5], kSideQuarter, P + c[4].w, P + c[4].b, e.a5);
+  conv3x3_forward(e.p2, S, ch[4], ch[5], kSideQuarter, P + c[4].w, P + c[4].b, e.a5, true, kept);
   drop(e.a5, ch[5], kSideQuarter, 6);
-  maxpool2_forward_code(e.a5, S, ch[5], kSideQuarter, e.p3, e.k3);
+  maxpool2_forward_code(e.a5, S, ch[5], kSideQuarter, e.p3, e.k3, kept);
   // Keras flattens NHWC: index (y * side + x) * channels + c.
   const int C = ch[kVisualConvs];
   for (int s = 0; s < S; ++s)
@@ -234,10 +238,12 @@ void decoder_forward(const ParamLayout::Decoder& D, const T* P, int S, OutputAct
   dense_forward(d.z, kFeature, S, kFeature, kDecoderHidden, P + D.fc.w, P + D.fc.b, d.h,
                 kDecoderHidden, true);
   pack_planes(d.h, S, kSideHalf, d.hp);
-  conv3x3_forward(d.hp, S, 1, kDecoderChannels, kSideHalf, P + D.c1.w, P + D.c1.b, d.d1);
-  upsample2_forward(d.d1, S, kDecoderChannels, kSideHalf, d.u);
+  conv3x3_forward(d.hp, S, 1, kDecoderChannels, kSideHalf, P + D.c1.w, P + D.c1.b, d.d1, true,
+                  kept);
+  upsample2_forward(d.d1, S, kDecoderChannels, kSideHalf, d.u, kept);
   const bool leaky = out == OutputActivation::Leaky;
-  conv3x3_forward(d.u, S, kDecoderChannels, 1, kSideFull, P + D.c2.w, P + D.c2.b, d.o, !leaky);
+  conv3x3_forward(d.u, S, kDecoderChannels, 1, kSideFull, P + D.c2.w, P + D.c2.b, d.o, !leaky,
+                  kept);
   if (leaky) leaky_relu_forward(d.o, static_cast<std::size_t>(S) * kPlaneFull, slope);
 }
 

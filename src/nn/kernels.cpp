@@ -105,12 +105,12 @@ int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* 
 }
 
 template <class T>
-void conv_dispatch(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out,
-                   bool relu) {
+void conv_dispatch(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu,
+                   Border border) {
   assert(cout % 8 == 0 || cout == 1);
   const int end = cout % 8 == 0 ? conv_core<T, 8, 2>(in, cin, cout, n, w, b, out, relu)
                                 : conv_core<T, 1, 4>(in, cin, cout, n, w, b, out, relu);
-  zero_outside(out, cout, n, end);
+  if (border == Border::Clear) zero_outside(out, cout, n, end);
 }
 
 }  // namespace
@@ -154,10 +154,10 @@ void unpack_planes(const T* src, int count, int n, T* dst) {
 
 template <class T>
 void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
-                     bool relu) {
+                     bool relu, Border border) {
   const std::size_t ps = plane_size(n);
   for (int s = 0; s < S; ++s)
-    conv_dispatch(in + s * cin * ps, cin, cout, n, w, b, out + s * cout * ps, relu);
+    conv_dispatch(in + s * cin * ps, cin, cout, n, w, b, out + s * cout * ps, relu, border);
 }
 
 template <class T>
@@ -172,7 +172,8 @@ void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const
             w[(static_cast<std::size_t>(co) * cin + ci) * 9 + t];
   const std::size_t ps = plane_size(n);
   for (int s = 0; s < S; ++s)
-    conv_dispatch<T>(gout + s * cout * ps, cout, cin, n, wt, nullptr, gin + s * cin * ps, false);
+    conv_dispatch<T>(gout + s * cout * ps, cout, cin, n, wt, nullptr, gin + s * cin * ps, false,
+                     Border::Clear);
 }
 
 namespace {
@@ -468,7 +469,8 @@ void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
   template void zero_border<T>(T*, int, int);                                                      \
   template void pack_planes<T>(const T*, int, int, T*);                                            \
   template void unpack_planes<T>(const T*, int, int, T*);                                          \
-  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*, bool);    \
+  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*, bool,     \
+                                   Border);                                                        \
   template void leaky_relu_forward<T>(T*, std::size_t, T);                                         \
   template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                              \
   template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);          \

@@ -21,6 +21,12 @@ constexpr int plane_size(int n) { return round_up((n + 2) * (n + 2) + 80, 16); }
 constexpr int interior_first(int n) { return pitch(n) + 1; }
 constexpr int interior_span(int n) { return n * pitch(n); }
 
+// Whether a kernel that writes padded planes also zeroes what lies outside their interior
+// pixels. Kept: the buffer only ever holds planes of this side and every writer leaves the
+// border alone, so the zeros it was allocated with are still there (the forward activations
+// of a workspace; the gradient scratch, which holds planes of every side, is cleared).
+enum class Border { Clear, Kept };
+
 // Zero everything of a plane that is not an interior pixel (borders and slack).
 template <class T>
 void zero_border(T* planes, int count, int n);
@@ -34,7 +40,7 @@ void unpack_planes(const T* src, int count, int n, T* dst);
 // or conv alone with relu = false
 template <class T>
 void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
-                     bool relu = true);
+                     bool relu = true, Border border = Border::Clear);
 // gout (S, cout planes n, zero borders), w -> gin (S, cin planes n). wt: cin*cout*9 scratch.
 template <class T>
 void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
@@ -91,13 +97,14 @@ void maxpool2_relu_backward(const T* gout, const T* in, int S, int C, int n, T* 
 // training step keeps the codes (a byte per window) instead of the pools' inputs.
 inline constexpr int kPoolCodePositive = 4;
 template <class T>
-void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_t* code);
+void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_t* code,
+                           Border border = Border::Clear);
 template <class T>
 void maxpool2_code_backward(const T* gout, const std::uint8_t* code, int S, int C, int n, T* gin,
                             T scale);
 // in (S, C planes n) -> out (S, C planes 2n), nearest
 template <class T>
-void upsample2_forward(const T* in, int S, int C, int n, T* out);
+void upsample2_forward(const T* in, int S, int C, int n, T* out, Border border = Border::Clear);
 template <class T>
 void upsample2_backward(const T* gout, int S, int C, int n, T* gin);
 

@@ -177,7 +177,8 @@ inline int window_code(T v0, T v1, T v2, T v3, T mx) {
 }  // namespace
 
 template <class T>
-void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_t* code) {
+void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_t* code,
+                           Border border) {
   const int m = n / 2, P = pitch(n), Q = pitch(m);
   const std::size_t pb = plane_size(n), psm = plane_size(m);
   for (int c = 0; c < S * C; ++c) {
@@ -206,7 +207,7 @@ void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_
       });
     }
   }
-  zero_border(out, S * C, m);
+  if (border == Border::Clear) zero_border(out, S * C, m);
 }
 
 template <class T>
@@ -267,7 +268,7 @@ void maxpool2_relu_backward(const T* gout, const T* in, int S, int C, int n, T* 
 }
 
 template <class T>
-void upsample2_forward(const T* in, int S, int C, int n, T* out) {
+void upsample2_forward(const T* in, int S, int C, int n, T* out, Border border) {
   const int m = 2 * n, P = pitch(n), Q = pitch(m);
   const std::size_t pi = plane_size(n), po = plane_size(m);
   for (int sc = 0; sc < S * C; ++sc) {
@@ -291,7 +292,7 @@ void upsample2_forward(const T* in, int S, int C, int n, T* out) {
       });
     }
   }
-  zero_border(out, S * C, m);
+  if (border == Border::Clear) zero_border(out, S * C, m);
 }
 
 template <class T>
@@ -306,9 +307,9 @@ void upsample2_backward(const T* gout, int S, int C, int n, T* gin) {
   template void maxpool2_forward<T>(const T*, int, int, int, T*);                               \
   template void maxpool2_backward<T>(const T*, const T*, int, int, int, T*);                    \
   template void maxpool2_relu_backward<T>(const T*, const T*, int, int, int, T*, T);            \
-  template void maxpool2_forward_code<T>(const T*, int, int, int, T*, std::uint8_t*);           \
+  template void maxpool2_forward_code<T>(const T*, int, int, int, T*, std::uint8_t*, Border);   \
   template void maxpool2_code_backward<T>(const T*, const std::uint8_t*, int, int, int, T*, T); \
-  template void upsample2_forward<T>(const T*, int, int, int, T*);                              \
+  template void upsample2_forward<T>(const T*, int, int, int, T*, Border);                      \
   template void upsample2_backward<T>(const T*, int, int, int, T*);
 
 EFFERENCE_NN_POOL(float)
