@@ -57,46 +57,52 @@ void zero_outside(T* planes, int count, int n, int end) {
 }
 
 // Core of the direct convolution: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
-// for q over the interior span, CB output channels x NV vectors of pixels per register block.
-// Returns the end of the range it stored, [interior_first(n), end).
-template <class T, int CB, int NV>
-int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu) {
+// for q over the interior span, CB output channels x NV vectors of pixels of each of NS
+// samples per register block (samples in_stride and out_stride scalars apart). Every output
+// is the same sum in the same order whatever the blocking; two samples of one vector each
+// waste fewer lanes on 8x8 planes, whose span is 80 pixels. Returns the end of the range it
+// stored, [interior_first(n), end).
+template <class T, int CB, int NV, int NS = 1>
+int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu,
+              std::size_t in_stride = 0, std::size_t out_stride = 0) {
   using V = typename Vec<T>::type;
-  constexpr int VL = Vec<T>::lanes;
+  constexpr int VL = Vec<T>::lanes, NU = NS * NV;
   const int ps = plane_size(n), q0 = interior_first(n);
   const int L = round_up(interior_span(n), VL * NV);
   int off[9];
   tap_offsets(n, off);
   const T* mask = interior_mask<T>(n) - q0;
+  // Vector u of a block: sample u / NV, pixels q + (u % NV) VL.
+  const auto at = [&](int u, std::size_t stride) { return (u / NV) * stride + (u % NV) * VL; };
   for (int q = q0; q < q0 + L; q += VL * NV) {
     // Border and slack outputs are stored as zeros, so the planes keep zero borders.
     V inside[NV];
     for (int v = 0; v < NV; ++v) inside[v] = loadu<V>(mask + q + v * VL);
     for (int co0 = 0; co0 < cout; co0 += CB) {
-      V acc[CB][NV];
+      V acc[CB][NU];
       for (int j = 0; j < CB; ++j) {
         const T bj = b ? b[co0 + j] : T(0);
-        for (int v = 0; v < NV; ++v) acc[j][v] = V{} + bj;
+        for (int u = 0; u < NU; ++u) acc[j][u] = V{} + bj;
       }
       for (int ci = 0; ci < cin; ++ci) {
         const T* src = in + static_cast<std::size_t>(ci) * ps + q;
         const T* wc = w + (static_cast<std::size_t>(co0) * cin + ci) * 9;
         for (int t = 0; t < 9; ++t) {
-          V x[NV];
-          for (int v = 0; v < NV; ++v) x[v] = loadu<V>(src + off[t] + v * VL);
+          V x[NU];
+          for (int u = 0; u < NU; ++u) x[u] = loadu<V>(src + off[t] + at(u, in_stride));
           for (int j = 0; j < CB; ++j) {
             const T wj = wc[static_cast<std::size_t>(j) * cin * 9 + t];
-            for (int v = 0; v < NV; ++v) acc[j][v] += wj * x[v];
+            for (int u = 0; u < NU; ++u) acc[j][u] += wj * x[u];
           }
         }
       }
       for (int j = 0; j < CB; ++j) {
         T* dst = out + static_cast<std::size_t>(co0 + j) * ps + q;
-        for (int v = 0; v < NV; ++v) {
-          V a = acc[j][v];
+        for (int u = 0; u < NU; ++u) {
+          V a = acc[j][u];
           if (relu) a = a > V{} ? a : V{};
-          a = inside[v] != V{} ? a : V{};
-          storeu(dst + v * VL, a);
+          a = inside[u % NV] != V{} ? a : V{};
+          storeu(dst + at(u, out_stride), a);
         }
       }
     }
@@ -104,13 +110,24 @@ int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* 
   return q0 + L;
 }
 
+// Samples [0, S) of the layer: in (S, cin planes n) -> out (S, cout planes n).
 template <class T>
-void conv_dispatch(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu,
-                   Border border) {
+void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
+                   bool relu, Border border) {
   assert(cout % 8 == 0 || cout == 1);
-  const int end = cout % 8 == 0 ? conv_core<T, 8, 2>(in, cin, cout, n, w, b, out, relu)
-                                : conv_core<T, 1, 4>(in, cin, cout, n, w, b, out, relu);
-  if (border == Border::Clear) zero_outside(out, cout, n, end);
+  const std::size_t ps = plane_size(n), is = cin * ps, os = cout * ps;
+  // The paired samples' span ends first; the others store zeros past it.
+  int s = 0, end = plane_size(n);
+  if (cout % 8 == 0 && interior_span(n) <= Vec<T>::lanes * 5)
+    for (; s + 2 <= S; s += 2)
+      end = std::min(
+          end, conv_core<T, 8, 1, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu, is, os));
+  for (; s < S; ++s)
+    end = std::min(end,
+                   cout % 8 == 0
+                       ? conv_core<T, 8, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu)
+                       : conv_core<T, 1, 4>(in + s * is, cin, cout, n, w, b, out + s * os, relu));
+  if (border == Border::Clear) zero_outside(out, S * cout, n, end);
 }
 
 }  // namespace
@@ -155,9 +172,7 @@ void unpack_planes(const T* src, int count, int n, T* dst) {
 template <class T>
 void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
                      bool relu, Border border) {
-  const std::size_t ps = plane_size(n);
-  for (int s = 0; s < S; ++s)
-    conv_dispatch(in + s * cin * ps, cin, cout, n, w, b, out + s * cout * ps, relu, border);
+  conv_dispatch(in, S, cin, cout, n, w, b, out, relu, border);
 }
 
 template <class T>
@@ -170,10 +185,7 @@ void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const
       for (int t = 0; t < 9; ++t)
         wt[(static_cast<std::size_t>(ci) * cout + co) * 9 + (8 - t)] =
             w[(static_cast<std::size_t>(co) * cin + ci) * 9 + t];
-  const std::size_t ps = plane_size(n);
-  for (int s = 0; s < S; ++s)
-    conv_dispatch<T>(gout + s * cout * ps, cout, cin, n, wt, nullptr, gin + s * cin * ps, false,
-                     Border::Clear);
+  conv_dispatch<T>(gout, S, cout, cin, n, wt, nullptr, gin, false, Border::Clear);
 }
 
 namespace {

@@ -270,6 +270,34 @@ TEST(Kernels, DenseInputGradientIsEigensProductBitForBit) {
       }
 }
 
+// On 8x8 planes the convolution takes two samples a register block; a sample alone, and
+// an output buffer full of garbage (Border::Clear), give the same bytes.
+TEST(Kernels, ConvPairsOfSamplesGiveTheBitsOfOneAtATime) {
+  for (const auto& sh : {std::array{16, 32}, std::array{32, 16}})
+    for (int S : {1, 2, 3, 5}) {
+      const int cin = sh[0], cout = sh[1], n = 8;
+      const std::size_t ps = plane_size(n);
+      const auto in = rnd<float>(static_cast<std::size_t>(S) * cin * n * n, 11, 0, 1);
+      const auto w = rnd<float>(static_cast<std::size_t>(cout) * cin * 9, 12, -0.5, 0.5);
+      const auto b = rnd<float>(cout, 13, -0.1, 0.1);
+      std::vector<float> inp(S * cin * ps), all(S * cout * ps, 7.0f), one(S * cout * ps, 0.0f);
+      pack_planes(in.data(), S * cin, n, inp.data());
+      conv3x3_forward(inp.data(), S, cin, cout, n, w.data(), b.data(), all.data());
+      for (int s = 0; s < S; ++s)
+        conv3x3_forward(inp.data() + s * cin * ps, 1, cin, cout, n, w.data(), b.data(),
+                        one.data() + s * cout * ps);
+      EXPECT_EQ(std::memcmp(all.data(), one.data(), all.size() * sizeof(float)), 0)
+          << cin << "->" << cout << " S " << S;
+      std::vector<float> gin(S * cin * ps, 7.0f), gin1(S * cin * ps, 0.0f), wt(cin * cout * 9);
+      conv3x3_backward_data(one.data(), S, cin, cout, n, w.data(), gin.data(), wt.data());
+      for (int s = 0; s < S; ++s)
+        conv3x3_backward_data(one.data() + s * cout * ps, 1, cin, cout, n, w.data(),
+                              gin1.data() + s * cin * ps, wt.data());
+      EXPECT_EQ(std::memcmp(gin.data(), gin1.data(), gin.size() * sizeof(float)), 0)
+          << cin << "->" << cout << " S " << S << " backward data";
+    }
+}
+
 template <class T>
 void transposes(int in, int out) {
   const auto K = rnd<T>(static_cast<std::size_t>(in) * out, 7 + in + out);
