@@ -2,9 +2,13 @@
 
 #include <omp.h>
 
+#include <sched.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <system_error>
 
 #include "core/error.hpp"
@@ -131,6 +135,30 @@ double ArgParser::get_double(const std::string& name) const {
   if (v.empty() || ec != std::errc{} || end != v.data() + v.size() || !std::isfinite(x))
     throw UsageError("--" + name + ": expected a finite number, got '" + v + "'");
   return x;
+}
+
+std::vector<int> apply_cpus(const ArgParser& p) {
+  std::vector<int> cpus;
+  const std::string v = p.has("cpus") ? p.get("cpus") : "";
+  if (v.empty()) return cpus;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (std::size_t at = 0; at <= v.size();) {
+    const std::size_t comma = std::min(v.find(',', at), v.size());
+    int c = -1;
+    const auto [end, ec] = std::from_chars(v.data() + at, v.data() + comma, c);
+    if (ec != std::errc{} || end != v.data() + comma || c < 0 || c >= CPU_SETSIZE)
+      throw UsageError("--cpus: expected CPU numbers separated by commas, e.g. 0 or 0,1; got '" +
+                       v + "'");
+    CPU_SET(c, &set);
+    cpus.push_back(c);
+    at = comma + 1;
+  }
+  if (sched_setaffinity(0, sizeof set, &set) != 0)
+    throw UsageError("--cpus " + v + ": cannot run there (" + std::strerror(errno) +
+                     "); this machine has " + std::to_string(omp_get_num_procs()) +
+                     " CPUs available");
+  return cpus;
 }
 
 int apply_threads(const ArgParser& p) {

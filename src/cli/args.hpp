@@ -50,5 +50,9 @@ class ArgParser {
 
 // Common: --threads T (0 = all cores); sets OpenMP and pins OpenCV to one thread.
 int apply_threads(const ArgParser& p);
+// --cpus LIST (comma-separated CPU numbers, empty = as the system schedules): binds this
+// process, its threads and the processes it starts to those CPUs (before apply_threads,
+// whose 0 then means all of them). Returns the list.
+std::vector<int> apply_cpus(const ArgParser& p);
 
 }  // namespace efference::cli

@@ -24,7 +24,12 @@ int run_bench_train(const Args& args) {
   p.option("format", "F", "text | json", "text");
   p.flag("peer", "also run the PyTorch peer");
   p.option("peer-script", "PATH", "the peer script", train::default_peer_script());
+  p.option("cpus", "LIST",
+           "run ours and the peer on these CPUs only, e.g. 0: both on the same core (a VM's "
+           "cores can differ in speed)",
+           std::nullopt);
   if (!p.parse(args)) return 0;
+  const std::vector<int> cpus = apply_cpus(p);
   const int threads = apply_threads(p);
   const std::string variant = p.get("variant");
   if (variant != "paper" && variant != "as-coded")
@@ -57,6 +62,7 @@ int run_bench_train(const Args& args) {
     ordered_json j = {{"bench", "train"},
                       {"variant", variant},
                       {"threads", threads},
+                      {"cpus", cpus},
                       {"batch", 32},
                       {"samples", r.samples},
                       {"seconds", r.seconds},
