@@ -375,32 +375,6 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
     dx.noalias() = g * k.transpose();
 }
 
-namespace {
-// One stage of a VL x VL transpose in registers: rows i and i + K swap their off-diagonal
-// K x K blocks (concat(a, b) indices; after the stages K = 1, 2, .., VL / 2, row i holds
-// column i).
-template <int K, class V, std::size_t... J>
-V stage_low(V a, V b, std::index_sequence<J...>) {
-  return __builtin_shufflevector(a, b, ((J & K) ? int(sizeof...(J) + J - K) : int(J))...);
-}
-template <int K, class V, std::size_t... J>
-V stage_high(V a, V b, std::index_sequence<J...>) {
-  return __builtin_shufflevector(a, b, ((J & K) ? int(sizeof...(J) + J) : int(J + K))...);
-}
-template <int K, class V, int VL>
-void transpose_stage(V (&r)[VL]) {
-  if constexpr (K < VL) {
-    for (int i = 0; i < VL; ++i)
-      if (!(i & K)) {
-        const V a = r[i], b = r[i + K];
-        r[i] = stage_low<K>(a, b, std::make_index_sequence<VL>{});
-        r[i + K] = stage_high<K>(a, b, std::make_index_sequence<VL>{});
-      }
-    transpose_stage<2 * K, V, VL>(r);
-  }
-}
-}  // namespace
-
 template <class T>
 void transpose_kernel(const T* K, int in, int out, T* Kt) {
   using V = typename Vec<T>::type;
@@ -412,7 +386,7 @@ void transpose_kernel(const T* K, int in, int out, T* Kt) {
     for (int o0 = 0; o0 < ov; o0 += VL) {
       V r[VL];
       for (int i = 0; i < VL; ++i) r[i] = loadu<V>(K + static_cast<std::size_t>(i0 + i) * out + o0);
-      transpose_stage<1, V, VL>(r);
+      simd::transpose(r);
       for (int o = 0; o < VL; ++o) storeu(block + static_cast<std::size_t>(o0 + o) * VL, r[o]);
     }
     for (int o = ov; o < out; ++o)  // the columns left over, element by element

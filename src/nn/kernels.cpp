@@ -229,6 +229,30 @@ void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int
       }
   }
 }
+// sums[a] = the lanes of acc[a] summed in lane order from zero, the bits of the scalar loop,
+// a vector's lanes of accumulators at a time: transposed, lane a of the vectors' sum is
+// accumulator a's. (Scalar, the 18 sums of a weight-gradient block cost as much as the
+// block's FMAs on 8x8 planes.)
+template <class T, int N>
+void lane_sums(const typename Vec<T>::type* acc, T* sums) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  int a = 0;
+  for (; a + VL <= N; a += VL) {
+    V r[VL];
+    for (int l = 0; l < VL; ++l) r[l] = acc[a + l];
+    simd::transpose(r);
+    V sum = V{};
+    for (int l = 0; l < VL; ++l) sum += r[l];
+    storeu(sums + a, sum);
+  }
+  for (; a < N; ++a) {
+    T sum = 0;
+    for (int l = 0; l < VL; ++l) sum += acc[a][l];
+    sums[a] = sum;
+  }
+}
+
 // concat(a, b)[k .. k+lanes): the row shifted by k pixels (valignd), so a tap row is loaded
 // once and its three dx offsets are formed in registers.
 template <int K>
@@ -296,12 +320,12 @@ void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, in
         }
       }
     }
+    T sums[18];
+    lane_sums<T, 18>(&acc[0][0], sums);
     for (int j = 0; j < 2; ++j)
       for (int t = 0; t < 9; ++t) {
-        T sum = 0;
-        for (int l = 0; l < VL; ++l) sum += acc[j][t][l];
         T& d = dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + t];
-        d = (assign ? T(0) : d) + sum;
+        d = (assign ? T(0) : d) + sums[j * 9 + t];
       }
   }
 }

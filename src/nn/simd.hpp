@@ -54,4 +54,32 @@ inline V interleave(const V& e, const V& o) {
   return interleave_half<V, H>(e, o, std::make_index_sequence<N>{});
 }
 
+// One stage of a VL x VL transpose in registers: rows i and i + K swap their off-diagonal
+// K x K blocks (concat(a, b) indices).
+template <int K, class V, std::size_t... J>
+inline V stage_low(V a, V b, std::index_sequence<J...>) {
+  return __builtin_shufflevector(a, b, ((J & K) ? int(sizeof...(J) + J - K) : int(J))...);
+}
+template <int K, class V, std::size_t... J>
+inline V stage_high(V a, V b, std::index_sequence<J...>) {
+  return __builtin_shufflevector(a, b, ((J & K) ? int(sizeof...(J) + J) : int(J + K))...);
+}
+template <int K, class V, int VL>
+inline void transpose_stages(V (&r)[VL]) {
+  if constexpr (K < VL) {
+    for (int i = 0; i < VL; ++i)
+      if (!(i & K)) {
+        const V a = r[i], b = r[i + K];
+        r[i] = stage_low<K>(a, b, std::make_index_sequence<VL>{});
+        r[i + K] = stage_high<K>(a, b, std::make_index_sequence<VL>{});
+      }
+    transpose_stages<2 * K, V, VL>(r);
+  }
+}
+// r, VL vectors of VL lanes, transposed in place: afterwards r[i][j] is the old r[j][i].
+template <class V, int VL>
+inline void transpose(V (&r)[VL]) {
+  transpose_stages<1, V, VL>(r);
+}
+
 }  // namespace efference::nn::simd
