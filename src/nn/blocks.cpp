@@ -37,16 +37,20 @@ void dropout_keys(std::uint64_t seed, int first, int S, int pass, std::uint64_t*
 // the first seven.
 template <class T>
 void visual_forward(const ParamLayout& L, const T* P, const T* x0, int S, const std::uint64_t* keys,
-                    double dropout, EncActs<T>& e) {
+                    double dropout, EncActs<T>& e, const T* conv1) {
   const std::uint32_t thr = dropout_threshold(dropout);
   const T sc = keep_scale<T>(dropout);
-  auto drop = [&](T* x, int C, int n, int layer) {
-    if (keys) dropout_planes(x, S, C, n, keys + layer * S, thr, sc);
+  auto drop = [&](T* x, int C, int n, int layer, const T* src = nullptr) {
+    if (keys) dropout_planes(x, S, C, n, keys + layer * S, thr, sc, src);
   };
   const auto* c = L.vconv;
   const int* ch = kVisualChannels;
-  conv3x3_forward(x0, S, ch[0], ch[1], kSideFull, P + c[0].w, P + c[0].b, e.a1, true, kept);
-  drop(e.a1, ch[1], kSideFull, 0);
+  if (conv1 && keys) {
+    drop(e.a1, ch[1], kSideFull, 0, conv1);
+  } else {
+    conv3x3_forward(x0, S, ch[0], ch[1], kSideFull, P + c[0].w, P + c[0].b, e.a1, true, kept);
+    drop(e.a1, ch[1], kSideFull, 0);
+  }
   conv3x3_forward(e.a1, S, ch[1], ch[2], kSideFull, P + c[1].w, P + c[1].b, e.a2, true, kept);
   drop(e.a2, ch[2], kSideFull, 1);
   maxpool2_forward_code(e.a2, S, ch[2], kSideFull, e.p1, e.k1, kept);
@@ -165,8 +169,8 @@ void vector_backward(const ParamLayout& L, const T* P, T* G, int branch, const T
 template <class T>
 void encoder_forward(const ParamLayout& L, const T* P, const T* x0, const T* joints,
                      const T* commands, int S, const std::uint64_t* keys, double dropout,
-                     EncActs<T>& e) {
-  visual_forward(L, P, x0, S, keys, dropout, e);
+                     EncActs<T>& e, const T* conv1) {
+  visual_forward(L, P, x0, S, keys, dropout, e, conv1);
   vector_forward(L, P, 0, joints, S, keys, dropout, e);
   vector_forward(L, P, 1, commands, S, keys, dropout, e);
 }
@@ -343,7 +347,7 @@ SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, 
 
 #define EFFERENCE_NN_BLOCKS(T)                                                                   \
   template void visual_forward<T>(const ParamLayout&, const T*, const T*, int,                   \
-                                  const std::uint64_t*, double, EncActs<T>&);                    \
+                                  const std::uint64_t*, double, EncActs<T>&, const T*);          \
   template void visual_backward<T>(const ParamLayout&, const T*, T*, const T*, int, EncActs<T>&, \
                                    const T*, T, ShardWork<T>&);                                  \
   template void vector_forward<T>(const ParamLayout&, const T*, int, const T*, int,              \
@@ -351,7 +355,7 @@ SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, 
   template void vector_backward<T>(const ParamLayout&, const T*, T*, int, const T*, int,         \
                                    EncActs<T>&, T*, T, ShardWork<T>&);                           \
   template void encoder_forward<T>(const ParamLayout&, const T*, const T*, const T*, const T*,   \
-                                   int, const std::uint64_t*, double, EncActs<T>&);              \
+                                   int, const std::uint64_t*, double, EncActs<T>&, const T*);    \
   template void encoder_backward<T>(const ParamLayout&, const T*, T*, const T*, const T*,        \
                                     const T*, int, EncActs<T>&, T*, T, ShardWork<T>&);           \
   template void gate_forward<T>(const ParamLayout&, const T*, const T*, int, GateActs<T>&);      \

@@ -15,10 +15,12 @@ namespace efference::nn {
 void dropout_keys(std::uint64_t seed, int first, int S, int pass, std::uint64_t* keys);
 
 // x0 (S, 1 plane full) padded image -> F[:, 0:kFeature] visual features (ld kFused).
-// keys (kDropLayers, S) or null for dropout off.
+// keys (kDropLayers, S) or null for dropout off. conv1, if given with keys: the first
+// convolution's output on these samples before dropout (a dropout-off pass's e.a1), which no
+// mask changes, so it is not computed again.
 template <class T>
 void visual_forward(const ParamLayout& L, const T* P, const T* x0, int S, const std::uint64_t* keys,
-                    double dropout, EncActs<T>& e);
+                    double dropout, EncActs<T>& e, const T* conv1 = nullptr);
 // dF (S, kFused), its visual part already through the feature ReLU -> G of the visual layers.
 template <class T>
 void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S, EncActs<T>& e,
@@ -36,7 +38,7 @@ void vector_backward(const ParamLayout& L, const T* P, T* G, int branch, const T
 template <class T>
 void encoder_forward(const ParamLayout& L, const T* P, const T* x0, const T* joints,
                      const T* commands, int S, const std::uint64_t* keys, double dropout,
-                     EncActs<T>& e);
+                     EncActs<T>& e, const T* conv1 = nullptr);
 // dF (S, kFused) (overwritten) -> G of the encoders.
 template <class T>
 void encoder_backward(const ParamLayout& L, const T* P, T* G, const T* x0, const T* joints,

@@ -383,10 +383,11 @@ void dropout_mask(std::uint64_t key, int count, std::uint32_t thr, T scale, T* m
 }
 
 namespace {
-// x[e] <- x[e] * scale where (mix64(base + e) >> 32) >= thr, else 0, for e in [0, count): the
-// hash in 8 lanes of 64 bits at a time (integer arithmetic: the same bits as the scalar loop).
+// x[e] <- src[e] * scale where (mix64(base + e) >> 32) >= thr, else 0, for e in [0, count)
+// (src may be x): the hash in 8 lanes of 64 bits at a time (integer arithmetic: the same bits
+// as the scalar loop).
 template <class T>
-void dropout_span(T* x, int count, std::uint64_t base, std::uint32_t thr, T scale) {
+void dropout_span(const T* src, T* x, int count, std::uint64_t base, std::uint32_t thr, T scale) {
   using U64 = std::uint64_t __attribute__((vector_size(64)));
   using U32 = std::uint32_t __attribute__((vector_size(32)));
   using M32 = std::int32_t __attribute__((vector_size(32)));
@@ -397,28 +398,30 @@ void dropout_span(T* x, int count, std::uint64_t base, std::uint32_t thr, T scal
     const U64 h = mix64_lanes(base + static_cast<std::uint64_t>(e) + U64{0, 1, 2, 3, 4, 5, 6, 7});
     const U32 hi = __builtin_convertvector(h >> 32, U32);
     const M keep = __builtin_convertvector(hi >= thr, M);
-    const V v = loadu<V>(x + e);
+    const V v = loadu<V>(src + e);
     storeu(x + e, keep ? v * scale : V{});
   }
   for (; e < count; ++e) {
     const bool keep =
         static_cast<std::uint32_t>(mix64(base + static_cast<std::uint64_t>(e)) >> 32) >= thr;
-    x[e] = keep ? x[e] * scale : T(0);
+    x[e] = keep ? src[e] * scale : T(0);
   }
 }
 }  // namespace
 
 template <class T>
 void dropout_planes(T* x, int S, int C, int n, const std::uint64_t* keys, std::uint32_t thr,
-                    T scale) {
+                    T scale, const T* src) {
   const int P = pitch(n);
   const std::size_t ps = plane_size(n);
   for (int s = 0; s < S; ++s)
     for (int c = 0; c < C; ++c) {
-      T* p = x + (static_cast<std::size_t>(s) * C + c) * ps;
-      for (int y = 0; y < n; ++y)
-        dropout_span(p + (y + 1) * P + 1, n, keys[s] + static_cast<std::uint64_t>((c * n + y) * n),
-                     thr, scale);
+      const std::size_t at = (static_cast<std::size_t>(s) * C + c) * ps;
+      for (int y = 0; y < n; ++y) {
+        const std::size_t row = at + (y + 1) * P + 1;
+        dropout_span(src ? src + row : x + row, x + row, n,
+                     keys[s] + static_cast<std::uint64_t>((c * n + y) * n), thr, scale);
+      }
     }
 }
 
@@ -426,7 +429,8 @@ template <class T>
 void dropout_rows(T* x, int S, int len, int ld, const std::uint64_t* keys, std::uint32_t thr,
                   T scale) {
   for (int s = 0; s < S; ++s)
-    dropout_span(x + static_cast<std::size_t>(s) * ld, len, keys[s], thr, scale);
+    dropout_span(x + static_cast<std::size_t>(s) * ld, x + static_cast<std::size_t>(s) * ld, len,
+                 keys[s], thr, scale);
 }
 
 template <class T>
@@ -512,7 +516,8 @@ void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
   template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);          \
   template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*, bool); \
   template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                            \
-  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);      \
+  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T,       \
+                                  const T*);                                                       \
   template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);        \
   template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                         \
   template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                                 \

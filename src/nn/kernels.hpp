@@ -67,11 +67,12 @@ void leaky_relu_backward(T* g, const T* y, std::size_t count, T slope);
 
 // Inverted dropout on the interior of planes (S, C, n) or on rows (S, len) (n = 0 means rows
 // of `len` = C). Sample s uses key keys[s]; element e of the sample (logical index
-// c*n*n + y*n + x, or the column) is kept iff (mix64(key + e) >> 32) >= threshold.
+// c*n*n + y*n + x, or the column) is kept iff (mix64(key + e) >> 32) >= threshold. With src,
+// the planes' interiors are src's, masked (out of place).
 std::uint32_t dropout_threshold(double p);
 template <class T>
 void dropout_planes(T* x, int S, int C, int n, const std::uint64_t* keys, std::uint32_t thr,
-                    T scale);
+                    T scale, const T* src = nullptr);
 template <class T>
 void dropout_rows(T* x, int S, int len, int ld, const std::uint64_t* keys, std::uint32_t thr,
                   T scale);

@@ -158,13 +158,15 @@ void Engine<T>::State::encode_and_aux_heads(const T* P, const BatchT<T>& batch, 
     gate_forward(L, P, w.enc[kPassPlain].F, S, w.gate[0]);
     std::copy(w.gate[0].w, w.gate[0].w + kModalities * S, wc.begin() + kModalities * f);
   }
+  // The masked passes take the first convolution from the dropout-off one.
+  const T* conv1 = custom ? w.enc[kPassPlain].a1 : nullptr;
   dropout_keys(seed, f, S, kPassA, w.keys.data());
-  encoder_forward(L, P, w.x0, J, C, S, w.keys.data(), opts.dropout, w.enc[kPassA]);
+  encoder_forward(L, P, w.x0, J, C, S, w.keys.data(), opts.dropout, w.enc[kPassA], conv1);
   gate_forward(L, P, w.enc[kPassA].F, S, w.gate[1]);
   std::copy(w.gate[1].w, w.gate[1].w + kModalities * S, wA.begin() + kModalities * f);
   if (custom) {
     dropout_keys(seed, f, S, kPassB, w.keys.data());
-    encoder_forward(L, P, w.x0, J, C, S, w.keys.data(), opts.dropout, w.enc[kPassB]);
+    encoder_forward(L, P, w.x0, J, C, S, w.keys.data(), opts.dropout, w.enc[kPassB], conv1);
   }
   // The aux heads read pass B's features when there is one.
   const int aux_pass = custom ? kPassB : kPassA;
