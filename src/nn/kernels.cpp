@@ -56,6 +56,30 @@ void zero_outside(T* planes, int count, int n, int end) {
   }
 }
 
+// concat(a, b)[k .. k+lanes): the row shifted by k pixels (valignd), so a tap row is loaded
+// once and its three dx offsets are formed in registers.
+template <int K>
+inline Vec<float>::type shifted(const Vec<float>::type& a, const Vec<float>::type& b) {
+#ifdef __AVX512F__
+  // GCC makes the shuffle below a vpermt2ps, which overwrites a source (a register copy
+  // each) and has a longer latency; valignd is the same lanes.
+  static_assert(sizeof(Vec<float>::type) == sizeof(__m512i));
+#pragma GCC diagnostic push
+  // GCC 12 takes the intrinsic's undefined pass-through vector for an uninitialised read.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  return reinterpret_cast<Vec<float>::type>(
+      _mm512_alignr_epi32(reinterpret_cast<__m512i>(b), reinterpret_cast<__m512i>(a), K));
+#pragma GCC diagnostic pop
+#else
+  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7, K + 8,
+                                 K + 9, K + 10, K + 11, K + 12, K + 13, K + 14, K + 15);
+#endif
+}
+template <int K>
+inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::type& b) {
+  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7);
+}
+
 // Core of the direct convolution: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
 // for q over the interior span, CB output channels x NV vectors of pixels of each of NS
 // samples per register block (samples in_stride and out_stride scalars apart). Every output
@@ -110,6 +134,45 @@ int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* 
   return q0 + L;
 }
 
+// conv_core for one output channel (the decoders' last layer): each tap row is loaded once
+// and its three dx offsets formed in registers (shifted), as the weight gradient does, where
+// the nine unaligned loads per tap bound the loop. The same sums in the same order.
+template <class T, int NV>
+int conv_core_one(const T* in, int cin, int n, const T* w, const T* b, T* out, bool relu) {
+  using V = typename Vec<T>::type;
+  constexpr int VL = Vec<T>::lanes;
+  const int ps = plane_size(n), P = pitch(n), q0 = interior_first(n);
+  const int L = round_up(interior_span(n), VL * NV);
+  const T* mask = interior_mask<T>(n) - q0;
+  const T bias = b ? b[0] : T(0);
+  for (int q = q0; q < q0 + L; q += VL * NV) {
+    V acc[NV];
+    for (int v = 0; v < NV; ++v) acc[v] = V{} + bias;
+    for (int ci = 0; ci < cin; ++ci) {
+      const T* wc = w + static_cast<std::size_t>(ci) * 9;
+      for (int dy = 0; dy < 3; ++dy) {
+        const T* row = in + static_cast<std::size_t>(ci) * ps + q + (dy - 1) * P - 1;
+        V r[NV + 1];
+        for (int v = 0; v <= NV; ++v) r[v] = loadu<V>(row + v * VL);
+        const T w0 = wc[3 * dy], w1 = wc[3 * dy + 1], w2 = wc[3 * dy + 2];
+        for (int v = 0; v < NV; ++v) {
+          acc[v] += w0 * r[v];
+          acc[v] += w1 * shifted<1>(r[v], r[v + 1]);
+          acc[v] += w2 * shifted<2>(r[v], r[v + 1]);
+        }
+      }
+    }
+    for (int v = 0; v < NV; ++v) {
+      V a = acc[v];
+      if (relu) a = a > V{} ? a : V{};
+      const V inside = loadu<V>(mask + q + v * VL);
+      a = inside != V{} ? a : V{};
+      storeu(out + q + v * VL, a);
+    }
+  }
+  return q0 + L;
+}
+
 // Samples [0, S) of the layer: in (S, cin planes n) -> out (S, cout planes n).
 template <class T>
 void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
@@ -123,10 +186,9 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
       end = std::min(
           end, conv_core<T, 8, 1, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu, is, os));
   for (; s < S; ++s)
-    end = std::min(end,
-                   cout % 8 == 0
-                       ? conv_core<T, 8, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu)
-                       : conv_core<T, 1, 4>(in + s * is, cin, cout, n, w, b, out + s * os, relu));
+    end = std::min(
+        end, cout % 8 == 0 ? conv_core<T, 8, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu)
+                           : conv_core_one<T, 4>(in + s * is, cin, n, w, b, out + s * os, relu));
   if (border == Border::Clear) zero_outside(out, S * cout, n, end);
 }
 
@@ -251,30 +313,6 @@ void lane_sums(const typename Vec<T>::type* acc, T* sums) {
     for (int l = 0; l < VL; ++l) sum += acc[a][l];
     sums[a] = sum;
   }
-}
-
-// concat(a, b)[k .. k+lanes): the row shifted by k pixels (valignd), so a tap row is loaded
-// once and its three dx offsets are formed in registers.
-template <int K>
-inline Vec<float>::type shifted(const Vec<float>::type& a, const Vec<float>::type& b) {
-#ifdef __AVX512F__
-  // GCC makes the shuffle below a vpermt2ps, which overwrites a source (a register copy
-  // each) and has a longer latency; valignd is the same lanes.
-  static_assert(sizeof(Vec<float>::type) == sizeof(__m512i));
-#pragma GCC diagnostic push
-  // GCC 12 takes the intrinsic's undefined pass-through vector for an uninitialised read.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-  return reinterpret_cast<Vec<float>::type>(
-      _mm512_alignr_epi32(reinterpret_cast<__m512i>(b), reinterpret_cast<__m512i>(a), K));
-#pragma GCC diagnostic pop
-#else
-  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7, K + 8,
-                                 K + 9, K + 10, K + 11, K + 12, K + 13, K + 14, K + 15);
-#endif
-}
-template <int K>
-inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::type& b) {
-  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7);
 }
 
 // wgrad_core for 2 output channels and all 9 taps, loading each of the three input rows
