@@ -251,46 +251,6 @@ void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const
 }
 
 namespace {
-// dw[co][ci][t] += sum_{s,q} gout[s][co][q] in[s][ci][q + off_t] for CB output channels and
-// taps [T0, T0+NT) at once: CB*NT vector accumulators, one (unaligned) input load per tap
-// feeds CB FMAs. (CB=4 with taps split 6+3 measured no faster than CB=2.)
-template <class T, int CB, int T0 = 0, int NT = 9>
-void wgrad_core(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw,
-                bool assign) {
-  using V = typename Vec<T>::type;
-  constexpr int VL = Vec<T>::lanes;
-  const std::size_t ps = plane_size(n);
-  const int q0 = interior_first(n);
-  // gout is zero outside the interior, so the span may be rounded up freely.
-  const int L = round_up(interior_span(n), VL);
-  int off[9];
-  tap_offsets(n, off);
-  for (int ci = 0; ci < cin; ++ci) {
-    V acc[CB][NT];
-    for (int j = 0; j < CB; ++j)
-      for (int t = 0; t < NT; ++t) acc[j][t] = V{};
-    for (int s = 0; s < S; ++s) {
-      const T* x = in + (s * cin + ci) * ps + q0;
-      const T* g = gout + (s * cout + co0) * ps + q0;
-      for (int q = 0; q < L; q += VL) {
-        V gv[CB];
-        for (int j = 0; j < CB; ++j) gv[j] = loadu<V>(g + j * ps + q);
-#pragma GCC unroll 9
-        for (int t = 0; t < NT; ++t) {
-          const V xv = loadu<V>(x + q + off[T0 + t]);
-          for (int j = 0; j < CB; ++j) acc[j][t] += gv[j] * xv;
-        }
-      }
-    }
-    for (int j = 0; j < CB; ++j)
-      for (int t = 0; t < NT; ++t) {
-        T sum = 0;
-        for (int l = 0; l < VL; ++l) sum += acc[j][t][l];
-        T& d = dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + T0 + t];
-        d = (assign ? T(0) : d) + sum;
-      }
-  }
-}
 // sums[a] = the lanes of acc[a] summed in lane order from zero, the bits of the scalar loop,
 // a vector's lanes of accumulators at a time: transposed, lane a of the vectors' sum is
 // accumulator a's. (Scalar, the 18 sums of a weight-gradient block cost as much as the
@@ -315,19 +275,20 @@ void lane_sums(const typename Vec<T>::type* acc, T* sums) {
   }
 }
 
-// wgrad_core for 2 output channels and all 9 taps, loading each of the three input rows
-// once per vector step (the next step's load supplies the shifted lanes).
-template <class T>
-void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw,
-                 bool assign) {
+// dw[co][ci][t] += sum_{s,q} gout[s][co][q] in[s][ci][q + off_t] for CB (1 or 2) output
+// channels and all 9 taps: CB*9 vector accumulators, each of the three input rows loaded once
+// per vector step (the next step's load supplies the shifted lanes).
+template <class T, int CB>
+void wgrad_rows(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw,
+                bool assign) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const std::size_t ps = plane_size(n);
   const int P = pitch(n), q0 = interior_first(n);
   const int L = round_up(interior_span(n), VL);
   for (int ci = 0; ci < cin; ++ci) {
-    V acc[2][9];
-    for (int j = 0; j < 2; ++j)
+    V acc[CB][9];
+    for (int j = 0; j < CB; ++j)
       for (int t = 0; t < 9; ++t) acc[j][t] = V{};
     for (int s = 0; s < S; ++s) {
       const T* x = in + (s * cin + ci) * ps + q0 - 1;  // dx = 0 column
@@ -341,26 +302,25 @@ void wgrad_rows2(const T* gout, const T* in, int S, int cin, int cout, int n, in
       for (int dy = 0; dy < 3; ++dy) cur[dy] = loadu<V>(x + (dy - 1) * P);
       for (int q = 0; q < L; q += VL) {
         __builtin_prefetch(xn + q);
-        __builtin_prefetch(gn + q);
-        __builtin_prefetch(gn + ps + q);
-        const V g0 = loadu<V>(g + q), g1 = loadu<V>(g + ps + q);
+        V gv[CB];
+        for (int j = 0; j < CB; ++j) {
+          __builtin_prefetch(gn + j * ps + q);
+          gv[j] = loadu<V>(g + j * ps + q);
+        }
 #pragma GCC unroll 3
         for (int dy = 0; dy < 3; ++dy) {
           const V nxt = loadu<V>(x + (dy - 1) * P + q + VL);
           const V x0 = cur[dy], x1 = shifted<1>(cur[dy], nxt), x2 = shifted<2>(cur[dy], nxt);
-          acc[0][3 * dy] += g0 * x0;
-          acc[1][3 * dy] += g1 * x0;
-          acc[0][3 * dy + 1] += g0 * x1;
-          acc[1][3 * dy + 1] += g1 * x1;
-          acc[0][3 * dy + 2] += g0 * x2;
-          acc[1][3 * dy + 2] += g1 * x2;
+          for (int j = 0; j < CB; ++j) acc[j][3 * dy] += gv[j] * x0;
+          for (int j = 0; j < CB; ++j) acc[j][3 * dy + 1] += gv[j] * x1;
+          for (int j = 0; j < CB; ++j) acc[j][3 * dy + 2] += gv[j] * x2;
           cur[dy] = nxt;
         }
       }
     }
-    T sums[18];
-    lane_sums<T, 18>(&acc[0][0], sums);
-    for (int j = 0; j < 2; ++j)
+    T sums[CB * 9];
+    lane_sums<T, CB * 9>(&acc[0][0], sums);
+    for (int j = 0; j < CB; ++j)
       for (int t = 0; t < 9; ++t) {
         T& d = dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + t];
         d = (assign ? T(0) : d) + sums[j * 9 + t];
@@ -376,8 +336,8 @@ void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int co
   constexpr int VL = Vec<T>::lanes;
   const std::size_t ps = plane_size(n);
   int co0 = 0;
-  for (; co0 + 2 <= cout; co0 += 2) wgrad_rows2<T>(gout, in, S, cin, cout, n, co0, dw, assign);
-  for (; co0 < cout; ++co0) wgrad_core<T, 1>(gout, in, S, cin, cout, n, co0, dw, assign);
+  for (; co0 + 2 <= cout; co0 += 2) wgrad_rows<T, 2>(gout, in, S, cin, cout, n, co0, dw, assign);
+  for (; co0 < cout; ++co0) wgrad_rows<T, 1>(gout, in, S, cin, cout, n, co0, dw, assign);
   const int q0 = interior_first(n), L = round_up(interior_span(n), VL);
   for (int co = 0; co < cout; ++co) {
     V acc = V{};
