@@ -51,24 +51,6 @@ void dense_rows_block(const T* X, int ldx, int in, int out, const T* K, T* Y, in
     for (int v = 0; v < NV; ++v)
       storeu(Y + static_cast<std::size_t>(r) * ldy + o0 + v * VL, acc[r][v]);
 }
-template <class T, int NV>
-void dense_rows(const T* X, int ldx, int R, int in, int out, const T* K, T* Y, int ldy, int o0) {
-  switch (R) {
-#define EFFERENCE_DENSE_CASE(r)                                 \
-  case r:                                                       \
-    dense_rows_block<T, r, NV>(X, ldx, in, out, K, Y, ldy, o0); \
-    break;
-    EFFERENCE_DENSE_CASE(1)
-    EFFERENCE_DENSE_CASE(2)
-    EFFERENCE_DENSE_CASE(3)
-    EFFERENCE_DENSE_CASE(4)
-    EFFERENCE_DENSE_CASE(5)
-    EFFERENCE_DENSE_CASE(6)
-    EFFERENCE_DENSE_CASE(7)
-    EFFERENCE_DENSE_CASE(8)
-#undef EFFERENCE_DENSE_CASE
-  }
-}
 // dK[i][o] (+)= sum_{r < R} X[r][i] dY[r][o] for every i and o in [o0, o0 + NV * VL), the R
 // rows of dY held in registers while the rows of dK stream past; each element is summed
 // over r in order, from 0 with assign.
@@ -93,25 +75,6 @@ void dk_rows_block(const T* X, int ldx, const T* dY, int lddy, int in, int out, 
   }
 }
 
-template <class T, int NV>
-void dk_rows(const T* X, int ldx, const T* dY, int lddy, int R, int in, int out, T* dK, int o0,
-             bool assign) {
-  switch (R) {
-#define EFFERENCE_DK_CASE(r)                                            \
-  case r:                                                               \
-    dk_rows_block<T, r, NV>(X, ldx, dY, lddy, in, out, dK, o0, assign); \
-    break;
-    EFFERENCE_DK_CASE(1)
-    EFFERENCE_DK_CASE(2)
-    EFFERENCE_DK_CASE(3)
-    EFFERENCE_DK_CASE(4)
-    EFFERENCE_DK_CASE(5)
-    EFFERENCE_DK_CASE(6)
-    EFFERENCE_DK_CASE(7)
-    EFFERENCE_DK_CASE(8)
-#undef EFFERENCE_DK_CASE
-  }
-}
 // dX[s][i] (=, or += with accumulate) sum_o dY[s][o] K[i][o], eight rows s in the lanes of
 // a vector and eight rows i of K at a time, in the order of Eigen's GEMM, which computed it
 // before (so the same bits): Eigen takes the transposed product, i as its rows and s as its
@@ -242,25 +205,6 @@ void input_gradient_block(const T* dyt, int out, const T* Kt, int i0, bool group
     }
 }
 
-template <class T, int NV>
-void input_gradient_rows(const T* dyt, int R, int out, const T* Kt, int i0, bool grouped,
-                         bool split, T* dX, int lddx, bool accumulate) {
-  switch (R) {
-#define EFFERENCE_DX_CASE(r) \
-  case r:                    \
-    return input_gradient_block<T, r, NV>(dyt, out, Kt, i0, grouped, split, dX, lddx, accumulate);
-    EFFERENCE_DX_CASE(1)
-    EFFERENCE_DX_CASE(2)
-    EFFERENCE_DX_CASE(3)
-    EFFERENCE_DX_CASE(4)
-    EFFERENCE_DX_CASE(5)
-    EFFERENCE_DX_CASE(6)
-    EFFERENCE_DX_CASE(7)
-    EFFERENCE_DX_CASE(8)
-#undef EFFERENCE_DX_CASE
-  }
-}
-
 // The rows s of Eigen's one-packet kernel take their columns four at a time: a group of four
 // rows s is summed in the split order, the rows past the last multiple of four are not.
 template <class T>
@@ -287,9 +231,15 @@ void dense_input_gradient_t(const T* dY, int lddy, int S, int in, int out, const
     const auto split = [&](int rows) { return peeled > 0 && i0 + rows > split_from; };
     // Two blocks of rows i while neither holds one-packet rows.
     for (; i0 + 2 * VL <= in && !split(2 * VL); i0 += 2 * VL)
-      input_gradient_rows<T, 2>(dyt, R, out, Kt, i0, grouped, false, dx, lddx, accumulate);
+      simd::with_count<kRows>(R, [&](auto r) {
+        input_gradient_block<T, decltype(r)::value, 2>(dyt, out, Kt, i0, grouped, false, dx, lddx,
+                                                       accumulate);
+      });
     for (; i0 < in; i0 += VL)
-      input_gradient_rows<T, 1>(dyt, R, out, Kt, i0, grouped, split(VL), dx, lddx, accumulate);
+      simd::with_count<kRows>(R, [&](auto r) {
+        input_gradient_block<T, decltype(r)::value, 1>(dyt, out, Kt, i0, grouped, split(VL), dx,
+                                                       lddx, accumulate);
+      });
     s0 = end;
   }
 }
@@ -305,8 +255,12 @@ void dense_forward(const T* X, int ldx, int S, int in, int out, const T* K, cons
     const T* Xs = X + static_cast<std::size_t>(s0) * ldx;
     T* Ys = Y + static_cast<std::size_t>(s0) * ldy;
     int o0 = 0;
-    for (; o0 + 2 * VL <= ov; o0 += 2 * VL) dense_rows<T, 2>(Xs, ldx, R, in, out, K, Ys, ldy, o0);
-    for (; o0 < ov; o0 += VL) dense_rows<T, 1>(Xs, ldx, R, in, out, K, Ys, ldy, o0);
+    simd::with_count<kRows>(R, [&](auto r) {
+      for (; o0 + 2 * VL <= ov; o0 += 2 * VL)
+        dense_rows_block<T, decltype(r)::value, 2>(Xs, ldx, in, out, K, Ys, ldy, o0);
+      for (; o0 < ov; o0 += VL)
+        dense_rows_block<T, decltype(r)::value, 1>(Xs, ldx, in, out, K, Ys, ldy, o0);
+    });
     for (int r = 0; r < R; ++r)  // the columns left over (out = 3 of the gate)
       for (int o = ov; o < out; ++o) {
         T acc = 0;
@@ -341,8 +295,13 @@ void dense_backward(const T* X, int ldx, const T* dY, int lddy, int S, int in, i
       const bool assign = assign_grads && s0 == 0;
       int o0 = 0;
       for (; o0 + 2 * VL <= ov; o0 += 2 * VL)
-        dk_rows<T, 2>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
-      for (; o0 < ov; o0 += VL) dk_rows<T, 1>(Xs, ldx, dYs, lddy, R, in, out, dK, o0, assign);
+        simd::with_count<kRows>(R, [&](auto r) {
+          dk_rows_block<T, decltype(r)::value, 2>(Xs, ldx, dYs, lddy, in, out, dK, o0, assign);
+        });
+      for (; o0 < ov; o0 += VL)
+        simd::with_count<kRows>(R, [&](auto r) {
+          dk_rows_block<T, decltype(r)::value, 1>(Xs, ldx, dYs, lddy, in, out, dK, o0, assign);
+        });
     }
     for (int i = 0; i < in; ++i) {
       T* dk = dK + static_cast<std::size_t>(i) * out;

@@ -57,29 +57,6 @@ void kernel_block(const std::vector<const ShardWork<T>*>& shards, const std::vec
       storeu(dK + static_cast<std::size_t>(i0 + b) * out + o0 + v * VL, total[b][v]);
 }
 
-template <class T, int NV>
-void kernel_rows(const std::vector<const ShardWork<T>*>& shards, const std::vector<int>& calls,
-                 int i0, int rows, int o0, T* dK, int out) {
-  switch (rows) {
-    case 1:
-      return kernel_block<T, 1, NV>(shards, calls, i0, o0, dK, out);
-    case 2:
-      return kernel_block<T, 2, NV>(shards, calls, i0, o0, dK, out);
-    case 3:
-      return kernel_block<T, 3, NV>(shards, calls, i0, o0, dK, out);
-    case 4:
-      return kernel_block<T, 4, NV>(shards, calls, i0, o0, dK, out);
-    case 5:
-      return kernel_block<T, 5, NV>(shards, calls, i0, o0, dK, out);
-    case 6:
-      return kernel_block<T, 6, NV>(shards, calls, i0, o0, dK, out);
-    case 7:
-      return kernel_block<T, 7, NV>(shards, calls, i0, o0, dK, out);
-    default:
-      return kernel_block<T, kRowBlock, NV>(shards, calls, i0, o0, dK, out);
-  }
-}
-
 }  // namespace
 
 template <class T>
@@ -162,8 +139,13 @@ void ShardSum<T>::sum_kernel_rows(const std::vector<const ShardWork<T>*>& shards
   T* dK = grads + k.w;
   int o0 = 0;
   for (; o0 + 2 * VL <= ov; o0 += 2 * VL)
-    kernel_rows<T, 2>(shards, k.calls, i0, rows, o0, dK, k.out);
-  for (; o0 < ov; o0 += VL) kernel_rows<T, 1>(shards, k.calls, i0, rows, o0, dK, k.out);
+    simd::with_count<kRowBlock>(rows, [&](auto r) {
+      kernel_block<T, decltype(r)::value, 2>(shards, k.calls, i0, o0, dK, k.out);
+    });
+  for (; o0 < ov; o0 += VL)
+    simd::with_count<kRowBlock>(rows, [&](auto r) {
+      kernel_block<T, decltype(r)::value, 1>(shards, k.calls, i0, o0, dK, k.out);
+    });
   // The columns left over (out = 3 of the gate), element by element in the same order.
   for (int i = i0; i < i0 + rows; ++i)
     for (int o = ov; o < k.out; ++o) {

@@ -3,6 +3,7 @@
 // (split into narrower ones by the compiler when the ISA has no 512-bit vectors). Keeps
 // accumulators in registers where plain arrays would spill.
 #include <cstring>
+#include <type_traits>
 #include <utility>
 
 namespace efference::nn::simd {
@@ -52,6 +53,16 @@ inline V interleave_half(const V& e, const V& o, std::index_sequence<I...>) {
 template <int N, std::size_t H, class V>
 inline V interleave(const V& e, const V& o) {
   return interleave_half<V, H>(e, o, std::make_index_sequence<N>{});
+}
+
+// f(std::integral_constant<int, R>{}) for a run-time R in [1, N]: a kernel's row count as a
+// template argument, so its accumulators are registers.
+template <int N, class F>
+inline void with_count(int R, F&& f) {
+  if constexpr (N >= 1) {
+    if (R == N) return f(std::integral_constant<int, N>{});
+    with_count<N - 1>(R, f);
+  }
 }
 
 // One stage of a VL x VL transpose in registers: rows i and i + K swap their off-diagonal
