@@ -15,3 +15,14 @@ function(efference_add_test)
   endif()
   gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# efference_usage_error_test(NAME n ARGS "bench flow --format xml" EXPECT "--format")
+# The command line's contract for bad input: `efference ARGS` exits 2 and its message
+# contains EXPECT (a fixed string). PASS_REGULAR_EXPRESSION would ignore the exit code, so
+# the shell checks both.
+function(efference_usage_error_test)
+  cmake_parse_arguments(T "" "NAME;ARGS;EXPECT" "" ${ARGN})
+  add_test(NAME ${T_NAME} COMMAND sh -c
+    "out=$($<TARGET_FILE:efference> ${T_ARGS} 2>&1); rc=$?; echo \"$out\" | grep -qF -- \"${T_EXPECT}\" && test $rc -eq 2")
+  set_tests_properties(${T_NAME} PROPERTIES LABELS unit)
+endfunction()

@@ -7,20 +7,17 @@ add_test(NAME cli.unknown_command COMMAND efference no-such-command)
 set_tests_properties(cli.unknown_command PROPERTIES LABELS unit WILL_FAIL TRUE)
 add_test(NAME cli.unknown_option COMMAND efference version --bogus)
 set_tests_properties(cli.unknown_option PROPERTIES LABELS unit WILL_FAIL TRUE)
-# Exit code 2 and a message that names the option (PASS_REGULAR_EXPRESSION would ignore
-# the exit code, so the shell checks both).
-add_test(NAME cli.unknown_option_message COMMAND sh -c
-  "out=$($<TARGET_FILE:efference> version --bogus 2>&1); rc=$?; echo \"$out\" | grep -q 'unknown option --bogus' && test $rc -eq 2")
-set_tests_properties(cli.unknown_option_message PROPERTIES LABELS unit)
+# Exit code 2 and a message that names the option.
+efference_usage_error_test(NAME cli.unknown_option_message ARGS "version --bogus"
+                           EXPECT "unknown option --bogus")
 
 # bench train --cpus: binds the process (the JSON says where), and a bad list is a usage
-# error (exit 2) that quotes it.
+# error that quotes it.
 add_test(NAME cli.bench_cpus COMMAND sh -c
   "$<TARGET_FILE:efference> bench train --cpus 0 --samples 32 --warmup 0 --format json | grep -q '\"cpus\":\\[0\\]'")
 set_tests_properties(cli.bench_cpus PROPERTIES LABELS unit)
-add_test(NAME cli.bench_cpus_message COMMAND sh -c
-  "out=$($<TARGET_FILE:efference> bench train --cpus 0,x 2>&1); rc=$?; echo \"$out\" | grep -q \"got '0,x'\" && test $rc -eq 2")
-set_tests_properties(cli.bench_cpus_message PROPERTIES LABELS unit)
+efference_usage_error_test(NAME cli.bench_cpus_message ARGS "bench train --cpus 0,x"
+                           EXPECT "got '0,x'")
 
 # Every tracked C++ file is formatted with the repository's .clang-format.
 add_test(NAME format.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/cmake/check_format.sh ${PROJECT_SOURCE_DIR})
