@@ -179,9 +179,13 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
                    bool relu, Border border) {
   assert(cout % 8 == 0 || cout == 1);
   const std::size_t ps = plane_size(n), is = cin * ps, os = cout * ps;
-  // The paired samples' span ends first; the others store zeros past it.
+  // Two samples a block where the span is an odd number of vectors (8x8 planes, 80 pixels),
+  // which blocks of two vectors of one sample would round up. The paired samples' span ends
+  // first; the others store zeros past it.
+  constexpr int VL = Vec<T>::lanes;
+  const bool pairs = round_up(interior_span(n), 2 * VL) > round_up(interior_span(n), VL);
   int s = 0, end = plane_size(n);
-  if (cout % 8 == 0 && interior_span(n) <= Vec<T>::lanes * 5)
+  if (cout % 8 == 0 && pairs)
     for (; s + 2 <= S; s += 2)
       end = std::min(
           end, conv_core<T, 8, 1, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu, is, os));
