@@ -99,24 +99,22 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
   // convolution's stores measured slower: the activations are out of cache and the loads stall the
   // blocks.)
   maxpool2_code_backward(w.gB, e.k3, S, ch[5], kSideQuarter, w.gA, sc);
-  conv3x3_backward_weights(w.gA, e.p2, S, ch[4], ch[5], kSideQuarter, G + c[4].w, G + c[4].b,
-                           w.first_write(c[4].w, c[4].b));
-  conv3x3_backward_data(w.gA, S, ch[4], ch[5], kSideQuarter, P + c[4].w, w.gB, w.wt);
-  relu_dropout_backward(w.gB, e.p2, S * ch[4] * kPlaneQuarter, sc);
+  // Each layer's input gradient first, fetching the layer's input (written in phase 1, out of
+  // cache by now) while it computes; the ReLU mask and the weight gradient then read it from
+  // cache. The three are independent: the order keeps every bit.
+  const auto layer = [&](int l, int side, const T* x, T* gout, T* gin) {
+    const std::size_t count = std::size_t(S) * ch[l] * plane_size(side);
+    conv3x3_backward_data(gout, S, ch[l], ch[l + 1], side, P + c[l].w, gin, w.wt, x, count);
+    relu_dropout_backward(gin, x, count, sc);
+    conv3x3_backward_weights(gout, x, S, ch[l], ch[l + 1], side, G + c[l].w, G + c[l].b,
+                             w.first_write(c[l].w, c[l].b));
+  };
+  layer(4, kSideQuarter, e.p2, w.gA, w.gB);
   maxpool2_code_backward(w.gB, e.k2, S, ch[4], kSideHalf, w.gA, sc);
-  conv3x3_backward_weights(w.gA, e.a3, S, ch[3], ch[4], kSideHalf, G + c[3].w, G + c[3].b,
-                           w.first_write(c[3].w, c[3].b));
-  conv3x3_backward_data(w.gA, S, ch[3], ch[4], kSideHalf, P + c[3].w, w.gB, w.wt);
-  relu_dropout_backward(w.gB, e.a3, S * ch[3] * kPlaneHalf, sc);
-  conv3x3_backward_weights(w.gB, e.p1, S, ch[2], ch[3], kSideHalf, G + c[2].w, G + c[2].b,
-                           w.first_write(c[2].w, c[2].b));
-  conv3x3_backward_data(w.gB, S, ch[2], ch[3], kSideHalf, P + c[2].w, w.gA, w.wt);
-  relu_dropout_backward(w.gA, e.p1, S * ch[2] * kPlaneHalf, sc);
+  layer(3, kSideHalf, e.a3, w.gA, w.gB);
+  layer(2, kSideHalf, e.p1, w.gB, w.gA);
   maxpool2_code_backward(w.gA, e.k1, S, ch[2], kSideFull, w.gB, sc);
-  conv3x3_backward_weights(w.gB, e.a1, S, ch[1], ch[2], kSideFull, G + c[1].w, G + c[1].b,
-                           w.first_write(c[1].w, c[1].b));
-  conv3x3_backward_data(w.gB, S, ch[1], ch[2], kSideFull, P + c[1].w, w.gA, w.wt);
-  relu_dropout_backward(w.gA, e.a1, S * ch[1] * kPlaneFull, sc);
+  layer(1, kSideFull, e.a1, w.gB, w.gA);
   // The image needs no gradient: only conv1's weights.
   conv3x3_backward_weights(w.gA, x0, S, ch[0], ch[1], kSideFull, G + c[0].w, G + c[0].b,
                            w.first_write(c[0].w, c[0].b));

@@ -80,6 +80,16 @@ inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::
   return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7);
 }
 
+// The lines of [p, end), a few per call of step(), prefetched while a kernel computes.
+struct Prefetch {
+  const char* p = nullptr;
+  const char* end = nullptr;
+  int lines = 0;  // per step
+  void step() {
+    for (int k = 0; k < lines && p < end; ++k, p += 64) __builtin_prefetch(p, 0, 3);
+  }
+};
+
 // Core of the direct convolution: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
 // for q over the interior span, CB output channels x NV vectors of pixels of each of NS
 // samples per register block (samples in_stride and out_stride scalars apart). Every output
@@ -88,7 +98,7 @@ inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::
 // stored, [interior_first(n), end).
 template <class T, int CB, int NV, int NS = 1>
 int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu,
-              std::size_t in_stride = 0, std::size_t out_stride = 0) {
+              Prefetch* pf, std::size_t in_stride = 0, std::size_t out_stride = 0) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes, NU = NS * NV;
   const int ps = plane_size(n), q0 = interior_first(n);
@@ -103,6 +113,7 @@ int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* 
     V inside[NV];
     for (int v = 0; v < NV; ++v) inside[v] = loadu<V>(mask + q + v * VL);
     for (int co0 = 0; co0 < cout; co0 += CB) {
+      if (pf) pf->step();
       V acc[CB][NU];
       for (int j = 0; j < CB; ++j) {
         const T bj = b ? b[co0 + j] : T(0);
@@ -176,7 +187,7 @@ int conv_core_one(const T* in, int cin, int n, const T* w, const T* b, T* out, b
 // Samples [0, S) of the layer: in (S, cin planes n) -> out (S, cout planes n).
 template <class T>
 void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
-                   bool relu, Border border) {
+                   bool relu, Border border, const T* next = nullptr, std::size_t next_count = 0) {
   assert(cout % 8 == 0 || cout == 1);
   const std::size_t ps = plane_size(n), is = cin * ps, os = cout * ps;
   // Two samples a block where the span is an odd number of vectors (8x8 planes, 80 pixels),
@@ -184,15 +195,26 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
   // first; the others store zeros past it.
   constexpr int VL = Vec<T>::lanes;
   const bool pairs = round_up(interior_span(n), 2 * VL) > round_up(interior_span(n), VL);
+  // `next` spread over the register blocks (two vectors by 8 channels, a sample or two).
+  Prefetch pf;
+  if (next && cout % 8 == 0) {
+    const std::size_t lines = next_count * sizeof(T) / 64 + 1;
+    const std::size_t blocks =
+        std::size_t(S) * (round_up(interior_span(n), 2 * VL) / (2 * VL)) * (cout / 8);
+    pf = {reinterpret_cast<const char*>(next), reinterpret_cast<const char*>(next + next_count),
+          static_cast<int>((lines + blocks - 1) / blocks) + 1};
+  }
+  Prefetch* p = next ? &pf : nullptr;
   int s = 0, end = plane_size(n);
   if (cout % 8 == 0 && pairs)
     for (; s + 2 <= S; s += 2)
-      end = std::min(
-          end, conv_core<T, 8, 1, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu, is, os));
+      end = std::min(end, conv_core<T, 8, 1, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu,
+                                                p, is, os));
   for (; s < S; ++s)
-    end = std::min(
-        end, cout % 8 == 0 ? conv_core<T, 8, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu)
-                           : conv_core_one<T, 4>(in + s * is, cin, n, w, b, out + s * os, relu));
+    end = std::min(end,
+                   cout % 8 == 0
+                       ? conv_core<T, 8, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu, p)
+                       : conv_core_one<T, 4>(in + s * is, cin, n, w, b, out + s * os, relu));
   if (border == Border::Clear) zero_outside(out, S * cout, n, end);
 }
 
@@ -243,7 +265,7 @@ void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, c
 
 template <class T>
 void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
-                           T* wt) {
+                           T* wt, const T* next, std::size_t next_count) {
   // gin[ci][q] = sum_{co,t} w[co][ci][t] gout[co][q - off_t], and -off_t = off_{8-t}:
   // a forward convolution with the kernel transposed over channels and flipped.
   for (int co = 0; co < cout; ++co)
@@ -251,7 +273,7 @@ void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const
       for (int t = 0; t < 9; ++t)
         wt[(static_cast<std::size_t>(ci) * cout + co) * 9 + (8 - t)] =
             w[(static_cast<std::size_t>(co) * cin + ci) * 9 + t];
-  conv_dispatch<T>(gout, S, cout, cin, n, wt, nullptr, gin, false, Border::Clear);
+  conv_dispatch<T>(gout, S, cout, cin, n, wt, nullptr, gin, false, Border::Clear, next, next_count);
 }
 
 namespace {
@@ -515,7 +537,8 @@ void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
                                    Border);                                                        \
   template void leaky_relu_forward<T>(T*, std::size_t, T);                                         \
   template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                              \
-  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*);          \
+  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*, const T*, \
+                                         std::size_t);                                             \
   template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*, bool); \
   template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                            \
   template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T,       \

@@ -42,9 +42,12 @@ template <class T>
 void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
                      bool relu = true, Border border = Border::Clear);
 // gout (S, cout planes n, zero borders), w -> gin (S, cin planes n). wt: cin*cout*9 scratch.
+// next, next_count: a buffer the caller reads after this call, fetched into cache a few lines
+// per register block while the convolution computes (the backward pass's layer inputs were
+// written a whole phase earlier, and the weight gradient stalls on them).
 template <class T>
 void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
-                           T* wt);
+                           T* wt, const T* next = nullptr, std::size_t next_count = 0);
 // dw (cout, cin, 3, 3) += sum_s corr(gout, in); db (cout) += sum gout. With assign, dw and db
 // are written as if they had been zero (0 + sum): the buffers need not be cleared.
 template <class T>

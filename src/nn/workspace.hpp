@@ -108,12 +108,19 @@ struct GateActs {
 template <class T>
 struct DecActs {
   // z (S, kFeature) in; dense h; h as one plane; conv1; upsampled; output (S, 1 plane full);
-  // the gradient at h (kept to the step's end: DenseWgrad)
+  // the gradient at h. z and dh are the decoder's own, kept to the step's end (DenseWgrad).
+  // The rest is only read by the head's own backward pass, which follows its forward pass
+  // at once, so the heads of a workspace share it (`share`): it stays in cache instead of
+  // five heads' planes being written to memory every step.
   T *z, *h, *hp, *d1, *u, *o, *dh;
-  void alloc(Arena<T>& A, int S) {
+  void alloc(Arena<T>& A, int S, const DecActs* share) {
     z = A.take(S * kFeature);
-    h = A.take(S * kDecoderHidden);
     dh = A.take(S * kDecoderHidden);
+    if (share) {
+      h = share->h, hp = share->hp, d1 = share->d1, u = share->u, o = share->o;
+      return;
+    }
+    h = A.take(S * kDecoderHidden);
     hp = A.take(S * kPlaneHalf);
     d1 = A.take(S * kDecoderChannels * kPlaneHalf);
     u = A.take(S * kDecoderChannels * kPlaneFull);
@@ -143,7 +150,7 @@ struct ShardWork {
   PoolInputs<T> pools;                // shared by the passes
   EncActs<T> enc[3];                  // per Pass
   GateActs<T> gate[2];                // on kPassPlain, on kPassA
-  DecActs<T> dec[5];                  // per Head
+  DecActs<T> dec[5];                  // per Head, sharing their scratch planes
   T *gA, *gB;                         // ping-pong gradient planes, (S, 8 planes full): the widest
   T* dF[3];                           // (S, kFused) per Pass
   T *dZ, *dx5;                        // decoder/visual scratch
@@ -162,7 +169,7 @@ struct ShardWork {
       if (p == kPassA || custom) enc[p].alloc(A, S, pools);
     for (int g = 0; g < 2; ++g) gate[g].alloc(A, S);
     for (int d = 0; d < 5; ++d)
-      if (d < kHeadCustom || custom) dec[d].alloc(A, S);
+      if (d < kHeadCustom || custom) dec[d].alloc(A, S, d > 0 ? &dec[0] : nullptr);
     gA = A.take(S * kVisualChannels[1] * kPlaneFull);
     gB = A.take(S * kVisualChannels[1] * kPlaneFull);
     for (int p = 0; p < 3; ++p) dF[p] = (p == kPassA || custom) ? A.take(S * kFused) : nullptr;
