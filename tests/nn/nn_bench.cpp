@@ -78,6 +78,33 @@ void bench_conv(int S, int cin, int cout, int n) {
       "\"naive_gflops\":%.2f}\n",
       cin, cout, n, 2 * macs / t_opt / 1e9, 2 * macs / t_ref / 1e9);
 }
+
+// The weight gradient and the input gradient of the same layer, on S samples of padded planes.
+void bench_backward(int S, int cin, int cout, int n) {
+  Rng r(4);
+  std::vector<float> in(S * cin * plane_size(n)), g(S * cout * plane_size(n)), w(cout * cin * 9),
+      dw(cout * cin * 9), db(cout), gin(S * cin * plane_size(n)), wt(cout * cin * 9);
+  std::vector<float> a(S * cin * n * n), b(S * cout * n * n);
+  for (auto& v : a) v = float(r.uniform());
+  for (auto& v : b) v = float(r.uniform(-1, 1));
+  for (auto& v : w) v = float(r.uniform(-0.3, 0.3));
+  pack_planes(a.data(), S * cin, n, in.data());
+  pack_planes(b.data(), S * cout, n, g.data());
+  const double macs = double(S) * n * n * cin * cout * 9;
+  const int reps = 50;
+  double t0 = now();
+  for (int k = 0; k < reps; ++k)
+    conv3x3_backward_weights(g.data(), in.data(), S, cin, cout, n, dw.data(), db.data(), true);
+  const double t_w = (now() - t0) / reps;
+  t0 = now();
+  for (int k = 0; k < reps; ++k)
+    conv3x3_backward_data(g.data(), S, cin, cout, n, w.data(), gin.data(), wt.data());
+  const double t_d = (now() - t0) / reps;
+  std::printf(
+      "{\"what\":\"conv_backward\",\"cin\":%d,\"cout\":%d,\"n\":%d,\"wgrad_gflops\":%.2f,"
+      "\"data_gflops\":%.2f}\n",
+      cin, cout, n, 2 * macs / t_w / 1e9, 2 * macs / t_d / 1e9);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,6 +115,11 @@ int main(int argc, char** argv) {
   bench_conv(8, 8, 16, 16);
   bench_conv(8, 16, 16, 16);
   bench_conv(8, 16, 32, 8);
+  bench_backward(8, 8, 8, 32);
+  bench_backward(8, 8, 16, 16);
+  bench_backward(8, 16, 16, 16);
+  bench_backward(8, 16, 32, 8);
+  bench_backward(8, 8, 1, 32);
   bench_train("as_coded", ModelOptions::as_coded(), samples);
   bench_train("paper", ModelOptions::paper(), samples);
   return 0;
