@@ -407,29 +407,62 @@ void dropout_mask(std::uint64_t key, int count, std::uint32_t thr, T scale, T* m
 }
 
 namespace {
+using U64x8 = std::uint64_t __attribute__((vector_size(64)));
+
+// v * scale where (h >> 32) >= thr, else 0, lane by lane: h holds the hashes of 8 elements.
+// (h >> 32) >= thr exactly when h >= thr * 2^32, one unsigned compare into a mask register.
+template <class T>
+inline typename simd::VecN<T, 8>::type kept(const U64x8& h, std::uint32_t thr,
+                                            const typename simd::VecN<T, 8>::type& v, T scale) {
+  using V = typename simd::VecN<T, 8>::type;
+#ifdef __AVX512F__
+  if constexpr (sizeof(T) == 4) {
+    const __mmask8 keep = _mm512_cmpge_epu64_mask(
+        reinterpret_cast<__m512i>(h),
+        _mm512_set1_epi64(static_cast<long long>(static_cast<std::uint64_t>(thr) << 32)));
+    return reinterpret_cast<V>(
+        _mm256_maskz_mul_ps(keep, reinterpret_cast<__m256>(v), _mm256_set1_ps(scale)));
+  }
+#endif
+  using M = std::conditional_t<sizeof(T) == 4, std::int32_t __attribute__((vector_size(32))),
+                               std::int64_t __attribute__((vector_size(64)))>;
+  using U32 = std::uint32_t __attribute__((vector_size(32)));
+  const M keep = __builtin_convertvector(__builtin_convertvector(h >> 32, U32) >= thr, M);
+  return keep ? v * scale : V{};
+}
+
 // x[e] <- src[e] * scale where (mix64(base + e) >> 32) >= thr, else 0, for e in [0, count)
 // (src may be x): the hash in 8 lanes of 64 bits at a time (integer arithmetic: the same bits
 // as the scalar loop).
 template <class T>
 void dropout_span(const T* src, T* x, int count, std::uint64_t base, std::uint32_t thr, T scale) {
-  using U64 = std::uint64_t __attribute__((vector_size(64)));
-  using U32 = std::uint32_t __attribute__((vector_size(32)));
-  using M32 = std::int32_t __attribute__((vector_size(32)));
   using V = typename simd::VecN<T, 8>::type;
-  using M = std::conditional_t<sizeof(T) == 4, M32, std::int64_t __attribute__((vector_size(64)))>;
   int e = 0;
   for (; e + 8 <= count; e += 8) {
-    const U64 h = mix64_lanes(base + static_cast<std::uint64_t>(e) + U64{0, 1, 2, 3, 4, 5, 6, 7});
-    const U32 hi = __builtin_convertvector(h >> 32, U32);
-    const M keep = __builtin_convertvector(hi >= thr, M);
-    const V v = loadu<V>(src + e);
-    storeu(x + e, keep ? v * scale : V{});
+    const U64x8 h =
+        mix64_lanes(base + static_cast<std::uint64_t>(e) + U64x8{0, 1, 2, 3, 4, 5, 6, 7});
+    storeu(x + e, kept(h, thr, loadu<V>(src + e), scale));
   }
   for (; e < count; ++e) {
     const bool keep =
         static_cast<std::uint32_t>(mix64(base + static_cast<std::uint64_t>(e)) >> 32) >= thr;
     x[e] = keep ? src[e] * scale : T(0);
   }
+}
+
+// dropout_span over the N rows of a plane's interior (row y at y * pitch, elements base +
+// y * N + x), N a multiple of 8: the whole plane in one loop of known length, which matters
+// on 8x8 planes, where a row is a single vector.
+template <class T, int N>
+void dropout_plane(const T* src, T* x, std::uint64_t base, std::uint32_t thr, T scale) {
+  using V = typename simd::VecN<T, 8>::type;
+  for (int y = 0; y < N; ++y)
+    for (int e = 0; e < N; e += 8) {
+      const int at = y * pitch(N) + e;
+      const U64x8 h =
+          mix64_lanes(base + static_cast<std::uint64_t>(y * N + e) + U64x8{0, 1, 2, 3, 4, 5, 6, 7});
+      storeu(x + at, kept(h, thr, loadu<V>(src + at), scale));
+    }
 }
 }  // namespace
 
@@ -440,11 +473,23 @@ void dropout_planes(T* x, int S, int C, int n, const std::uint64_t* keys, std::u
   const std::size_t ps = plane_size(n);
   for (int s = 0; s < S; ++s)
     for (int c = 0; c < C; ++c) {
-      const std::size_t at = (static_cast<std::size_t>(s) * C + c) * ps;
-      for (int y = 0; y < n; ++y) {
-        const std::size_t row = at + (y + 1) * P + 1;
-        dropout_span(src ? src + row : x + row, x + row, n,
-                     keys[s] + static_cast<std::uint64_t>((c * n + y) * n), thr, scale);
+      const std::size_t at = (static_cast<std::size_t>(s) * C + c) * ps + P + 1;
+      const std::uint64_t base = keys[s] + static_cast<std::uint64_t>(c * n * n);
+      const T* from = src ? src + at : x + at;
+      switch (n) {
+        case 8:
+          dropout_plane<T, 8>(from, x + at, base, thr, scale);
+          break;
+        case 16:
+          dropout_plane<T, 16>(from, x + at, base, thr, scale);
+          break;
+        case 32:
+          dropout_plane<T, 32>(from, x + at, base, thr, scale);
+          break;
+        default:
+          for (int y = 0; y < n; ++y)
+            dropout_span(from + y * P, x + at + y * P, n, base + static_cast<std::uint64_t>(y * n),
+                         thr, scale);
       }
     }
 }

@@ -330,19 +330,27 @@ TEST(Kernels, DropoutRateDeterminismAndLayout) {
     kept += v != 0;
   }
   EXPECT_NEAR(kept / 1e5, 0.6, 0.005);
-  // The plane and row forms apply exactly this mask, element e = c*n*n + y*n + x, on every
-  // side the model uses and on rows with a tail shorter than a vector.
-  const std::uint64_t key = 777;
-  for (const int n : {8, 16, 32}) {
-    const int C = 3;
-    auto x = rnd<float>(C * n * n, 12, 0.1, 1);
-    std::vector<float> xp(C * plane_size(n)), back(x.size());
-    pack_planes(x.data(), C, n, xp.data());
-    dropout_planes(xp.data(), 1, C, n, &key, thr, 1 / 0.6f);
-    unpack_planes(xp.data(), C, n, back.data());
+  // The plane and row forms apply exactly this mask, element e = c*n*n + y*n + x of sample
+  // s under key s, on every side the model uses (and one it does not), in place and from
+  // another buffer, and on rows with a tail shorter than a vector.
+  const std::uint64_t keys[2] = {777, 4242};
+  const std::uint64_t key = keys[0];
+  for (const int n : {8, 12, 16, 32}) {
+    const int C = 3, S = 2, per = C * n * n;
+    auto x = rnd<float>(S * per, 12, 0.1, 1);
+    std::vector<float> xp(S * C * plane_size(n)), back(x.size());
+    pack_planes(x.data(), S * C, n, xp.data());
+    std::vector<float> out(xp.size(), 5.0f);
+    dropout_planes(out.data(), S, C, n, keys, thr, 1 / 0.6f, static_cast<const float*>(xp.data()));
+    dropout_planes(xp.data(), S, C, n, keys, thr, 1 / 0.6f);
     std::vector<float> mk(x.size());
-    dropout_mask<float>(key, int(x.size()), thr, 1 / 0.6f, mk.data());
-    for (std::size_t i = 0; i < x.size(); ++i) ASSERT_EQ(back[i], x[i] * mk[i]) << n << " " << i;
+    for (int s = 0; s < S; ++s)
+      dropout_mask<float>(keys[s], per, thr, 1 / 0.6f, mk.data() + s * per);
+    for (const auto* planes : {&xp, &out}) {
+      unpack_planes(planes->data(), S * C, n, back.data());
+      for (std::size_t i = 0; i < x.size(); ++i)
+        ASSERT_EQ(back[i], x[i] * mk[i]) << n << " " << i << (planes == &out ? " from src" : "");
+    }
     for (const int len : {64, 13, 5}) {
       std::vector<float> row(x.begin(), x.begin() + len);
       dropout_rows(row.data(), 1, len, len, &key, thr, 1 / 0.6f);
