@@ -4,6 +4,7 @@
 
 #include "core/rng.hpp"
 #include "nn/kernels.hpp"
+#include "nn/simd.hpp"
 
 namespace efference::nn {
 namespace {
@@ -286,16 +287,22 @@ void decoder_backward(const ParamLayout::Decoder& D, const T* P, T* G, int S, co
 
 template <class T>
 void squared_error(const T* o, const T* flow, int S, T* se) {
-  for (int s = 0; s < S; ++s) {
-    T acc = 0;
-    const T* os = o + s * kPlaneFull;
-    for (int y = 0; y < kImage; ++y)
-      for (int x = 0; x < kImage; ++x) {
-        const T r = os[interior(y, x)] - flow[s * kPixels + y * kImage + x];
-        acc += r * r;
-      }
-    se[s] = acc;
-  }
+  // Each sample's sum runs over its pixels in order; up to eight samples side by side, so
+  // their chains of dependent adds overlap.
+  constexpr int kSide = 8;
+  for (int s0 = 0; s0 < S; s0 += kSide)
+    simd::with_count<kSide>(std::min(kSide, S - s0), [&](auto count) {
+      constexpr int R = decltype(count)::value;
+      T acc[R] = {};
+      for (int y = 0; y < kImage; ++y)
+        for (int x = 0; x < kImage; ++x)
+          for (int r = 0; r < R; ++r) {
+            const T d = o[(s0 + r) * kPlaneFull + interior(y, x)] -
+                        flow[(s0 + r) * kPixels + y * kImage + x];
+            acc[r] += d * d;
+          }
+      for (int r = 0; r < R; ++r) se[s0 + r] = acc[r];
+    });
 }
 
 template <class T>
