@@ -105,12 +105,54 @@ void bench_backward(int S, int cin, int cout, int n) {
       "\"data_gflops\":%.2f}\n",
       cin, cout, n, 2 * macs / t_w / 1e9, 2 * macs / t_d / 1e9);
 }
+// Dropout on S samples of C planes (in place) and 2x2 max pooling with codes, forward and
+// backward, per element or window.
+void bench_dropout(int S, int C, int n) {
+  std::vector<float> x(S * C * plane_size(n), 1.0f);
+  std::vector<std::uint64_t> keys(S);
+  for (int s = 0; s < S; ++s) keys[s] = 1234567ull * (s + 1);
+  const int reps = 2000;
+  const double t0 = now();
+  for (int k = 0; k < reps; ++k) {
+    keys[0] += 1;
+    dropout_planes(x.data(), S, C, n, keys.data(), dropout_threshold(0.4), 1.0f);
+  }
+  const double dt = (now() - t0) / reps;
+  std::printf("{\"what\":\"dropout\",\"C\":%d,\"n\":%d,\"ns_per_element\":%.3f}\n", C, n,
+              dt / (double(S) * C * n * n) * 1e9);
+}
+void bench_pool(int S, int C, int n) {
+  std::vector<float> x(S * C * plane_size(n)), out(S * C * plane_size(n / 2));
+  std::vector<std::uint8_t> code(S * C * n * n / 4);
+  Rng r(9);
+  for (auto& v : x) v = float(r.uniform(-1, 1));
+  const int reps = 2000;
+  double t0 = now();
+  for (int k = 0; k < reps; ++k)
+    maxpool2_forward_code(x.data(), S, C, n, out.data(), code.data(), Border::Kept);
+  const double df = (now() - t0) / reps;
+  t0 = now();
+  for (int k = 0; k < reps; ++k)
+    maxpool2_code_backward(out.data(), code.data(), S, C, n, x.data(), 1.0f);
+  const double db = (now() - t0) / reps;
+  const double windows = double(S) * C * n * n / 4;
+  std::printf(
+      "{\"what\":\"pool\",\"C\":%d,\"n\":%d,\"forward_ns_per_window\":%.3f,"
+      "\"backward_ns_per_window\":%.3f}\n",
+      C, n, df / windows * 1e9, db / windows * 1e9);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   const int threads = argc > 1 ? std::atoi(argv[1]) : 1;
   const int samples = argc > 2 ? std::atoi(argv[2]) : 2000;
   omp_set_num_threads(threads);
+  bench_dropout(8, 8, 32);
+  bench_dropout(8, 16, 16);
+  bench_dropout(8, 32, 8);
+  bench_pool(8, 8, 32);
+  bench_pool(8, 16, 16);
+  bench_pool(8, 32, 8);
   bench_conv(8, 8, 8, 32);
   bench_conv(8, 8, 16, 16);
   bench_conv(8, 16, 16, 16);
