@@ -2,6 +2,8 @@
 // over a row's windows: the even and odd columns of two input rows are a window group's four
 // corners.
 #include <algorithm>
+#include <cstddef>
+#include <cstring>
 #include <type_traits>
 
 #include "nn/kernels.hpp"
@@ -58,6 +60,74 @@ void by_window_groups(int m, F&& f) {
     for (; x < m; x += 4) f(std::integral_constant<int, 4>{}, x);
   for (; x < m; ++x) f(std::integral_constant<int, 1>{}, x);
 }
+
+// Rows of m = 4, 8 or 16 windows, R = 16 / m rows to a group of 16 lanes (one vector of
+// float), lane r m + x being window x of the group's row r: a row of 4 or 8 alone fills a
+// quarter or half of a vector. The lanes see the operations of one row's group, so the same
+// bits; the sides are constants, so the loops are short and known.
+template <int m>
+inline constexpr int kStack = 16 / m;
+
+template <class V, std::size_t... I>
+inline auto concat_lanes(const V& lo, const V& hi, std::index_sequence<I...>) {
+  return __builtin_shufflevector(lo, hi, I...);
+}
+// K runs of W values, run k at p + k * stride, as one vector of K W lanes.
+template <class T, int W, int K>
+inline typename VecN<T, W * K>::type load_runs(const T* p, std::ptrdiff_t stride) {
+  if constexpr (K == 1) {
+    return loadu<typename VecN<T, W>::type>(p);
+  } else {
+    return concat_lanes(load_runs<T, W, K / 2>(p, stride),
+                        load_runs<T, W, K / 2>(p + K / 2 * stride, stride),
+                        std::make_index_sequence<W * K>{});
+  }
+}
+// The inverse: lanes [k W, (k + 1) W) to p + k * stride.
+template <class T, int W, int K, class V>
+inline void store_runs(T* p, std::ptrdiff_t stride, const V& v) {
+  for (int k = 0; k < K; ++k) std::memcpy(p + k * stride, &v[k * W], W * sizeof(T));
+}
+
+// Half h of the 32 values that R rows of m windows take from their top (or bottom) input
+// rows, row after row: rows 2 pitch apart from `row`.
+template <class T, int m, int h>
+inline typename VecN<T, 16>::type stacked_half(const T* row, int pitch) {
+  constexpr int R = kStack<m>;
+  if constexpr (R == 1)
+    return loadu<typename VecN<T, 16>::type>(row + 16 * h);
+  else
+    return load_runs<T, 2 * m, R / 2>(row + h * R * pitch, 2 * pitch);
+}
+// Its inverse: the 16 values v to half h.
+template <class T, int m, int h, class V>
+inline void store_stacked_half(T* row, int pitch, const V& v) {
+  constexpr int R = kStack<m>;
+  if constexpr (R == 1)
+    storeu(row + 16 * h, v);
+  else
+    store_runs<T, 2 * m, R / 2>(row + h * R * pitch, 2 * pitch, v);
+}
+
+// The four corners of R rows of m windows from row y on, a plane's input rows `pitch` apart
+// (top: the first interior pixel of the first window row's top input row).
+template <class T, int m>
+struct StackedWindows {
+  using V = typename VecN<T, 16>::type;
+  V v0, v1, v2, v3;
+  StackedWindows(const T* top, int pitch) {
+    // A window row's two input rows are 2 m values each; a vector's 32 values (a, b) are
+    // the R rows' in order, so even_odd splits them into the windows' columns.
+    const V a = stacked_half<T, m, 0>(top, pitch), b = stacked_half<T, m, 1>(top, pitch),
+            c = stacked_half<T, m, 0>(top + pitch, pitch),
+            d = stacked_half<T, m, 1>(top + pitch, pitch);
+    v0 = even_odd<16, 0>(a, b);
+    v1 = even_odd<16, 1>(a, b);
+    v2 = even_odd<16, 0>(c, d);
+    v3 = even_odd<16, 1>(c, d);
+  }
+  V max() const { return vmax(vmax(v0, v1), vmax(v2, v3)); }
+};
 
 // gout routed to the first maximum of each window in the order (0,0), (0,1), (1,0), (1,1);
 // with Relu, then g <- v > 0 ? g * scale : 0 (relu_dropout_backward on the window's inputs).
@@ -176,11 +246,34 @@ inline int window_code(T v0, T v1, T v2, T v3, T mx) {
 }
 }  // namespace
 
+// maxpool2_forward_code on sides whose rows of windows are stacked (StackedWindows).
+template <class T, int m>
+void forward_code_stacked(const T* in, int planes, T* out, std::uint8_t* code) {
+  constexpr int R = kStack<m>, P = pitch(2 * m), Q = pitch(m);
+  constexpr std::size_t pb = plane_size(2 * m), psm = plane_size(m);
+  for (int c = 0; c < planes; ++c)
+    for (int y = 0; y < m; y += R) {
+      const StackedWindows<T, m> w(in + c * pb + (2 * y + 1) * P + 1, P);
+      const auto mx = w.max();
+      store_runs<T, m, R>(out + c * psm + (y + 1) * Q + 1, Q, mx);
+      const auto kv = window_code(w.v0, w.v1, w.v2, w.v3, mx);
+      storeu(code + static_cast<std::size_t>(c) * m * m + y * m,
+             __builtin_convertvector(kv, typename VecN<std::uint8_t, 16>::type));
+    }
+}
+
 template <class T>
 void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_t* code,
                            Border border) {
   const int m = n / 2, P = pitch(n), Q = pitch(m);
   const std::size_t pb = plane_size(n), psm = plane_size(m);
+  if (m == 16 || m == 8 || m == 4) {
+    if (m == 16) forward_code_stacked<T, 16>(in, S * C, out, code);
+    if (m == 8) forward_code_stacked<T, 8>(in, S * C, out, code);
+    if (m == 4) forward_code_stacked<T, 4>(in, S * C, out, code);
+    if (border == Border::Clear) zero_border(out, S * C, m);
+    return;
+  }
   for (int c = 0; c < S * C; ++c) {
     const T* a = in + c * pb;
     T* o = out + c * psm;
@@ -210,11 +303,42 @@ void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_
   if (border == Border::Clear) zero_border(out, S * C, m);
 }
 
+// maxpool2_code_backward's interior on sides whose rows of windows are stacked.
+template <class T, int m>
+void code_backward_stacked(const T* gout, const std::uint8_t* code, int planes, T* gin, T scale) {
+  constexpr int R = kStack<m>, P = pitch(2 * m), Q = pitch(m);
+  constexpr std::size_t pi = plane_size(2 * m), po = plane_size(m);
+  using V = typename VecN<T, 16>::type;
+  using I = decltype(V{} == V{});
+  using B = typename VecN<std::uint8_t, 16>::type;
+  for (int sc = 0; sc < planes; ++sc)
+    for (int y = 0; y < m; y += R) {
+      const I kx =
+          __builtin_convertvector(loadu<B>(code + static_cast<std::size_t>(sc) * m * m + y * m), I);
+      const V z = V{}, gs = load_runs<T, m, R>(gout + sc * po + (y + 1) * Q + 1, Q) * scale;
+      const I on = (kx & kPoolCodePositive) != 0, pos = kx & 3;
+      T* top = gin + sc * pi + (2 * y + 1) * P + 1;
+      const V a = (on & (pos == 0)) ? gs : z, b = (on & (pos == 1)) ? gs : z,
+              c = (on & (pos == 2)) ? gs : z, d = (on & (pos == 3)) ? gs : z;
+      store_stacked_half<T, m, 0>(top, P, simd::interleave<16, 0>(a, b));
+      store_stacked_half<T, m, 1>(top, P, simd::interleave<16, 1>(a, b));
+      store_stacked_half<T, m, 0>(top + P, P, simd::interleave<16, 0>(c, d));
+      store_stacked_half<T, m, 1>(top + P, P, simd::interleave<16, 1>(c, d));
+    }
+}
+
 template <class T>
 void maxpool2_code_backward(const T* gout, const std::uint8_t* code, int S, int C, int n, T* gin,
                             T scale) {
   const int m = n / 2, P = pitch(n), Q = pitch(m);
   const std::size_t pi = plane_size(n), po = plane_size(m);
+  if (m == 16 || m == 8 || m == 4) {
+    if (m == 16) code_backward_stacked<T, 16>(gout, code, S * C, gin, scale);
+    if (m == 8) code_backward_stacked<T, 8>(gout, code, S * C, gin, scale);
+    if (m == 4) code_backward_stacked<T, 4>(gout, code, S * C, gin, scale);
+    zero_border(gin, S * C, n);
+    return;
+  }
   for (int sc = 0; sc < S * C; ++sc) {
     const T* g = gout + sc * po;
     const std::uint8_t* k = code + static_cast<std::size_t>(sc) * m * m;

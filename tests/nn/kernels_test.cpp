@@ -196,6 +196,7 @@ TEST(Kernels, FusedPoolMaskGivesTheBitsOfTheTwoPasses) {
   fused_masks_match<float>(2, 8, 32);
   fused_masks_match<float>(2, 16, 16);
   fused_masks_match<double>(2, 16, 8);
+  fused_masks_match<float>(2, 32, 8);  // 8x8 and 16x16 stack rows of windows in a vector
   fused_masks_match<float>(1, 8, 24);
   fused_masks_match<double>(1, 2, 12);  // rows of 6 windows: the one-at-a-time path
 }
