@@ -105,7 +105,8 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
   // cache. The three are independent: the order keeps every bit.
   const auto layer = [&](int l, int side, const T* x, T* gout, T* gin) {
     const std::size_t count = std::size_t(S) * ch[l] * plane_size(side);
-    conv3x3_backward_data(gout, S, ch[l], ch[l + 1], side, P + c[l].w, gin, w.wt, x, count);
+    conv3x3_backward_data(gout, S, ch[l], ch[l + 1], side, P + c[l].w, gin, w.wt, Border::Unread, x,
+                          count);
     relu_dropout_backward(gin, x, count, sc);
     conv3x3_backward_weights(gout, x, S, ch[l], ch[l + 1], side, G + c[l].w, G + c[l].b,
                              w.first_write(c[l].w, c[l].b));
@@ -271,12 +272,15 @@ void decoder_backward(const ParamLayout::Decoder& D, const T* P, T* G, int S, co
     relu_dropout_backward(go, d.o, S * kPlaneFull, T(1));
   conv3x3_backward_weights(go, d.u, S, kDecoderChannels, 1, kSideFull, G + D.c2.w, G + D.c2.b,
                            w.first_write(D.c2.w, D.c2.b));
-  conv3x3_backward_data(go, S, kDecoderChannels, 1, kSideFull, P + D.c2.w, w.gB, w.wt);
+  // upsample2_backward and unpack_planes read the interior only.
+  conv3x3_backward_data(go, S, kDecoderChannels, 1, kSideFull, P + D.c2.w, w.gB, w.wt,
+                        Border::Unread);
   upsample2_backward(w.gB, S, kDecoderChannels, kSideHalf, w.gA);
   relu_dropout_backward(w.gA, d.d1, S * kDecoderChannels * kPlaneHalf, T(1));
   conv3x3_backward_weights(w.gA, d.hp, S, 1, kDecoderChannels, kSideHalf, G + D.c1.w, G + D.c1.b,
                            w.first_write(D.c1.w, D.c1.b));
-  conv3x3_backward_data(w.gA, S, 1, kDecoderChannels, kSideHalf, P + D.c1.w, w.gB, w.wt);
+  conv3x3_backward_data(w.gA, S, 1, kDecoderChannels, kSideHalf, P + D.c1.w, w.gB, w.wt,
+                        Border::Unread);
   unpack_planes(w.gB, S, kSideHalf, d.dh);
   relu_dropout_backward(d.dh, d.h, S * kDecoderHidden, T(1));
   const bool fresh = w.defer_wgrad(D.fc, d.z, kFeature, d.dh, kDecoderHidden, S);

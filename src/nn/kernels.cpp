@@ -265,7 +265,7 @@ void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, c
 
 template <class T>
 void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
-                           T* wt, const T* next, std::size_t next_count) {
+                           T* wt, Border border, const T* next, std::size_t next_count) {
   // gin[ci][q] = sum_{co,t} w[co][ci][t] gout[co][q - off_t], and -off_t = off_{8-t}:
   // a forward convolution with the kernel transposed over channels and flipped.
   for (int co = 0; co < cout; ++co)
@@ -273,7 +273,7 @@ void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const
       for (int t = 0; t < 9; ++t)
         wt[(static_cast<std::size_t>(ci) * cout + co) * 9 + (8 - t)] =
             w[(static_cast<std::size_t>(co) * cin + ci) * 9 + t];
-  conv_dispatch<T>(gout, S, cout, cin, n, wt, nullptr, gin, false, Border::Clear, next, next_count);
+  conv_dispatch<T>(gout, S, cout, cin, n, wt, nullptr, gin, false, border, next, next_count);
 }
 
 namespace {
@@ -582,8 +582,8 @@ void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
                                    Border);                                                        \
   template void leaky_relu_forward<T>(T*, std::size_t, T);                                         \
   template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                              \
-  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*, const T*, \
-                                         std::size_t);                                             \
+  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*, Border,   \
+                                         const T*, std::size_t);                                   \
   template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*, bool); \
   template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                            \
   template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T,       \

@@ -25,7 +25,11 @@ constexpr int interior_span(int n) { return n * pitch(n); }
 // pixels. Kept: the buffer only ever holds planes of this side and every writer leaves the
 // border alone, so the zeros it was allocated with are still there (the forward activations
 // of a workspace; the gradient scratch, which holds planes of every side, is cleared).
-enum class Border { Clear, Kept };
+// Unread: the caller reads nothing of the planes but their interior pixels, or overwrites
+// the rest (relu_dropout_backward over whole planes, whose y is zero there), so a kernel
+// leaves what lies outside the range it stores as it was: the gradient scratch, without
+// clearing it for every layer.
+enum class Border { Clear, Kept, Unread };
 
 // Zero everything of a plane that is not an interior pixel (borders and slack).
 template <class T>
@@ -47,7 +51,8 @@ void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, c
 // written a whole phase earlier, and the weight gradient stalls on them).
 template <class T>
 void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
-                           T* wt, const T* next = nullptr, std::size_t next_count = 0);
+                           T* wt, Border border = Border::Clear, const T* next = nullptr,
+                           std::size_t next_count = 0);
 // dw (cout, cin, 3, 3) += sum_s corr(gout, in); db (cout) += sum gout. With assign, dw and db
 // are written as if they had been zero (0 + sum): the buffers need not be cleared.
 template <class T>
