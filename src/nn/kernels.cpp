@@ -195,12 +195,15 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
   // first; the others store zeros past it.
   constexpr int VL = Vec<T>::lanes;
   const bool pairs = round_up(interior_span(n), 2 * VL) > round_up(interior_span(n), VL);
-  // `next` spread over the register blocks (two vectors by 8 channels, a sample or two).
+  // `next` spread over the register blocks: 8 channels by two vectors of one sample, or by
+  // one vector of each of two.
   Prefetch pf;
   if (next && cout % 8 == 0) {
     const std::size_t lines = next_count * sizeof(T) / 64 + 1;
+    const std::size_t span = interior_span(n), one = round_up(span, 2 * VL) / (2 * VL),
+                      two = round_up(span, VL) / VL, samples = S;
     const std::size_t blocks =
-        std::size_t(S) * (round_up(interior_span(n), 2 * VL) / (2 * VL)) * (cout / 8);
+        (pairs ? samples / 2 * two + samples % 2 * one : samples * one) * (cout / 8);
     pf = {reinterpret_cast<const char*>(next), reinterpret_cast<const char*>(next + next_count),
           static_cast<int>((lines + blocks - 1) / blocks) + 1};
   }
