@@ -200,10 +200,10 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
   Prefetch pf;
   if (next && cout % 8 == 0) {
     const std::size_t lines = next_count * sizeof(T) / 64 + 1;
-    const std::size_t span = interior_span(n), one = round_up(span, 2 * VL) / (2 * VL),
-                      two = round_up(span, VL) / VL, samples = S;
+    const int span = interior_span(n), one = round_up(span, 2 * VL) / (2 * VL),
+              two = round_up(span, VL) / VL;
     const std::size_t blocks =
-        (pairs ? samples / 2 * two + samples % 2 * one : samples * one) * (cout / 8);
+        std::size_t(pairs ? S / 2 * two + S % 2 * one : S * one) * std::size_t(cout / 8);
     pf = {reinterpret_cast<const char*>(next), reinterpret_cast<const char*>(next + next_count),
           static_cast<int>((lines + blocks - 1) / blocks) + 1};
   }

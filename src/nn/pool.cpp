@@ -86,7 +86,8 @@ inline typename VecN<T, W * K>::type load_runs(const T* p, std::ptrdiff_t stride
 // The inverse: lanes [k W, (k + 1) W) to p + k * stride.
 template <class T, int W, int K, class V>
 inline void store_runs(T* p, std::ptrdiff_t stride, const V& v) {
-  for (int k = 0; k < K; ++k) std::memcpy(p + k * stride, &v[k * W], W * sizeof(T));
+  const T* lanes = reinterpret_cast<const T*>(&v);
+  for (int k = 0; k < K; ++k) std::memcpy(p + k * stride, lanes + k * W, W * sizeof(T));
 }
 
 // Half h of the 32 values that R rows of m windows take from their top (or bottom) input
