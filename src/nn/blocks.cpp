@@ -100,9 +100,11 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
   // convolution's stores measured slower: the activations are out of cache and the loads stall the
   // blocks.)
   maxpool2_code_backward(w.gB, e.k3, S, ch[5], kSideQuarter, w.gA, sc);
-  // Each layer's input gradient first, fetching the layer's input (written in phase 1, out of
-  // cache by now) while it computes; the ReLU mask and the weight gradient then read it from
-  // cache. The three are independent: the order keeps every bit.
+  // Each layer's input gradient first, fetching the layer's input x (written in phase 1, out
+  // of cache by now) while it computes; the ReLU mask and the weight gradient then read x from
+  // cache. The weight gradient depends on neither, so the order keeps every bit. The mask,
+  // over whole planes, also zeroes what the input gradient leaves outside its range
+  // (Border::Unread).
   const auto layer = [&](int l, int side, const T* x, T* gout, T* gin) {
     const std::size_t count = std::size_t(S) * ch[l] * plane_size(side);
     conv3x3_backward_data(gout, S, ch[l], ch[l + 1], side, P + c[l].w, gin, w.wt, Border::Unread, x,
@@ -272,7 +274,7 @@ void decoder_backward(const ParamLayout::Decoder& D, const T* P, T* G, int S, co
     relu_dropout_backward(go, d.o, S * kPlaneFull, T(1));
   conv3x3_backward_weights(go, d.u, S, kDecoderChannels, 1, kSideFull, G + D.c2.w, G + D.c2.b,
                            w.first_write(D.c2.w, D.c2.b));
-  // upsample2_backward and unpack_planes read the interior only.
+  // upsample2_backward here and unpack_planes below read the interior only.
   conv3x3_backward_data(go, S, kDecoderChannels, 1, kSideFull, P + D.c2.w, w.gB, w.wt,
                         Border::Unread);
   upsample2_backward(w.gB, S, kDecoderChannels, kSideHalf, w.gA);

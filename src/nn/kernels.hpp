@@ -24,7 +24,7 @@ constexpr int interior_span(int n) { return n * pitch(n); }
 // Whether a kernel that writes padded planes also zeroes what lies outside their interior
 // pixels. Kept: the buffer only ever holds planes of this side and every writer leaves the
 // border alone, so the zeros it was allocated with are still there (the forward activations
-// of a workspace; the gradient scratch, which holds planes of every side, is cleared).
+// of a workspace, not the gradient scratch, which holds planes of every side).
 // Unread: the caller reads nothing of the planes but their interior pixels, or overwrites
 // the rest (relu_dropout_backward over whole planes, whose y is zero there), so a kernel
 // leaves what lies outside the range it stores as it was: the gradient scratch, without
