@@ -295,9 +295,9 @@ template <class T>
 void squared_error(const T* o, const T* flow, int S, T* se) {
   // Each sample's sum runs over its pixels in order; up to eight samples side by side, so
   // their chains of dependent adds overlap.
-  constexpr int kSide = 8;
-  for (int s0 = 0; s0 < S; s0 += kSide)
-    simd::with_count<kSide>(std::min(kSide, S - s0), [&](auto count) {
+  constexpr int kTogether = 8;
+  for (int s0 = 0; s0 < S; s0 += kTogether)
+    simd::with_count<kTogether>(std::min(kTogether, S - s0), [&](auto count) {
       constexpr int R = decltype(count)::value;
       T acc[R] = {};
       for (int y = 0; y < kImage; ++y)

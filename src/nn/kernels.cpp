@@ -479,21 +479,13 @@ void dropout_planes(T* x, int S, int C, int n, const std::uint64_t* keys, std::u
       const std::size_t at = (static_cast<std::size_t>(s) * C + c) * ps + P + 1;
       const std::uint64_t base = keys[s] + static_cast<std::uint64_t>(c * n * n);
       const T* from = src ? src + at : x + at;
-      switch (n) {
-        case 8:
-          dropout_plane<T, 8>(from, x + at, base, thr, scale);
-          break;
-        case 16:
-          dropout_plane<T, 16>(from, x + at, base, thr, scale);
-          break;
-        case 32:
-          dropout_plane<T, 32>(from, x + at, base, thr, scale);
-          break;
-        default:
-          for (int y = 0; y < n; ++y)
-            dropout_span(from + y * P, x + at + y * P, n, base + static_cast<std::uint64_t>(y * n),
-                         thr, scale);
-      }
+      const bool known = simd::with_value<8, 16, 32>(n, [&](auto side) {
+        dropout_plane<T, decltype(side)::value>(from, x + at, base, thr, scale);
+      });
+      if (!known)
+        for (int y = 0; y < n; ++y)
+          dropout_span(from + y * P, x + at + y * P, n, base + static_cast<std::uint64_t>(y * n),
+                       thr, scale);
     }
 }
 

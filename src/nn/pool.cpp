@@ -268,10 +268,9 @@ void maxpool2_forward_code(const T* in, int S, int C, int n, T* out, std::uint8_
                            Border border) {
   const int m = n / 2, P = pitch(n), Q = pitch(m);
   const std::size_t pb = plane_size(n), psm = plane_size(m);
-  if (m == 16 || m == 8 || m == 4) {
-    if (m == 16) forward_code_stacked<T, 16>(in, S * C, out, code);
-    if (m == 8) forward_code_stacked<T, 8>(in, S * C, out, code);
-    if (m == 4) forward_code_stacked<T, 4>(in, S * C, out, code);
+  if (simd::with_value<16, 8, 4>(m, [&](auto side) {
+        forward_code_stacked<T, decltype(side)::value>(in, S * C, out, code);
+      })) {
     if (border == Border::Clear) zero_border(out, S * C, m);
     return;
   }
@@ -333,10 +332,9 @@ void maxpool2_code_backward(const T* gout, const std::uint8_t* code, int S, int 
                             T scale) {
   const int m = n / 2, P = pitch(n), Q = pitch(m);
   const std::size_t pi = plane_size(n), po = plane_size(m);
-  if (m == 16 || m == 8 || m == 4) {
-    if (m == 16) code_backward_stacked<T, 16>(gout, code, S * C, gin, scale);
-    if (m == 8) code_backward_stacked<T, 8>(gout, code, S * C, gin, scale);
-    if (m == 4) code_backward_stacked<T, 4>(gout, code, S * C, gin, scale);
+  if (simd::with_value<16, 8, 4>(m, [&](auto side) {
+        code_backward_stacked<T, decltype(side)::value>(gout, code, S * C, gin, scale);
+      })) {
     zero_border(gin, S * C, n);
     return;
   }

@@ -65,6 +65,13 @@ inline void with_count(int R, F&& f) {
   }
 }
 
+// f(std::integral_constant<int, V>{}) for the V of Vs equal to a run-time v (a plane's side
+// as a template argument); whether there was one.
+template <int... Vs, class F>
+inline bool with_value(int v, F&& f) {
+  return ((v == Vs ? (f(std::integral_constant<int, Vs>{}), true) : false) || ...);
+}
+
 // One stage of a VL x VL transpose in registers: rows i and i + K swap their off-diagonal
 // K x K blocks (concat(a, b) indices).
 template <int K, class V, std::size_t... J>
