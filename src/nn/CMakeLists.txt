@@ -1,4 +1,4 @@
-add_library(efference_nn kernels.cpp pool.cpp dense.cpp reference_kernels.cpp layout.cpp blocks.cpp
+add_library(efference_nn kernels.cpp conv.cpp conv_weights.cpp pool.cpp dense.cpp reference_kernels.cpp layout.cpp blocks.cpp
             net.cpp shard_sum.cpp flops.cpp model.cpp)
 target_include_directories(efference_nn PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(efference_nn PUBLIC efference_core efference_robot OpenMP::OpenMP_CXX PRIVATE Eigen3::Eigen)

@@ -21,206 +21,6 @@ using simd::loadu;
 using simd::storeu;
 using simd::Vec;
 
-void tap_offsets(int n, int* off) {
-  const int P = pitch(n);
-  for (int dy = 0; dy < 3; ++dy)
-    for (int dx = 0; dx < 3; ++dx) off[dy * 3 + dx] = (dy - 1) * P + (dx - 1);
-}
-
-// Per position q of a plane of side n from interior_first(n): 1 on an interior pixel, 0 on
-// a border or slack one, covering every vector block of the kernels below.
-template <class T>
-const T* interior_mask(int n) {
-  constexpr int kMaxSide = 64;
-  assert(n >= 1 && n <= kMaxSide);
-  static std::once_flag once[kMaxSide + 1];
-  static std::vector<T> masks[kMaxSide + 1];
-  std::call_once(once[n], [n] {
-    const int P = pitch(n), q0 = interior_first(n);
-    std::vector<T>& m = masks[n];
-    m.assign(static_cast<std::size_t>(plane_size(n) - q0), T(0));
-    for (int y = 1; y <= n; ++y)
-      for (int x = 1; x <= n; ++x) m[static_cast<std::size_t>(y * P + x - q0)] = T(1);
-  });
-  return masks[n].data();
-}
-
-// Zero a plane outside [q0, end): the positions a kernel's masked stores do not reach.
-template <class T>
-void zero_outside(T* planes, int count, int n, int end) {
-  const int q0 = interior_first(n), ps = plane_size(n);
-  for (int c = 0; c < count; ++c) {
-    T* p = planes + static_cast<std::size_t>(c) * ps;
-    std::fill(p, p + q0, T(0));
-    std::fill(p + end, p + ps, T(0));
-  }
-}
-
-// concat(a, b)[k .. k+lanes): the row shifted by k pixels (valignd), so a tap row is loaded
-// once and its three dx offsets are formed in registers.
-template <int K>
-inline Vec<float>::type shifted(const Vec<float>::type& a, const Vec<float>::type& b) {
-#ifdef __AVX512F__
-  // GCC makes the shuffle below a vpermt2ps, which overwrites a source (a register copy
-  // each) and has a longer latency; valignd is the same lanes.
-  static_assert(sizeof(Vec<float>::type) == sizeof(__m512i));
-#pragma GCC diagnostic push
-  // GCC 12 takes the intrinsic's undefined pass-through vector for an uninitialised read.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-  return reinterpret_cast<Vec<float>::type>(
-      _mm512_alignr_epi32(reinterpret_cast<__m512i>(b), reinterpret_cast<__m512i>(a), K));
-#pragma GCC diagnostic pop
-#else
-  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7, K + 8,
-                                 K + 9, K + 10, K + 11, K + 12, K + 13, K + 14, K + 15);
-#endif
-}
-template <int K>
-inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::type& b) {
-  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7);
-}
-
-// The lines of [p, end), a few per call of step(), prefetched while a kernel computes.
-struct Prefetch {
-  const char* p = nullptr;
-  const char* end = nullptr;
-  int lines = 0;  // per step
-  void step() {
-    for (int k = 0; k < lines && p < end; ++k, p += 64) __builtin_prefetch(p, 0, 3);
-  }
-};
-
-// Core of the direct convolution: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
-// for q over the interior span, CB output channels x NV vectors of pixels of each of NS
-// samples per register block (samples in_stride and out_stride scalars apart). Every output
-// is the same sum in the same order whatever the blocking; two samples of one vector each
-// waste fewer lanes on 8x8 planes, whose span is 80 pixels. Returns the end of the range it
-// stored, [interior_first(n), end).
-template <class T, int CB, int NV, int NS = 1>
-int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu,
-              Prefetch* pf, std::size_t in_stride = 0, std::size_t out_stride = 0) {
-  using V = typename Vec<T>::type;
-  constexpr int VL = Vec<T>::lanes, NU = NS * NV;
-  const int ps = plane_size(n), q0 = interior_first(n);
-  const int L = round_up(interior_span(n), VL * NV);
-  int off[9];
-  tap_offsets(n, off);
-  const T* mask = interior_mask<T>(n) - q0;
-  // Vector u of a block: sample u / NV, pixels q + (u % NV) VL.
-  const auto at = [&](int u, std::size_t stride) { return (u / NV) * stride + (u % NV) * VL; };
-  for (int q = q0; q < q0 + L; q += VL * NV) {
-    // Border and slack outputs are stored as zeros, so the planes keep zero borders.
-    V inside[NV];
-    for (int v = 0; v < NV; ++v) inside[v] = loadu<V>(mask + q + v * VL);
-    for (int co0 = 0; co0 < cout; co0 += CB) {
-      if (pf) pf->step();
-      V acc[CB][NU];
-      for (int j = 0; j < CB; ++j) {
-        const T bj = b ? b[co0 + j] : T(0);
-        for (int u = 0; u < NU; ++u) acc[j][u] = V{} + bj;
-      }
-      for (int ci = 0; ci < cin; ++ci) {
-        const T* src = in + static_cast<std::size_t>(ci) * ps + q;
-        const T* wc = w + (static_cast<std::size_t>(co0) * cin + ci) * 9;
-        for (int t = 0; t < 9; ++t) {
-          V x[NU];
-          for (int u = 0; u < NU; ++u) x[u] = loadu<V>(src + off[t] + at(u, in_stride));
-          for (int j = 0; j < CB; ++j) {
-            const T wj = wc[static_cast<std::size_t>(j) * cin * 9 + t];
-            for (int u = 0; u < NU; ++u) acc[j][u] += wj * x[u];
-          }
-        }
-      }
-      for (int j = 0; j < CB; ++j) {
-        T* dst = out + static_cast<std::size_t>(co0 + j) * ps + q;
-        for (int u = 0; u < NU; ++u) {
-          V a = acc[j][u];
-          if (relu) a = a > V{} ? a : V{};
-          a = inside[u % NV] != V{} ? a : V{};
-          storeu(dst + at(u, out_stride), a);
-        }
-      }
-    }
-  }
-  return q0 + L;
-}
-
-// conv_core for one output channel (the decoders' last layer): each tap row is loaded once
-// and its three dx offsets formed in registers (shifted), as the weight gradient does, where
-// the nine unaligned loads per tap bound the loop. The same sums in the same order.
-template <class T, int NV>
-int conv_core_one(const T* in, int cin, int n, const T* w, const T* b, T* out, bool relu) {
-  using V = typename Vec<T>::type;
-  constexpr int VL = Vec<T>::lanes;
-  const int ps = plane_size(n), P = pitch(n), q0 = interior_first(n);
-  const int L = round_up(interior_span(n), VL * NV);
-  const T* mask = interior_mask<T>(n) - q0;
-  const T bias = b ? b[0] : T(0);
-  for (int q = q0; q < q0 + L; q += VL * NV) {
-    V acc[NV];
-    for (int v = 0; v < NV; ++v) acc[v] = V{} + bias;
-    for (int ci = 0; ci < cin; ++ci) {
-      const T* wc = w + static_cast<std::size_t>(ci) * 9;
-      for (int dy = 0; dy < 3; ++dy) {
-        const T* row = in + static_cast<std::size_t>(ci) * ps + q + (dy - 1) * P - 1;
-        V r[NV + 1];
-        for (int v = 0; v <= NV; ++v) r[v] = loadu<V>(row + v * VL);
-        const T w0 = wc[3 * dy], w1 = wc[3 * dy + 1], w2 = wc[3 * dy + 2];
-        for (int v = 0; v < NV; ++v) {
-          acc[v] += w0 * r[v];
-          acc[v] += w1 * shifted<1>(r[v], r[v + 1]);
-          acc[v] += w2 * shifted<2>(r[v], r[v + 1]);
-        }
-      }
-    }
-    for (int v = 0; v < NV; ++v) {
-      V a = acc[v];
-      if (relu) a = a > V{} ? a : V{};
-      const V inside = loadu<V>(mask + q + v * VL);
-      a = inside != V{} ? a : V{};
-      storeu(out + q + v * VL, a);
-    }
-  }
-  return q0 + L;
-}
-
-// Samples [0, S) of the layer: in (S, cin planes n) -> out (S, cout planes n).
-template <class T>
-void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
-                   bool relu, Border border, const T* next = nullptr, std::size_t next_count = 0) {
-  assert(cout % 8 == 0 || cout == 1);
-  const std::size_t ps = plane_size(n), is = cin * ps, os = cout * ps;
-  // Two samples a block where the span is an odd number of vectors (8x8 planes, 80 pixels),
-  // which blocks of two vectors of one sample would round up. The paired samples' span ends
-  // first; the others store zeros past it.
-  constexpr int VL = Vec<T>::lanes;
-  const bool pairs = round_up(interior_span(n), 2 * VL) > round_up(interior_span(n), VL);
-  // `next` spread over the register blocks: 8 channels by two vectors of one sample, or by
-  // one vector of each of two.
-  Prefetch pf;
-  if (next && cout % 8 == 0) {
-    const std::size_t lines = next_count * sizeof(T) / 64 + 1;
-    const int span = interior_span(n), one = round_up(span, 2 * VL) / (2 * VL),
-              two = round_up(span, VL) / VL;
-    const std::size_t blocks =
-        std::size_t(pairs ? S / 2 * two + S % 2 * one : S * one) * std::size_t(cout / 8);
-    pf = {reinterpret_cast<const char*>(next), reinterpret_cast<const char*>(next + next_count),
-          static_cast<int>((lines + blocks - 1) / blocks) + 1};
-  }
-  Prefetch* p = next ? &pf : nullptr;
-  int s = 0, end = plane_size(n);
-  if (cout % 8 == 0 && pairs)
-    for (; s + 2 <= S; s += 2)
-      end = std::min(end, conv_core<T, 8, 1, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu,
-                                                p, is, os));
-  for (; s < S; ++s)
-    end = std::min(end,
-                   cout % 8 == 0
-                       ? conv_core<T, 8, 2>(in + s * is, cin, cout, n, w, b, out + s * os, relu, p)
-                       : conv_core_one<T, 4>(in + s * is, cin, n, w, b, out + s * os, relu));
-  if (border == Border::Clear) zero_outside(out, S * cout, n, end);
-}
-
 }  // namespace
 
 template <class T>
@@ -257,126 +57,6 @@ void unpack_planes(const T* src, int count, int n, T* dst) {
     for (int y = 0; y < n; ++y)
       std::copy(p + (y + 1) * P + 1, p + (y + 1) * P + 1 + n,
                 dst + (static_cast<std::size_t>(c) * n + y) * n);
-  }
-}
-
-template <class T>
-void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
-                     bool relu, Border border) {
-  conv_dispatch(in, S, cin, cout, n, w, b, out, relu, border);
-}
-
-template <class T>
-void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const T* w, T* gin,
-                           T* wt, Border border, const T* next, std::size_t next_count) {
-  // gin[ci][q] = sum_{co,t} w[co][ci][t] gout[co][q - off_t], and -off_t = off_{8-t}:
-  // a forward convolution with the kernel transposed over channels and flipped.
-  for (int co = 0; co < cout; ++co)
-    for (int ci = 0; ci < cin; ++ci)
-      for (int t = 0; t < 9; ++t)
-        wt[(static_cast<std::size_t>(ci) * cout + co) * 9 + (8 - t)] =
-            w[(static_cast<std::size_t>(co) * cin + ci) * 9 + t];
-  conv_dispatch<T>(gout, S, cout, cin, n, wt, nullptr, gin, false, border, next, next_count);
-}
-
-namespace {
-// sums[a] = the lanes of acc[a] summed in lane order from zero, the bits of the scalar loop,
-// a vector's lanes of accumulators at a time: transposed, lane a of the vectors' sum is
-// accumulator a's. (Scalar, the 18 sums of a weight-gradient block cost as much as the
-// block's FMAs on 8x8 planes.)
-template <class T, int N>
-void lane_sums(const typename Vec<T>::type* acc, T* sums) {
-  using V = typename Vec<T>::type;
-  constexpr int VL = Vec<T>::lanes;
-  int a = 0;
-  for (; a + VL <= N; a += VL) {
-    V r[VL];
-    for (int l = 0; l < VL; ++l) r[l] = acc[a + l];
-    simd::transpose(r);
-    V sum = V{};
-    for (int l = 0; l < VL; ++l) sum += r[l];
-    storeu(sums + a, sum);
-  }
-  for (; a < N; ++a) {
-    T sum = 0;
-    for (int l = 0; l < VL; ++l) sum += acc[a][l];
-    sums[a] = sum;
-  }
-}
-
-// dw[co][ci][t] += sum_{s,q} gout[s][co][q] in[s][ci][q + off_t] for CB (1 or 2) output
-// channels and all 9 taps: CB*9 vector accumulators, each of the three input rows loaded once
-// per vector step (the next step's load supplies the shifted lanes).
-template <class T, int CB>
-void wgrad_rows(const T* gout, const T* in, int S, int cin, int cout, int n, int co0, T* dw,
-                bool assign) {
-  using V = typename Vec<T>::type;
-  constexpr int VL = Vec<T>::lanes;
-  const std::size_t ps = plane_size(n);
-  const int P = pitch(n), q0 = interior_first(n);
-  const int L = round_up(interior_span(n), VL);
-  for (int ci = 0; ci < cin; ++ci) {
-    V acc[CB][9];
-    for (int j = 0; j < CB; ++j)
-      for (int t = 0; t < 9; ++t) acc[j][t] = V{};
-    for (int s = 0; s < S; ++s) {
-      const T* x = in + (s * cin + ci) * ps + q0 - 1;  // dx = 0 column
-      const T* g = gout + (s * cout + co0) * ps + q0;
-      // The planes of the next sample (or of the next input channel's first), fetched while
-      // this one is summed: the streams are too short for the hardware prefetcher.
-      const int sn = s + 1 < S ? s + 1 : 0, cn = s + 1 < S ? ci : ci + 1;
-      const T* xn = in + (sn * cin + std::min(cn, cin - 1)) * ps + q0 - 1 - P;
-      const T* gn = gout + (sn * cout + co0) * ps + q0;
-      V cur[3];
-      for (int dy = 0; dy < 3; ++dy) cur[dy] = loadu<V>(x + (dy - 1) * P);
-      for (int q = 0; q < L; q += VL) {
-        __builtin_prefetch(xn + q);
-        V gv[CB];
-        for (int j = 0; j < CB; ++j) {
-          __builtin_prefetch(gn + j * ps + q);
-          gv[j] = loadu<V>(g + j * ps + q);
-        }
-#pragma GCC unroll 3
-        for (int dy = 0; dy < 3; ++dy) {
-          const V nxt = loadu<V>(x + (dy - 1) * P + q + VL);
-          const V x0 = cur[dy], x1 = shifted<1>(cur[dy], nxt), x2 = shifted<2>(cur[dy], nxt);
-          for (int j = 0; j < CB; ++j) acc[j][3 * dy] += gv[j] * x0;
-          for (int j = 0; j < CB; ++j) acc[j][3 * dy + 1] += gv[j] * x1;
-          for (int j = 0; j < CB; ++j) acc[j][3 * dy + 2] += gv[j] * x2;
-          cur[dy] = nxt;
-        }
-      }
-    }
-    T sums[CB * 9];
-    lane_sums<T, CB * 9>(&acc[0][0], sums);
-    for (int j = 0; j < CB; ++j)
-      for (int t = 0; t < 9; ++t) {
-        T& d = dw[(static_cast<std::size_t>(co0 + j) * cin + ci) * 9 + t];
-        d = (assign ? T(0) : d) + sums[j * 9 + t];
-      }
-  }
-}
-}  // namespace
-
-template <class T>
-void conv3x3_backward_weights(const T* gout, const T* in, int S, int cin, int cout, int n, T* dw,
-                              T* db, bool assign) {
-  using V = typename Vec<T>::type;
-  constexpr int VL = Vec<T>::lanes;
-  const std::size_t ps = plane_size(n);
-  int co0 = 0;
-  for (; co0 + 2 <= cout; co0 += 2) wgrad_rows<T, 2>(gout, in, S, cin, cout, n, co0, dw, assign);
-  for (; co0 < cout; ++co0) wgrad_rows<T, 1>(gout, in, S, cin, cout, n, co0, dw, assign);
-  const int q0 = interior_first(n), L = round_up(interior_span(n), VL);
-  for (int co = 0; co < cout; ++co) {
-    V acc = V{};
-    for (int s = 0; s < S; ++s) {
-      const T* g = gout + (s * cout + co) * ps + q0;
-      for (int q = 0; q < L; q += VL) acc += loadu<V>(g + q);
-    }
-    T sum = 0;
-    for (int l = 0; l < VL; ++l) sum += acc[l];
-    db[co] = (assign ? T(0) : db[co]) + sum;
   }
 }
 
@@ -569,29 +249,24 @@ void regulariser_paper_backward(const T* dout, int B, T beta, T* dw) {
   for (int i = 0; i < 3 * B; ++i) dw[i] = (T(1) - beta) * dout[i];
 }
 
-#define EFFERENCE_NN_INSTANTIATE(T)                                                                \
-  template void zero_border<T>(T*, int, int);                                                      \
-  template void pack_planes<T>(const T*, int, int, T*);                                            \
-  template void unpack_planes<T>(const T*, int, int, T*);                                          \
-  template void conv3x3_forward<T>(const T*, int, int, int, int, const T*, const T*, T*, bool,     \
-                                   Border);                                                        \
-  template void leaky_relu_forward<T>(T*, std::size_t, T);                                         \
-  template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                              \
-  template void conv3x3_backward_data<T>(const T*, int, int, int, int, const T*, T*, T*, Border,   \
-                                         const T*, std::size_t);                                   \
-  template void conv3x3_backward_weights<T>(const T*, const T*, int, int, int, int, T*, T*, bool); \
-  template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                            \
-  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T,       \
-                                  const T*);                                                       \
-  template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);        \
-  template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                         \
-  template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                                 \
-  template void softmax_sigmoid_backward<T>(const T*, const T*, const T*, int, T*);                \
-  template T reg_target<T>(T);                                                                     \
-  template T reg_target_deriv<T>(T);                                                               \
-  template void regulariser_ascoded_forward<T>(const T*, int, T, T*);                              \
-  template void regulariser_ascoded_backward<T>(const T*, const T*, int, T, T*);                   \
-  template void regulariser_paper_forward<T>(const T*, const T*, int, T, T*);                      \
+#define EFFERENCE_NN_INSTANTIATE(T)                                                          \
+  template void zero_border<T>(T*, int, int);                                                \
+  template void pack_planes<T>(const T*, int, int, T*);                                      \
+  template void unpack_planes<T>(const T*, int, int, T*);                                    \
+  template void leaky_relu_forward<T>(T*, std::size_t, T);                                   \
+  template void leaky_relu_backward<T>(T*, const T*, std::size_t, T);                        \
+  template void relu_dropout_backward<T>(T*, const T*, std::size_t, T);                      \
+  template void dropout_planes<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T, \
+                                  const T*);                                                 \
+  template void dropout_rows<T>(T*, int, int, int, const std::uint64_t*, std::uint32_t, T);  \
+  template void dropout_mask<T>(std::uint64_t, int, std::uint32_t, T, T*);                   \
+  template void softmax_sigmoid_forward<T>(const T*, int, T*, T*);                           \
+  template void softmax_sigmoid_backward<T>(const T*, const T*, const T*, int, T*);          \
+  template T reg_target<T>(T);                                                               \
+  template T reg_target_deriv<T>(T);                                                         \
+  template void regulariser_ascoded_forward<T>(const T*, int, T, T*);                        \
+  template void regulariser_ascoded_backward<T>(const T*, const T*, int, T, T*);             \
+  template void regulariser_paper_forward<T>(const T*, const T*, int, T, T*);                \
   template void regulariser_paper_backward<T>(const T*, int, T, T*);
 
 EFFERENCE_NN_INSTANTIATE(float)

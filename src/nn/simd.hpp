@@ -22,6 +22,27 @@ struct Vec {
   using type = typename VecN<T, lanes>::type;
 };
 
+// concat(a, b)[K .. K + lanes): a row shifted by K pixels (valignd), so that a row is loaded
+// once and its dx offsets are formed in registers.
+template <int K>
+inline Vec<float>::type shifted(const Vec<float>::type& a, const Vec<float>::type& b) {
+#ifdef __AVX512F__
+  // GCC makes the shuffle below a vpermt2ps, which overwrites a source and has a longer
+  // latency. Given the intrinsic, it loaded the row twice, once per vector type, in the
+  // weight gradient's loop; the instruction itself keeps it in one register.
+  Vec<float>::type r;
+  asm("valignd %3, %1, %2, %0" : "=v"(r) : "v"(a), "v"(b), "i"(K));
+  return r;
+#else
+  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7, K + 8,
+                                 K + 9, K + 10, K + 11, K + 12, K + 13, K + 14, K + 15);
+#endif
+}
+template <int K>
+inline Vec<double>::type shifted(const Vec<double>::type& a, const Vec<double>::type& b) {
+  return __builtin_shufflevector(a, b, K, K + 1, K + 2, K + 3, K + 4, K + 5, K + 6, K + 7);
+}
+
 template <class V, class T>
 inline V loadu(const T* p) {
   V v;

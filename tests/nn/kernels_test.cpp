@@ -271,31 +271,67 @@ TEST(Kernels, DenseInputGradientIsEigensProductBitForBit) {
       }
 }
 
-// On 8x8 planes the convolution takes two samples a register block; a sample alone, and
-// an output buffer full of garbage (Border::Clear), give the same bytes.
-TEST(Kernels, ConvPairsOfSamplesGiveTheBitsOfOneAtATime) {
-  for (const auto& sh : {std::array{16, 32}, std::array{32, 16}})
+// out[s][co] on padded planes as the kernels sum it, one pixel at a time: bias, then input
+// channel by input channel, tap by tap, each a fused multiply-add where the build has them
+// (as the kernels' vector code is compiled); zero outside the interior.
+std::vector<float> conv_in_scalar_order(const std::vector<float>& in, int S, int cin, int cout,
+                                        int n, const float* w, const float* b, bool relu) {
+  const std::size_t ps = plane_size(n);
+  const int P = pitch(n);
+  std::vector<float> out(S * cout * ps, 0.0f);
+  for (int s = 0; s < S; ++s)
+    for (int co = 0; co < cout; ++co)
+      for (int y = 1; y <= n; ++y)
+        for (int x = 1; x <= n; ++x) {
+          const int q = y * P + x;
+          float acc = 0.0f + (b ? b[co] : 0.0f);
+          for (int ci = 0; ci < cin; ++ci)
+            for (int t = 0; t < 9; ++t) {
+              const float wv = w[(co * cin + ci) * 9 + t];
+              const float xv = in[(s * cin + ci) * ps + q + (t / 3 - 1) * P + t % 3 - 1];
+#ifdef __FMA__
+              acc = std::fma(wv, xv, acc);
+#else
+              acc = acc + wv * xv;
+#endif
+            }
+          out[(s * cout + co) * ps + q] = relu && !(acc > 0.0f) ? 0.0f : acc;
+        }
+  return out;
+}
+
+// Every blocking of the forward and input-gradient kernels (whole rows on sides 16 and 32,
+// two rows a vector on side 8, three vectors or fewer a block, across samples) gives each
+// pixel the sum of the scalar loop above, bit for bit, into buffers full of garbage
+// (Border::Clear).
+TEST(Kernels, ConvBlockingsSumInTheScalarOrder) {
+  const int shapes[][3] = {{1, 8, 32}, {8, 8, 32}, {8, 16, 16}, {16, 16, 16}, {16, 32, 8},
+                           {1, 8, 16}, {8, 1, 32}, {8, 1, 16},  {32, 16, 8},  {16, 8, 16}};
+  for (const auto& sh : shapes)
     for (int S : {1, 2, 3, 5}) {
-      const int cin = sh[0], cout = sh[1], n = 8;
+      const int cin = sh[0], cout = sh[1], n = sh[2];
       const std::size_t ps = plane_size(n);
       const auto in = rnd<float>(static_cast<std::size_t>(S) * cin * n * n, 11, 0, 1);
       const auto w = rnd<float>(static_cast<std::size_t>(cout) * cin * 9, 12, -0.5, 0.5);
       const auto b = rnd<float>(cout, 13, -0.1, 0.1);
-      std::vector<float> inp(S * cin * ps), all(S * cout * ps, 7.0f), one(S * cout * ps, 0.0f);
+      std::vector<float> inp(S * cin * ps), out(S * cout * ps, 7.0f);
       pack_planes(in.data(), S * cin, n, inp.data());
-      conv3x3_forward(inp.data(), S, cin, cout, n, w.data(), b.data(), all.data());
-      for (int s = 0; s < S; ++s)
-        conv3x3_forward(inp.data() + s * cin * ps, 1, cin, cout, n, w.data(), b.data(),
-                        one.data() + s * cout * ps);
-      EXPECT_EQ(std::memcmp(all.data(), one.data(), all.size() * sizeof(float)), 0)
-          << cin << "->" << cout << " S " << S;
-      std::vector<float> gin(S * cin * ps, 7.0f), gin1(S * cin * ps, 0.0f), wt(cin * cout * 9);
-      conv3x3_backward_data(one.data(), S, cin, cout, n, w.data(), gin.data(), wt.data());
-      for (int s = 0; s < S; ++s)
-        conv3x3_backward_data(one.data() + s * cout * ps, 1, cin, cout, n, w.data(),
-                              gin1.data() + s * cin * ps, wt.data());
-      EXPECT_EQ(std::memcmp(gin.data(), gin1.data(), gin.size() * sizeof(float)), 0)
-          << cin << "->" << cout << " S " << S << " backward data";
+      conv3x3_forward(inp.data(), S, cin, cout, n, w.data(), b.data(), out.data());
+      const auto want = conv_in_scalar_order(inp, S, cin, cout, n, w.data(), b.data(), true);
+      EXPECT_EQ(std::memcmp(out.data(), want.data(), out.size() * sizeof(float)), 0)
+          << cin << "->" << cout << " n " << n << " S " << S;
+      // The input gradient: the forward sum with the kernel transposed and flipped.
+      std::vector<float> wt(cin * cout * 9), gin(S * cin * ps, 7.0f);
+      conv3x3_backward_data(want.data(), S, cin, cout, n, w.data(), gin.data(), wt.data());
+      std::vector<float> flipped(wt.size());
+      for (int co = 0; co < cout; ++co)
+        for (int ci = 0; ci < cin; ++ci)
+          for (int t = 0; t < 9; ++t)
+            flipped[(ci * cout + co) * 9 + 8 - t] = w[(co * cin + ci) * 9 + t];
+      const auto gwant =
+          conv_in_scalar_order(want, S, cout, cin, n, flipped.data(), nullptr, false);
+      EXPECT_EQ(std::memcmp(gin.data(), gwant.data(), gin.size() * sizeof(float)), 0)
+          << cin << "->" << cout << " n " << n << " S " << S << " backward data";
     }
 }
 

@@ -66,8 +66,10 @@ void bench_conv(int S, int cin, int cout, int n) {
   const double macs = double(S) * n * n * cin * cout * 9;
   int reps = 50;
   double t0 = now();
+  // The borders as the training step treats them (Kept here, Unread for the input gradient).
   for (int k = 0; k < reps; ++k)
-    conv3x3_forward(inp.data(), S, cin, cout, n, w.data(), b.data(), outp.data());
+    conv3x3_forward(inp.data(), S, cin, cout, n, w.data(), b.data(), outp.data(), true,
+                    Border::Kept);
   const double t_opt = (now() - t0) / reps;
   t0 = now();
   for (int k = 0; k < 3; ++k)
@@ -98,7 +100,8 @@ void bench_backward(int S, int cin, int cout, int n) {
   const double t_w = (now() - t0) / reps;
   t0 = now();
   for (int k = 0; k < reps; ++k)
-    conv3x3_backward_data(g.data(), S, cin, cout, n, w.data(), gin.data(), wt.data());
+    conv3x3_backward_data(g.data(), S, cin, cout, n, w.data(), gin.data(), wt.data(),
+                          Border::Unread);
   const double t_d = (now() - t0) / reps;
   std::printf(
       "{\"what\":\"conv_backward\",\"cin\":%d,\"cout\":%d,\"n\":%d,\"wgrad_gflops\":%.2f,"
