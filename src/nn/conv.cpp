@@ -68,6 +68,26 @@ struct Prefetch {
   }
 };
 
+// acc[j][u] = the bias of output channel co0 + j (zero without one): a block's start.
+template <class T, int CB, int NU>
+[[gnu::always_inline]] inline void start_block(typename Vec<T>::type (&acc)[CB][NU], const T* b,
+                                               int co0) {
+  for (int j = 0; j < CB; ++j) {
+    const T bj = b ? b[co0 + j] : T(0);
+    for (int u = 0; u < NU; ++u) acc[j][u] = typename Vec<T>::type{} + bj;
+  }
+}
+
+// acc[j][u] += wt[j] x[u]: one tap of a block, wt the tap's CB packed weights.
+template <class T, int CB, int NU>
+[[gnu::always_inline]] inline void tap(typename Vec<T>::type (&acc)[CB][NU], const T* wt,
+                                       const typename Vec<T>::type (&x)[NU]) {
+  for (int j = 0; j < CB; ++j) {
+    const T wj = wt[j];
+    for (int u = 0; u < NU; ++u) acc[j][u] += wj * x[u];
+  }
+}
+
 // The direct convolution, any side: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
 // for q over the interior span, CB output channels x NV vectors per register block. The
 // vectors cross rows, so border and slack lanes are computed too and stored as zeros (the
@@ -89,20 +109,14 @@ int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* 
     for (int co0 = 0; co0 < cout; co0 += CB) {
       if (pf) pf->step();
       V acc[CB][NV];
-      for (int j = 0; j < CB; ++j) {
-        const T bj = b ? b[co0 + j] : T(0);
-        for (int v = 0; v < NV; ++v) acc[j][v] = V{} + bj;
-      }
+      start_block<T>(acc, b, co0);
       for (int ci = 0; ci < cin; ++ci) {
         const T* src = in + static_cast<std::size_t>(ci) * ps + q;
         const T* wc = w + (static_cast<std::size_t>(co0) * cin + ci * CB) * 9;
         for (int t = 0; t < 9; ++t) {
           V x[NV];
           for (int v = 0; v < NV; ++v) x[v] = loadu<V>(src + off[t] + v * VL);
-          for (int j = 0; j < CB; ++j) {
-            const T wj = wc[t * CB + j];
-            for (int v = 0; v < NV; ++v) acc[j][v] += wj * x[v];
-          }
+          tap<T>(acc, wc + t * CB, x);
         }
       }
       for (int j = 0; j < CB; ++j) {
@@ -133,10 +147,7 @@ template <class T, int N, int CB, int... VO>
   for (int co0 = 0; co0 < cout; co0 += CB) {
     if (pf) pf->step();
     V acc[CB][NU];
-    for (int j = 0; j < CB; ++j) {
-      const T bj = b ? b[co0 + j] : T(0);
-      for (int u = 0; u < NU; ++u) acc[j][u] = V{} + bj;
-    }
+    start_block<T>(acc, b, co0);
     for (int ci = 0; ci < cin; ++ci) {
       const T* src = in + static_cast<std::size_t>(ci) * ps + q;
       const T* wc = w + (static_cast<std::size_t>(co0) * cin + ci * CB) * 9;
@@ -145,10 +156,7 @@ template <class T, int N, int CB, int... VO>
         V x[NU];
         const int ot = (t / 3 - 1) * P + t % 3 - 1;
         for (int u = 0; u < NU; ++u) x[u] = loadu<V>(src + ot + vo[u]);
-        for (int j = 0; j < CB; ++j) {
-          const T wj = wc[t * CB + j];
-          for (int u = 0; u < NU; ++u) acc[j][u] += wj * x[u];
-        }
+        tap<T>(acc, wc + t * CB, x);
       }
     }
     for (int j = 0; j < CB; ++j) {
@@ -188,10 +196,7 @@ template <class T, int N, int CB, int NU>
   for (int co0 = 0; co0 < cout; co0 += CB) {
     if (pf) pf->step();
     V acc[CB][NU];
-    for (int j = 0; j < CB; ++j) {
-      const T bj = b ? b[co0 + j] : T(0);
-      for (int u = 0; u < NU; ++u) acc[j][u] = V{} + bj;
-    }
+    start_block<T>(acc, b, co0);
     const T* src[NU];
     for (int u = 0; u < NU; ++u) src[u] = src0[u];
     for (int ci = 0; ci < cin; ++ci) {
@@ -201,10 +206,7 @@ template <class T, int N, int CB, int NU>
         V x[NU];
         const int ot = (t / 3 - 1) * P + t % 3 - 1;
         for (int u = 0; u < NU; ++u) x[u] = two_rows<T, P>(src[u] + ot);
-        for (int j = 0; j < CB; ++j) {
-          const T wj = wc[t * CB + j];
-          for (int u = 0; u < NU; ++u) acc[j][u] += wj * x[u];
-        }
+        tap<T>(acc, wc + t * CB, x);
       }
       for (int u = 0; u < NU; ++u) src[u] += ps;
     }

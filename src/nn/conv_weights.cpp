@@ -7,10 +7,7 @@
 
 namespace efference::nn {
 namespace {
-using simd::loadu;
-using simd::shifted;
-using simd::storeu;
-using simd::Vec;
+using namespace simd;  // Vec, loadu, storeu, shifted, transpose
 }  // namespace
 
 namespace {
