@@ -78,10 +78,14 @@ template <class T, int CB, int NU>
   }
 }
 
+// The output channels of a group of packed weights (pack_weights), and of every block.
+constexpr int kPack = 8;
+
 // acc[j][u] += wt[j] x[u]: one tap of a block, wt the tap's CB packed weights.
 template <class T, int CB, int NU>
 [[gnu::always_inline]] inline void tap(typename Vec<T>::type (&acc)[CB][NU], const T* wt,
                                        const typename Vec<T>::type (&x)[NU]) {
+  static_assert(CB == kPack, "a block's weights are one packed group");
   for (int j = 0; j < CB; ++j) {
     const T wj = wt[j];
     for (int u = 0; u < NU; ++u) acc[j][u] += wj * x[u];
@@ -321,12 +325,12 @@ int conv_core_one(const T* in, int cin, int n, const T* w, const T* b, T* out, b
 // eight pointers the kernels ran out of registers).
 template <class T>
 void pack_weights(const T* w, int cin, int cout, T* wp) {
-  for (int g = 0; g < cout / 8; ++g)
+  for (int g = 0; g < cout / kPack; ++g)
     for (int ci = 0; ci < cin; ++ci)
       for (int t = 0; t < 9; ++t)
-        for (int j = 0; j < 8; ++j)
-          wp[((static_cast<std::size_t>(g) * cin + ci) * 9 + t) * 8 + j] =
-              w[((static_cast<std::size_t>(g) * 8 + j) * cin + ci) * 9 + t];
+        for (int j = 0; j < kPack; ++j)
+          wp[((static_cast<std::size_t>(g) * cin + ci) * 9 + t) * kPack + j] =
+              w[((static_cast<std::size_t>(g) * kPack + j) * cin + ci) * 9 + t];
 }
 
 // The kernel for a layer: by two rows (side 8), by whole rows (sides 16 and 32), or over the
