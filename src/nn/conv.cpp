@@ -78,7 +78,7 @@ template <class T, int CB, int NU>
   }
 }
 
-// The output channels of a group of packed weights (pack_weights), and of every block.
+// The output channels of a group of packed weights (prepare_weights), and of every block.
 constexpr int kPack = 8;
 
 // acc[j][u] += wt[j] x[u]: one tap of a block, wt the tap's CB packed weights.
@@ -95,7 +95,7 @@ template <class T, int CB, int NU>
 // The direct convolution, any side: out[co][q] = bias + sum_{ci,t} w[co][ci][t] in[ci][q+off_t]
 // for q over the interior span, CB output channels x NV vectors per register block. The
 // vectors cross rows, so border and slack lanes are computed too and stored as zeros (the
-// planes keep zero borders). w is packed (pack_weights). Returns the end of the range it
+// planes keep zero borders). w is packed (prepare_weights). Returns the end of the range it
 // stored, [interior_first(n), end).
 template <class T, int CB, int NV>
 int conv_core(const T* in, int cin, int cout, int n, const T* w, const T* b, T* out, bool relu,
@@ -320,17 +320,24 @@ int conv_core_one(const T* in, int cin, int n, const T* w, const T* b, T* out, b
   return q0 + L;
 }
 
-// w (cout, cin, 3, 3) -> wp [cout / 8][cin][9][8]: the weights of 8 output channels for one
-// input channel and tap side by side, so that a block's 8 broadcasts share one pointer (with
-// eight pointers the kernels ran out of registers).
+// The weights as the kernels read them, wp: for 8 output channels at a time,
+// [cout / 8][cin][9][8], the weights of 8 output channels for one input channel and tap side
+// by side, so that a block's 8 broadcasts share one pointer (with eight pointers the kernels
+// ran out of registers); for one output channel, [cin][9]. From w (cout, cin, 3, 3), or with
+// `flip` from the layer's kernel transposed over channels and flipped (the input gradient's
+// convolution: its cin is the layer's cout).
 template <class T>
-void pack_weights(const T* w, int cin, int cout, T* wp) {
-  for (int g = 0; g < cout / kPack; ++g)
+void prepare_weights(const T* w, int cin, int cout, bool flip, T* wp) {
+  const int group = cout % kPack == 0 ? kPack : 1;
+  for (int g = 0; g < cout / group; ++g)
     for (int ci = 0; ci < cin; ++ci)
       for (int t = 0; t < 9; ++t)
-        for (int j = 0; j < kPack; ++j)
-          wp[((static_cast<std::size_t>(g) * cin + ci) * 9 + t) * kPack + j] =
-              w[((static_cast<std::size_t>(g) * kPack + j) * cin + ci) * 9 + t];
+        for (int j = 0; j < group; ++j) {
+          const std::size_t co = static_cast<std::size_t>(g) * group + j;
+          wp[((static_cast<std::size_t>(g) * cin + ci) * 9 + t) * group + j] =
+              flip ? w[(static_cast<std::size_t>(ci) * cout + co) * 9 + 8 - t]
+                   : w[(co * cin + ci) * 9 + t];
+        }
 }
 
 // The kernel for a layer: by two rows (side 8), by whole rows (sides 16 and 32), or over the
@@ -362,9 +369,10 @@ std::size_t blocks_for(Kernel k, int S, int n) {
   }
 }
 
-// Samples [0, S) of the layer: in (S, cin planes n) -> out (S, cout planes n).
+// Samples [0, S) of the layer: in (S, cin planes n) -> out (S, cout planes n), wp from
+// prepare_weights.
 template <class T>
-void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
+void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* wp, const T* b, T* out,
                    bool relu, Border border, const T* next = nullptr, std::size_t next_count = 0) {
   assert(cout % 8 == 0 || cout == 1);
   constexpr int VL = Vec<T>::lanes;
@@ -373,7 +381,7 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
   int end = plane_size(n);
   if (k == Kernel::One) {
     for (int s = 0; s < S; ++s)
-      end = std::min(end, conv_core_one<T, 4>(in + s * is, cin, n, w, b, out + s * os, relu));
+      end = std::min(end, conv_core_one<T, 4>(in + s * is, cin, n, wp, b, out + s * os, relu));
     if (border == Border::Clear) zero_outside(out, S * cout, n, end);
     return;
   }
@@ -386,10 +394,6 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
           static_cast<int>((lines + blocks - 1) / blocks) + 1};
   }
   Prefetch* p = next ? &pf : nullptr;
-  thread_local std::vector<T> packed;
-  packed.resize(static_cast<std::size_t>(cout) * cin * 9);
-  pack_weights(w, cin, cout, packed.data());
-  const T* wp = packed.data();
   if constexpr (std::is_same_v<T, float>) {
     if (k == Kernel::Halves) conv_halves<T, VL / 2>(in, S, cin, cout, wp, b, out, relu, p);
     if (k == Kernel::Rows)
@@ -411,7 +415,10 @@ void conv_dispatch(const T* in, int S, int cin, int cout, int n, const T* w, con
 template <class T>
 void conv3x3_forward(const T* in, int S, int cin, int cout, int n, const T* w, const T* b, T* out,
                      bool relu, Border border) {
-  conv_dispatch(in, S, cin, cout, n, w, b, out, relu, border);
+  thread_local std::vector<T> wp;  // the forward has no scratch of the caller's
+  wp.resize(static_cast<std::size_t>(cout) * cin * 9);
+  prepare_weights(w, cin, cout, false, wp.data());
+  conv_dispatch(in, S, cin, cout, n, wp.data(), b, out, relu, border);
 }
 
 template <class T>
@@ -419,11 +426,7 @@ void conv3x3_backward_data(const T* gout, int S, int cin, int cout, int n, const
                            T* wt, Border border, const T* next, std::size_t next_count) {
   // gin[ci][q] = sum_{co,t} w[co][ci][t] gout[co][q - off_t], and -off_t = off_{8-t}:
   // a forward convolution with the kernel transposed over channels and flipped.
-  for (int co = 0; co < cout; ++co)
-    for (int ci = 0; ci < cin; ++ci)
-      for (int t = 0; t < 9; ++t)
-        wt[(static_cast<std::size_t>(ci) * cout + co) * 9 + (8 - t)] =
-            w[(static_cast<std::size_t>(co) * cin + ci) * 9 + t];
+  prepare_weights(w, cout, cin, true, wt);
   conv_dispatch<T>(gout, S, cout, cin, n, wt, nullptr, gin, false, border, next, next_count);
 }
 
