@@ -9,8 +9,13 @@
 # exp. 1, and reused. Kill-safe: every `efference run` is started with --resume, so running
 # the script again continues each experiment from its last finished epoch and skips what is
 # done. On a cluster: slurm/submit-paper.sh OUT submits the same work.
-# EXPS="4 5" runs only those experiments (then compares what OUT holds): the whole paper
-# takes about 4 hours on 2 cores, so a shorter sitting can do it a few experiments at a time.
+# Exps. 4 and 5 train alike and differ only in their test set, and so do exps. 6 and 7: each
+# pair is trained once and tested on both sets (jobs/exp4+5.toml, jobs/exp6+7.toml, into
+# OUT/exp4+5 and OUT/exp6+7), which saves 8 of the 19 exp.-1-sized trainings. SEPARATE=1
+# trains all seven apart, as Table I lists them (jobs/exp4.toml .. exp7.toml); do not mix the
+# two forms in one OUT (compare refuses an experiment given twice).
+# EXPS="4 5" runs only those experiments (then compares what OUT holds), so a shorter sitting
+# can do the paper a few experiments at a time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/paper}
@@ -25,10 +30,19 @@ for k in $exps; do
     *) echo "reproduce.sh: EXPS: expected experiment numbers 1-7, got '$k'" >&2; exit 2 ;;
   esac
 done
-mkdir -p "$out"
+jobs=()
+add() { local j; for j in "${jobs[@]}"; do [ "$j" = "$1" ] && return; done; jobs+=("$1"); }
 for k in $exps; do
-  echo "== experiment $k of 7"
-  "$efference" run "jobs/exp$k.toml" --out "$out/exp$k" --data "$out/data" --resume "$@"
+  case ${SEPARATE:-0}$k in
+    0[45]) add exp4+5 ;;
+    0[67]) add exp6+7 ;;
+    *) add "exp$k" ;;
+  esac
+done
+mkdir -p "$out"
+for j in "${jobs[@]}"; do
+  echo "== $j (jobs/$j.toml)"
+  "$efference" run "jobs/$j.toml" --out "$out/$j" --data "$out/data" --resume "$@"
 done
 "$efference" compare "$out" --paper analysis/paper.toml --out "$out/compare"
 echo "== the paper beside ours: $out/compare/compare.md"

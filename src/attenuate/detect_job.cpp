@@ -58,7 +58,7 @@ std::function<void(int, train::EpochEnd&)> detection_hook(const EpochDetector& d
   return [&detector](int, train::EpochEnd& e) {
     const EpochDetection d = detector.measure(e.model, e.test);
     for (std::size_t c = 0; c < d.mean_markers.size(); ++c)
-      e.rows.push_back({std::to_string(e.spec.experiment), e.phase, e.spec.run, e.epoch,
+      e.rows.push_back({std::to_string(e.experiment), e.phase, e.spec.run, e.epoch,
                         detector.conditions()[c].name, "markers", d.mean_markers[c]});
   };
 }

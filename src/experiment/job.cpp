@@ -63,6 +63,7 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
   for (auto& phase : job.train.phases)
     for (auto& f : phase) resolve(f, "train.phases");
   resolve(job.train.test, "train.test");
+  for (auto& a : job.train.also_tests) resolve(a.test, "train.also_test");
   job.detect = attenuate::read_detect_job(cfg);
   cfg.finish();
   job.canonical = cfg.canonical();

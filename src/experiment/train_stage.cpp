@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <memory>
 
 #include "core/atomic_file.hpp"
 #include "core/version.hpp"
@@ -21,21 +23,42 @@ std::vector<train::RunResult> train_stage(const train::TrainJob& job,
                                           const std::filesystem::path& provenance_file,
                                           const std::string& provenance_text) {
   train::preflight(job, opts);
-  const auto detection = attenuate::make_job_detection(detect, job.test);
-  if (detection && !opts.quiet) std::fprintf(stderr, "detect: %s\n", detection->describe().c_str());
-  if (detection) opts.hook_progress = detection->progress_units(job.model);
+  // One detection per test set, each holding its images; the hook runs the one of the set
+  // the loop is at.
+  std::vector<std::unique_ptr<attenuate::JobDetection>> detections;
+  detections.push_back(attenuate::make_job_detection(detect, job.test));
+  for (const train::AlsoTest& a : job.also_tests)
+    detections.push_back(attenuate::make_job_detection(detect, a.test));
+  const bool detecting = detections.front() != nullptr;
+  std::vector<std::function<void(int, train::EpochEnd&)>> hooks;
+  for (const auto& d : detections) {
+    if (!d) continue;
+    if (!opts.quiet) std::fprintf(stderr, "detect: %s\n", d->describe().c_str());
+    opts.hook_progress += d->progress_units(job.model);
+    hooks.push_back(d->hook());
+  }
+  const auto test_index = [&](int experiment) {
+    for (std::size_t i = 0; i < job.also_tests.size(); ++i)
+      if (job.also_tests[i].experiment == experiment) return i + 1;
+    return std::size_t{0};
+  };
   // Recorded once the data has passed the reader's checks too (a value out of range is
   // found only when the samples are read), so a refused job keeps the earlier record.
   opts.on_data_checked = [&] { write_file_atomic(provenance_file, provenance_text); };
-  return train::run_job(
-      job, opts, detection ? detection->hook() : std::function<void(int, train::EpochEnd&)>{});
+  std::function<void(int, train::EpochEnd&)> hook;
+  if (detecting)
+    hook = [&](int rep, train::EpochEnd& e) { hooks[test_index(e.experiment)](rep, e); };
+  return train::run_job(job, opts, hook);
 }
 
 void print_run_summary(const std::vector<train::RunResult>& results, const train::TrainJob& job,
                        const train::JobOptions& opts) {
   std::size_t dead = 0;
   for (std::size_t i = 0; i < results.size(); ++i) {
-    const auto& rows = results[i].loop.metrics;
+    // The job's own experiment; the rows of its further test sets follow the same runs.
+    std::vector<metrics::MetricRow> rows;
+    for (const auto& r : results[i].loop.metrics)
+      if (r.experiment == std::to_string(job.experiment)) rows.push_back(r);
     const int run = static_cast<int>(i) + opts.first_rep;
     const auto phase_dead = metrics::dead_runs(rows);
     const bool ends_dead =

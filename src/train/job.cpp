@@ -49,6 +49,19 @@ TrainJob read_train_job(const config::Config& cfg) {
                       ": train.phases is missing or empty; expected a list "
                       "of training datasets, one per phase");
   job.test = t.require_string("test");
+  for (const config::Config& a : t.table_array("also_test")) {
+    AlsoTest x;
+    if (!a.has("experiment"))
+      throw ConfigError(a.where("") + ": train.also_test needs an experiment number");
+    x.experiment = static_cast<int>(a.get_int("experiment", 0, 0, 1000000));
+    bool taken = x.experiment == job.experiment;
+    for (const AlsoTest& y : job.also_tests) taken = taken || y.experiment == x.experiment;
+    if (taken)
+      throw ConfigError(a.where("experiment") + ": experiment " + std::to_string(x.experiment) +
+                        " is already this job's; each test set reports as its own experiment");
+    x.test = a.require_string("test");
+    job.also_tests.push_back(std::move(x));
+  }
   job.epochs = static_cast<int>(t.get_int("epochs", 10, 1, 100000));
   job.batch = static_cast<int>(t.get_int("batch", 32, 1, 65536));
   job.adam.lr = t.get_double("lr", 1e-3, 1e-12, 10.0);
@@ -97,6 +110,7 @@ std::filesystem::path run_dir(const std::filesystem::path& out, int experiment, 
 RunSpec run_spec(const TrainJob& job, int rep, const std::filesystem::path& out) {
   RunSpec s;
   s.experiment = job.experiment;
+  for (const AlsoTest& a : job.also_tests) s.also_experiments.push_back(a.experiment);
   s.run = rep;
   s.seed = run_seed(job, rep);
   s.model = job.model;
@@ -118,7 +132,9 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
   const int count = last - first;
   const bool whole = first == 0 && last == opts.reps;
   // One copy of the data serves every run: it does not depend on the run seed.
-  const TrainData data = TrainData::load(job.phases, job.test, job.scaling);
+  std::vector<std::filesystem::path> also;
+  for (const AlsoTest& a : job.also_tests) also.push_back(a.test);
+  const TrainData data = TrainData::load(job.phases, job.test, job.scaling, also);
   if (opts.on_data_checked) opts.on_data_checked();
   // Detection after every epoch is counted too, so the ETA includes it.
   const std::uint64_t hook_units = on_epoch ? opts.hook_progress : 0;

@@ -20,6 +20,10 @@
 //   output_init = 1.0              # gain on the Glorot limit of the decoders' last kernel
 //   scaling = "limits"             # "limits" | "as-coded" (default follows variant)
 //
+//   [[train.also_test]]            # optional, any number, after the keys above: the same
+//   experiment = 5                 # runs are also tested on this set after every epoch, and
+//   test = "data/ds3.h5"           # its rows are this experiment's (jobs/exp4+5.toml)
+//
 // Paths are taken relative to the working directory.
 #include <cstdint>
 #include <filesystem>
@@ -33,11 +37,19 @@
 
 namespace efference::train {
 
+// Another experiment that is this training tested on another set: exps. 4 and 5 (and 6 and 7)
+// of Table I train the same way and differ only in their test set.
+struct AlsoTest {
+  int experiment = 0;
+  std::filesystem::path test;
+};
+
 struct TrainJob {
   int experiment = 1;
   std::uint64_t seed = 1;
   std::vector<std::vector<std::filesystem::path>> phases;
   std::filesystem::path test;
+  std::vector<AlsoTest> also_tests;
   int epochs = 10, batch = 32;
   AdamOptions adam;
   std::string variant = "paper";

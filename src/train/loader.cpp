@@ -126,7 +126,8 @@ SampleSet load_part(const std::filesystem::path& path, Part part, bool with_sour
 }
 
 TrainData TrainData::load(const std::vector<std::vector<std::filesystem::path>>& phases,
-                          const std::filesystem::path& test, Scaling scaling) {
+                          const std::filesystem::path& test, Scaling scaling,
+                          const std::vector<std::filesystem::path>& also) {
   TrainData d;
   std::map<std::vector<std::filesystem::path>, std::shared_ptr<const SampleSet>> cache;
   for (const auto& files : phases) {
@@ -139,13 +140,18 @@ TrainData TrainData::load(const std::vector<std::vector<std::filesystem::path>>&
     }
     d.phases_.push_back(slot);
   }
-  SampleSet t = load_part(test, Part::Test, true);
-  scale_inputs(t, scaling);
-  d.test_ = std::make_shared<const SampleSet>(std::move(t));
+  const auto test_part = [&](const std::filesystem::path& f) {
+    SampleSet t = load_part(f, Part::Test, true);
+    scale_inputs(t, scaling);
+    return std::make_shared<const SampleSet>(std::move(t));
+  };
+  d.test_ = test_part(test);
+  for (const auto& f : also) d.also_.push_back(test_part(f));
   return d;
 }
 
-TrainData TrainData::from_sets(std::vector<SampleSet> phases, SampleSet test, Scaling scaling) {
+TrainData TrainData::from_sets(std::vector<SampleSet> phases, SampleSet test, Scaling scaling,
+                               std::vector<SampleSet> also) {
   TrainData d;
   for (auto& s : phases) {
     scale_inputs(s, scaling);
@@ -153,6 +159,10 @@ TrainData TrainData::from_sets(std::vector<SampleSet> phases, SampleSet test, Sc
   }
   scale_inputs(test, scaling);
   d.test_ = std::make_shared<const SampleSet>(std::move(test));
+  for (auto& s : also) {
+    scale_inputs(s, scaling);
+    d.also_.push_back(std::make_shared<const SampleSet>(std::move(s)));
+  }
   return d;
 }
 
@@ -160,6 +170,7 @@ DataView TrainData::view() const {
   DataView v;
   for (const auto& p : phases_) v.phases.push_back(p.get());
   v.test = test_.get();
+  for (const auto& t : also_) v.also_tests.push_back(t.get());
   return v;
 }
 
@@ -169,6 +180,7 @@ std::size_t TrainData::bytes() const {
            4 * (s.joints.size() + s.commands.size() + s.flow.size());
   };
   std::size_t b = size(*test_);
+  for (const auto& t : also_) b += size(*t);
   std::set<const SampleSet*> seen;
   for (const auto& p : phases_)
     if (seen.insert(p.get()).second) b += size(*p);

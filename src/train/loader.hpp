@@ -21,21 +21,25 @@ using data::Part;
 SampleSet load_part(const std::filesystem::path& path, Part part, bool with_source = false);
 
 // Every phase's training set (the train parts of its collections, concatenated, then
-// scaled) and the scaled test part of the test collection, with its source map. Phases naming the
-// same files share one set in memory.
+// scaled) and the scaled test part of the test collection, with its source map; the same for
+// each of `also` (DataView::also_tests). Phases naming the same files share one set in memory.
 class TrainData {
  public:
   static TrainData load(const std::vector<std::vector<std::filesystem::path>>& phases,
-                        const std::filesystem::path& test, Scaling scaling);
+                        const std::filesystem::path& test, Scaling scaling,
+                        const std::vector<std::filesystem::path>& also = {});
   // Already in memory (tests, benchmarks): sets are scaled here.
-  static TrainData from_sets(std::vector<SampleSet> phases, SampleSet test, Scaling scaling);
+  static TrainData from_sets(std::vector<SampleSet> phases, SampleSet test, Scaling scaling,
+                             std::vector<SampleSet> also = {});
   DataView view() const;
   const SampleSet& test() const { return *test_; }
+  const SampleSet& also_test(int i) const { return *also_.at(static_cast<std::size_t>(i)); }
   std::size_t bytes() const;
 
  private:
   std::vector<std::shared_ptr<const SampleSet>> phases_;
   std::shared_ptr<const SampleSet> test_;
+  std::vector<std::shared_ptr<const SampleSet>> also_;
 };
 
 }  // namespace efference::train

@@ -166,6 +166,11 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
     throw std::invalid_argument("run_loop: needs batch >= 1, epochs >= 1, phases and a test set");
   for (const SampleSet* s : data.phases)
     if (!s || s->count < 1) throw std::invalid_argument("run_loop: empty training set");
+  for (const SampleSet* s : data.also_tests)
+    if (!s || s->count < 1) throw std::invalid_argument("run_loop: empty test set");
+  if (data.also_tests.size() != spec.also_experiments.size())
+    throw std::invalid_argument("run_loop: one experiment per further test set");
+  const int tests = 1 + static_cast<int>(data.also_tests.size());
   auto params = model.params();
   Adam adam(params.size(), spec.adam);
   const std::uint64_t hook_units = on_epoch ? spec.hook_progress : 0;
@@ -201,6 +206,9 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
     for (int epoch = phase == start.phase ? start.epoch : 0; epoch < spec.epochs; ++epoch) {
       using clock = std::chrono::steady_clock;
       const auto t_start = clock::now();
+      const auto seconds = [](auto d) { return std::chrono::duration<double>(d).count(); };
+      std::vector<MetricRow> epoch_metrics;
+      EpochMetrics shown;          // the first test set's, for the log line
       std::uint64_t advanced = 0;  // of this epoch's units
       const auto advance_to = [&](std::uint64_t to) {
         if (progress && to > advanced) progress->add(to - advanced);
@@ -234,39 +242,51 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
         throw_if_stop_requested(run_name(spec) + " phase " + std::to_string(phase) + " epoch " +
                                 std::to_string(epoch + 1));
       }
-      const auto t_eval = clock::now();
-      const EpochMetrics m = evaluate_test(spec, *data.test, model, buf, train_sum, train.count);
-      for (double v : {m.train_loss, m.val_loss, m.miw[0], m.miw[1], m.miw[2]})
-        if (!std::isfinite(v))
-          throw InputError(run_name(spec) + ": training diverged in phase " +
-                           std::to_string(phase) + " epoch " + std::to_string(epoch + 1) +
-                           " (non-finite metric on the test set); " + kept(spec, files));
-      auto rows = epoch_rows(spec.experiment, phase, spec.run, epoch, m);
-      const auto t_hook = clock::now();
-      if (on_epoch) {
-        LoopEpoch end{phase, epoch, m, rows};
-        on_epoch(end);
+      // Each test set in turn: evaluation, its rows, the hook. The sets after the first are
+      // other experiments' (LoopSpec::also_experiments): their training is this one.
+      const auto t_tests = clock::now();
+      double eval_s = 0, hook_s = 0;
+      for (int i = 0; i < tests; ++i) {
+        const SampleSet& test = i == 0 ? *data.test : *data.also_tests[i - 1];
+        const int experiment = i == 0 ? spec.experiment : spec.also_experiments[i - 1];
+        const auto t_eval = clock::now();
+        const EpochMetrics m = evaluate_test(spec, test, model, buf, train_sum, train.count);
+        for (double v : {m.train_loss, m.val_loss, m.miw[0], m.miw[1], m.miw[2]})
+          if (!std::isfinite(v))
+            throw InputError(run_name(spec) + ": training diverged in phase " +
+                             std::to_string(phase) + " epoch " + std::to_string(epoch + 1) +
+                             " (non-finite metric on the test set); " + kept(spec, files));
+        auto rows = epoch_rows(experiment, phase, spec.run, epoch, m);
+        const auto t_hook = clock::now();
+        if (on_epoch) {
+          LoopEpoch end{phase, epoch, i, experiment, m, rows};
+          on_epoch(end);
+        }
+        eval_s += seconds(t_hook - t_eval);
+        hook_s += seconds(clock::now() - t_hook);
+        epoch_metrics.insert(epoch_metrics.end(), rows.begin(), rows.end());
+        if (i == 0) shown = m;
       }
       advance_to(units);
       const auto t_end = clock::now();
-      const auto seconds = [](auto d) { return std::chrono::duration<double>(d).count(); };
-      result.train_seconds += seconds(t_eval - t_start);
-      result.eval_seconds += seconds(t_hook - t_eval);
-      result.hook_seconds += seconds(t_end - t_hook);
+      result.train_seconds += seconds(t_tests - t_start);
+      result.eval_seconds += eval_s;
+      result.hook_seconds += hook_s;
       if (hook_units > 0) {
         const double all_s = seconds(t_end - t_start);
-        if (all_s > 0) hook_share = seconds(t_end - t_hook) / all_s;
+        if (all_s > 0) hook_share = hook_s / all_s;
       }
-      result.metrics.insert(result.metrics.end(), rows.begin(), rows.end());
+      result.metrics.insert(result.metrics.end(), epoch_metrics.begin(), epoch_metrics.end());
       ++result.epochs_trained;
       if (files) save(spec, model, adam, {phase, epoch}, result.metrics);
       if (!spec.quiet)
         std::fprintf(stderr,
                      "exp %d run %d phase %d epoch %d/%d: loss %.6g val_loss %.6g "
                      "miw (%.3f %.3f %.3f) output active %.1f%%%s\n",
-                     spec.experiment, spec.run, phase, epoch + 1, spec.epochs, m.train_loss,
-                     m.val_loss, m.miw[0], m.miw[1], m.miw[2], 100 * m.main_active,
-                     m.main_active > 0 ? "" : " (dead: predicts no flow)");
+                     spec.experiment, spec.run, phase, epoch + 1, spec.epochs, shown.train_loss,
+                     shown.val_loss, shown.miw[0], shown.miw[1], shown.miw[2],
+                     100 * shown.main_active,
+                     shown.main_active > 0 ? "" : " (dead: predicts no flow)");
     }
   }
   result.adam_steps = adam.steps();

@@ -4,8 +4,9 @@
 //
 // Per phase, per epoch: shuffle (permutation from (run seed, phase, epoch)), batches of
 // `batch` with the last partial batch kept, model.train_step + one Adam step per batch,
-// evaluation on the test set, metrics, the caller's end-of-epoch hook, then metrics and
-// checkpoint written atomically. Weights and Adam state carry across phases.
+// evaluation on the test set, metrics, the caller's end-of-epoch hook (then the same for each
+// of the other test sets, in order), then metrics and checkpoint written atomically. Weights and
+// Adam state carry across phases.
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -38,6 +39,8 @@ class LoopModel {
 
 struct LoopSpec {
   int experiment = 0, run = 0;
+  // One per DataView::also_tests: the experiment its rows report as.
+  std::vector<int> also_experiments;
   std::uint64_t run_seed = 0;
   int epochs = 10;  // per phase
   int batch = 32;
@@ -55,6 +58,8 @@ struct LoopSpec {
 struct DataView {
   std::vector<const SampleSet*> phases;  // training set of each phase
   const SampleSet* test = nullptr;
+  // Evaluated (and given to the hook) after `test` every epoch; training never sees them.
+  std::vector<const SampleSet*> also_tests;
 };
 
 // Losses per sample per pixel (sums / (samples * 1024), as Keras reports them); MIW means
@@ -76,6 +81,8 @@ struct EpochMetrics {
 
 struct LoopEpoch {
   int phase, epoch;
+  int test;        // 0: DataView::test; i > 0: also_tests[i - 1]
+  int experiment;  // the rows' experiment: LoopSpec::experiment or also_experiments[i - 1]
   const EpochMetrics& metrics;
   // Rows the hook adds here (e.g. detection counts) are stored with the trainer's rows, in
   // metrics.csv and in the checkpoint, so they survive a resume.

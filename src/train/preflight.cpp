@@ -15,6 +15,7 @@ std::vector<int> slice_runs(const JobOptions& opts) {
 
 void preflight(const TrainJob& job, const JobOptions& opts) {
   std::vector<std::filesystem::path> files{job.test};
+  for (const AlsoTest& a : job.also_tests) files.push_back(a.test);
   for (const auto& phase : job.phases) files.insert(files.end(), phase.begin(), phase.end());
   for (const auto& f : files) {
     const data::DatasetInfo info = data::read_info(f);

@@ -37,6 +37,7 @@ RunResult train_run(const RunSpec& spec, const TrainData& data,
   ModelAdapter adapter(model);
   LoopSpec ls;
   ls.experiment = spec.experiment;
+  ls.also_experiments = spec.also_experiments;
   ls.run = spec.run;
   ls.run_seed = spec.seed;
   ls.epochs = spec.epochs;
@@ -50,7 +51,8 @@ RunResult train_run(const RunSpec& spec, const TrainData& data,
   std::function<void(LoopEpoch&)> hook;
   if (on_epoch)
     hook = [&](LoopEpoch& e) {
-      EpochEnd end{e.phase, e.epoch, spec, model, data.test(), e.metrics, e.rows};
+      const SampleSet& test = e.test == 0 ? data.test() : data.also_test(e.test - 1);
+      EpochEnd end{e.phase, e.epoch, e.experiment, spec, model, test, e.metrics, e.rows};
       on_epoch(end);
     };
   RunResult r;

@@ -21,7 +21,8 @@ namespace efference::train {
 
 struct RunSpec {
   int experiment = 0, run = 0;
-  std::uint64_t seed = 0;  // the run seed (init from derive_seed(seed, "init"))
+  std::vector<int> also_experiments;  // LoopSpec::also_experiments
+  std::uint64_t seed = 0;             // the run seed (init from derive_seed(seed, "init"))
   nn::ModelOptions model;
   int epochs = 10, batch = 32;
   AdamOptions adam;
@@ -33,10 +34,11 @@ struct RunSpec {
 
 struct EpochEnd {
   int phase, epoch;
+  int experiment;  // the test set's: spec.experiment or one of spec.also_experiments
   const RunSpec& spec;
   // predict() is non-const in the nn contract; the hook must not change the parameters.
   nn::Model& model;
-  const SampleSet& test;  // scaled test set of the run
+  const SampleSet& test;  // scaled test set of `experiment`
   const EpochMetrics& metrics;
   std::vector<MetricRow>& rows;  // add rows here (see LoopEpoch)
 };

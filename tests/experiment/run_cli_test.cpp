@@ -121,6 +121,70 @@ TEST(Run, StagesAndSlicesMergeToTheBytesOfOneRun) {
   EXPECT_EQ(run_cli(common + " --out " + sliced + " --stage train --runs 1:3", dir.path).code, 2);
 }
 
+// Two collections: the job's ds1 and a ds2 (DS3's scenario: a ball every second) that is
+// only ever tested on.
+std::string two_set_job(const std::string& test, const std::string& also) {
+  std::string t = job_text("[\"ds1\"]");
+  t.insert(t.find("[train]"), "[[dataset]]\nname = \"ds2\"\nscenario = \"" +
+                                  std::string(EFFERENCE_SOURCE_DIR) +
+                                  "/datasets/ds3.toml\"\nsamples = 400\n"
+                                  "set = [\"dataset.episode_samples=100\"]\n\n");
+  const std::string was = "test = \"ds1\"";
+  t.replace(t.find(was), was.size(), "test = \"" + test + "\"");
+  if (!also.empty())
+    t.insert(t.find("[detect]"),
+             "[[train.also_test]]\nexperiment = 2\ntest = \"" + also + "\"\n\n");
+  return t;
+}
+
+std::string rows_of(const std::string& csv, const std::string& experiment, const std::string& as) {
+  std::string out;
+  std::size_t p = csv.find('\n') + 1;
+  while (p < csv.size()) {
+    const std::size_t e = csv.find('\n', p);
+    const std::string line = csv.substr(p, e - p + 1);
+    if (line.rfind(experiment + ",", 0) == 0) out += as + line.substr(experiment.size());
+    p = e + 1;
+  }
+  return out;
+}
+
+TEST(Run, AlsoTestReportsTheSameRunsOnAnotherSetAsAnotherExperiment) {
+  // Exps. 4 and 5 train alike (jobs/exp4+5.toml): one training, tested on both sets. Its
+  // rows are those of the job tested on either set alone, markers included.
+  efference::testing::TempDir dir("efference-run", "also");
+  const fs::path data = dir.path / "data";
+  const auto run = [&](const std::string& name, const std::string& text) {
+    const fs::path job = dir.path / (name + ".toml");
+    std::ofstream(job) << text;
+    const Result r = run_cli("run " + job.string() + " --data " + data.string() + " --out " +
+                                 (dir.path / name).string() + " --threads 2",
+                             dir.path);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return slurp(dir.path / name / "metrics.csv");
+  };
+  const std::string both = run("both", two_set_job("ds1", "ds2"));
+  const std::string alone1 = run("alone1", two_set_job("ds1", ""));
+  const std::string alone2 = run("alone2", two_set_job("ds2", ""));
+  EXPECT_EQ(count_lines_with(both, ",markers,"), 64) << both;
+  EXPECT_EQ(rows_of(both, "1", "1"), rows_of(alone1, "1", "1"));
+  EXPECT_EQ(rows_of(both, "2", "1"), rows_of(alone2, "1", "1"));
+  EXPECT_NE(rows_of(both, "2", "1"), rows_of(both, "1", "1"));  // two sets, two results
+  EXPECT_TRUE(fs::exists(dir.path / "both" / "analysis" / "tables" / "summary.txt"));
+
+  // An experiment number reported twice is refused, naming the line.
+  const fs::path bad = dir.path / "bad.toml";
+  std::string text = two_set_job("ds1", "ds2");
+  text.replace(text.find("experiment = 2"), 14, "experiment = 1");
+  std::ofstream(bad) << text;
+  const Result r = run_cli(
+      "run " + bad.string() + " --data " + data.string() + " --out " + (dir.path / "bad").string(),
+      dir.path);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(bad.string() + ":"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("experiment 1 is already this job's"), std::string::npos) << r.err;
+}
+
 TEST(Run, UnknownDatasetNameNamesFileAndLine) {
   efference::testing::TempDir dir("efference-run", "bad");
   const fs::path job = dir.path / "job.toml";

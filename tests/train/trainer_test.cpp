@@ -241,6 +241,26 @@ TEST(TrainJob, ReadsTheTrainTableWithPresetsAndOverrides) {
   EXPECT_NE(error("[train]\nphases = [\"a\"]\n").find("test"), std::string::npos);
   EXPECT_NE(error("[train]\nphases = [\"a\"]\ntest = \"t\"\noutput_init = 2\n").find("output_init"),
             std::string::npos);
+
+  // Further test sets, each another experiment's.
+  const auto also = config::Config::parse(
+      "[train]\nexperiment = 4\nphases = [\"a\"]\ntest = \"t\"\n[[train.also_test]]\n"
+      "experiment = 5\ntest = \"u\"\n",
+      "also.toml");
+  const TrainJob j = read_train_job(also);
+  also.finish();
+  ASSERT_EQ(j.also_tests.size(), 1u);
+  EXPECT_EQ(j.also_tests[0].experiment, 5);
+  EXPECT_EQ(j.also_tests[0].test, fs::path("u"));
+  EXPECT_EQ(run_spec(j, 0, {}).also_experiments, std::vector<int>{5});
+  const std::string head = "[train]\nexperiment = 4\nphases = [\"a\"]\ntest = \"t\"\n";
+  EXPECT_NE(error(head + "[[train.also_test]]\ntest = \"u\"\n").find("needs an experiment"),
+            std::string::npos);
+  EXPECT_NE(error(head + "[[train.also_test]]\nexperiment = 5\n").find("test"), std::string::npos);
+  EXPECT_NE(error(head + "[[train.also_test]]\nexperiment = 5\ntest = \"u\"\n[[train.also_test]]\n"
+                         "experiment = 5\ntest = \"v\"\n")
+                .find("experiment 5 is already"),
+            std::string::npos);
 }
 
 }  // namespace
