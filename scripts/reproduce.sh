@@ -9,11 +9,12 @@
 # exp. 1, and reused. Kill-safe: every `efference run` is started with --resume, so running
 # the script again continues each experiment from its last finished epoch and skips what is
 # done. On a cluster: slurm/submit-paper.sh OUT submits the same work.
-# Exps. 4 and 5 train alike and differ only in their test set, and so do exps. 6 and 7: each
-# pair is trained once and tested on both sets (jobs/exp4+5.toml, jobs/exp6+7.toml, into
-# OUT/exp4+5 and OUT/exp6+7), which saves 8 of the 19 exp.-1-sized trainings. SEPARATE=1
-# trains all seven apart, as Table I lists them (jobs/exp4.toml .. exp7.toml); do not mix the
-# two forms in one OUT (compare refuses an experiment given twice).
+# Exps. 1, 2 and 3 train alike and differ only in their test set, and so do exps. 4 and 5,
+# and 6 and 7: each group is trained once and tested on each of its sets (jobs/exp1+2+3.toml,
+# exp4+5.toml, exp6+7.toml, into OUT/exp1+2+3, OUT/exp4+5 and OUT/exp6+7), which saves 10 of
+# the 19 exp.-1-sized trainings. SEPARATE=1 trains all seven apart, as Table I lists them
+# (jobs/exp1.toml .. exp7.toml); do not mix the two forms in one OUT (compare refuses an
+# experiment given twice).
 # EXPS="4 5" runs only those experiments (then compares what OUT holds), so a shorter sitting
 # can do the paper a few experiments at a time.
 set -euo pipefail
@@ -34,6 +35,7 @@ jobs=()
 add() { local j; for j in "${jobs[@]}"; do [ "$j" = "$1" ] && return; done; jobs+=("$1"); }
 for k in $exps; do
   case ${SEPARATE:-0}$k in
+    0[123]) add exp1+2+3 ;;
     0[45]) add exp4+5 ;;
     0[67]) add exp6+7 ;;
     *) add "exp$k" ;;

@@ -3,8 +3,9 @@
 # each job as slurm/submit.sh does it (generate, a train array, analyse), then one last step
 # that puts the seven beside the paper's numbers
 # (`efference compare OUT --paper analysis/paper.toml --out OUT/compare`). The jobs are
-# jobs/exp1.toml, exp2, exp3, exp4+5 and exp6+7: exps. 4 and 5 train alike and differ only
-# in their test set, so each pair is trained once and tested on both (as scripts/reproduce.sh).
+# jobs/exp1+2+3.toml, exp4+5 and exp6+7: the experiments of a group train alike and differ
+# only in their test set, so each group is trained once and tested on each of its sets (as
+# scripts/reproduce.sh).
 #
 #   slurm/submit-paper.sh OUT [options]
 #     --separate   all seven apart, jobs/exp1.toml .. exp7.toml, as Table I lists them
@@ -13,8 +14,8 @@
 #
 # The experiments share their datasets (DS1 is generated once, by exp. 1): each generate
 # step waits for the one before it, and finds the datasets it names already there. Training
-# arrays start as soon as their job's datasets exist. Job J's outputs go to OUT/J (OUT/exp1,
-# OUT/exp4+5, ...), the comparison to OUT/compare. Prints every job id.
+# arrays start as soon as their job's datasets exist. Job J's outputs go to OUT/J
+# (OUT/exp1+2+3, ...), the comparison to OUT/compare. Prints every job id.
 set -euo pipefail
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit "${1:-0}"; }
 [ $# -ge 1 ] || usage 2
@@ -23,7 +24,7 @@ out=$1
 shift
 here=$(cd "$(dirname "$0")" && pwd)
 data="$out/data" bin=build/efference cpus=1 partition=""
-pass=() jobs=(exp1 exp2 exp3 exp4+5 exp6+7)
+pass=() jobs=(exp1+2+3 exp4+5 exp6+7)
 while [ $# -gt 0 ]; do
   case $1 in
     --separate) jobs=(exp1 exp2 exp3 exp4 exp5 exp6 exp7); shift ;;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # slurm/submit-paper.sh against a stand-in sbatch that records its arguments: one call
-# submits experiments 1-7 (generate, train array, analyse each job: five jobs, or seven
+# submits experiments 1-7 (generate, train array, analyse each job: three jobs, or seven
 # with --separate) and the comparison, the
 # generate steps chained so that the shared datasets are made once, the comparison after
 # every analyse step. No cluster needed.
@@ -57,7 +57,7 @@ check() {
     fail "compare step does not run efference compare against analysis/paper.toml"
 }
 fail() { echo "paper_submits_all: $*" >&2; cat "$tmp/ids" >&2; cat "$SBATCH_LOG" >&2; exit 1; }
-check "" "exp1 exp2 exp3 exp4+5 exp6+7"
+check "" "exp1+2+3 exp4+5 exp6+7"
 check --separate "exp1 exp2 exp3 exp4 exp5 exp6 exp7"
-echo "paper_submits_all: 16 submissions (exps. 4+5 and 6+7 trained once), 22 with --separate;" \
+echo "paper_submits_all: 10 submissions (exps. 1+2+3, 4+5 and 6+7 each trained once), 22 with --separate;" \
   "generate chained, compare after every analysis"
