@@ -7,9 +7,7 @@
 #ifdef __AVX512F__
 #include <immintrin.h>
 #endif
-#include <mutex>
 #include <type_traits>
-#include <vector>
 
 #include "core/rng.hpp"
 #include "nn/simd.hpp"
