@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
+#include <utility>
 
 #include "core/atomic_file.hpp"
 #include "core/version.hpp"
@@ -23,31 +25,25 @@ std::vector<train::RunResult> train_stage(const train::TrainJob& job,
                                           const std::filesystem::path& provenance_file,
                                           const std::string& provenance_text) {
   train::preflight(job, opts);
-  // One detection per test set, each holding its images; the hook runs the one of the set
-  // the loop is at.
+  // One detection per test set, each holding its images, keyed by the experiment the set
+  // reports as: the hook runs the one of the set the loop is at.
   std::vector<std::unique_ptr<attenuate::JobDetection>> detections;
-  detections.push_back(attenuate::make_job_detection(detect, job.test));
-  for (const train::AlsoTest& a : job.also_tests)
-    detections.push_back(attenuate::make_job_detection(detect, a.test));
-  const bool detecting = detections.front() != nullptr;
-  std::vector<std::function<void(int, train::EpochEnd&)>> hooks;
-  for (const auto& d : detections) {
-    if (!d) continue;
-    if (!opts.quiet) std::fprintf(stderr, "detect: %s\n", d->describe().c_str());
-    opts.hook_progress += d->progress_units(job.model);
-    hooks.push_back(d->hook());
+  std::map<int, std::function<void(int, train::EpochEnd&)>> hooks;
+  if (detect.enabled) {
+    std::vector<std::pair<int, std::filesystem::path>> sets{{job.experiment, job.test}};
+    for (const train::AlsoTest& a : job.also_tests) sets.emplace_back(a.experiment, a.test);
+    for (const auto& [experiment, test] : sets) {
+      const auto& d = detections.emplace_back(attenuate::make_job_detection(detect, test));
+      if (!opts.quiet) std::fprintf(stderr, "detect: %s\n", d->describe().c_str());
+      opts.hook_progress += d->progress_units(job.model);
+      hooks[experiment] = d->hook();
+    }
   }
-  const auto test_index = [&](int experiment) {
-    for (std::size_t i = 0; i < job.also_tests.size(); ++i)
-      if (job.also_tests[i].experiment == experiment) return i + 1;
-    return std::size_t{0};
-  };
   // Recorded once the data has passed the reader's checks too (a value out of range is
   // found only when the samples are read), so a refused job keeps the earlier record.
   opts.on_data_checked = [&] { write_file_atomic(provenance_file, provenance_text); };
   std::function<void(int, train::EpochEnd&)> hook;
-  if (detecting)
-    hook = [&](int rep, train::EpochEnd& e) { hooks[test_index(e.experiment)](rep, e); };
+  if (!hooks.empty()) hook = [&](int rep, train::EpochEnd& e) { hooks.at(e.experiment)(rep, e); };
   return train::run_job(job, opts, hook);
 }
 
