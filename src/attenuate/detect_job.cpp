@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <set>
 
+#include "attenuate/condition_masks.hpp"
 #include "core/error.hpp"
 
 namespace efference::attenuate {
@@ -57,9 +58,15 @@ DetectJob read_detect_job(const config::Config& cfg) {
 std::function<void(int, train::EpochEnd&)> detection_hook(const EpochDetector& detector) {
   return [&detector](int, train::EpochEnd& e) {
     const EpochDetection d = detector.measure(e.model, e.test);
-    for (std::size_t c = 0; c < d.mean_markers.size(); ++c)
-      e.rows.push_back({std::to_string(e.experiment), e.phase, e.spec.run, e.epoch,
-                        detector.conditions()[c].name, "markers", d.mean_markers[c]});
+    const auto masks =
+        condition_masks(e.model, e.test, detector.conditions(), detector.threshold());
+    for (std::size_t c = 0; c < d.mean_markers.size(); ++c) {
+      const metrics::MetricRow key{
+          std::to_string(e.experiment),  e.phase,   e.spec.run,       e.epoch,
+          detector.conditions()[c].name, "markers", d.mean_markers[c]};
+      e.rows.push_back(key);
+      if (masks[c]) append_mask_rows(*masks[c], key, e.rows);
+    }
   };
 }
 
@@ -95,8 +102,11 @@ std::string JobDetection::describe() const {
 
 std::uint64_t JobDetection::progress_units(const nn::ModelOptions& model) const {
   const nn::Model m(model, 0);
+  // Each attenuated condition is predicted twice: by the detection's paths and by
+  // condition_masks (the soft ones there share MIW's prediction).
   std::size_t attenuated = 0;
-  for (const Condition& c : detector_.conditions()) attenuated += c.attenuated;
+  for (const Condition& c : detector_.conditions())
+    attenuated += c.attenuated + (c.attenuated && !c.soft());
   const double predicted = static_cast<double>(images_.count) * static_cast<double>(attenuated);
   return static_cast<std::uint64_t>(
       std::ceil(predicted * m.predict_flops_per_sample() / m.train_flops_per_sample()));

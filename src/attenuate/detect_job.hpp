@@ -32,8 +32,9 @@ struct DetectJob {
 // Marks the table's keys on `cfg` (the caller runs cfg.finish()). Errors name file and line.
 DetectJob read_detect_job(const config::Config& cfg);
 
-// The end-of-epoch hook for train::run_job: one `markers` row per condition. Thread-safe
-// (runs in parallel call it at once); `detector` must outlive the job.
+// The end-of-epoch hook for train::run_job: one `markers` row per condition, and each
+// attenuated condition's main_masked, flow_iou, arm_iou and val_main (condition_masks.hpp).
+// Thread-safe (runs in parallel call it at once); `detector` must outlive the job.
 std::function<void(int rep, train::EpochEnd&)> detection_hook(const EpochDetector& detector);
 
 // What a job with a [detect] table runs: the test images, loaded once and shared by every
@@ -51,8 +52,8 @@ class JobDetection {
   std::string describe() const;
   // An epoch's detection in training samples, the progress line's first guess
   // (train::JobOptions::hook_progress): every test image predicted under every attenuated
-  // condition, at a prediction's share of a training sample's FLOPs. Crop detection comes
-  // on top; each run measures it.
+  // condition, by the detection and by condition_masks, at a prediction's share of a training
+  // sample's FLOPs. Crop detection comes on top; each run measures it.
   std::uint64_t progress_units(const nn::ModelOptions& model) const;
 
  private:

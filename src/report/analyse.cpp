@@ -1,6 +1,7 @@
 // The paper's analysis: per experiment and phase, marker counts after attenuation minus the
 // mean raw baseline, compared across MIW and WS0..WS5 with t1way, and where significant
-// with lincon (Holm across all pairs); validation loss across exps 1-3 and between 6 and 7.
+// with lincon (Holm across all pairs); the same test over each condition's prediction error
+// (val_main rows of a condition); validation loss across exps 1-3 and between 6 and 7.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -94,9 +95,12 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
     return x.second < y.second;
   };
   std::map<Key, std::map<std::string, std::vector<double>>, decltype(key_less)> markers(key_less);
+  std::map<Key, std::map<std::string, std::vector<double>>, decltype(key_less)> errors(key_less);
   std::map<std::string, std::vector<double>, decltype(&experiment_less)> val(&experiment_less);
   for (const MetricRow& r : rows) {
     if (r.metric == "markers") markers[{r.experiment, r.phase}][r.condition].push_back(r.value);
+    if (r.metric == "val_main" && r.condition != metrics::kNoCondition)
+      errors[{r.experiment, r.phase}][r.condition].push_back(r.value);
     if (r.metric == "val_loss") val[r.experiment].push_back(r.value);
   }
   a.dead_runs = metrics::dead_runs(rows);
@@ -135,6 +139,18 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
                                : "; ignored"));
     run_tests(b, groups, opt, a.notes, where);
     a.markers.push_back(std::move(b));
+  }
+  for (const auto& [key, by_cond] : errors) {
+    TestBlock b;
+    b.what = "val_main";
+    b.experiment = key.first;
+    b.phase = key.second;
+    std::vector<stats::Sample> groups;
+    for (const std::string& c : conds)
+      if (auto it = by_cond.find(c); it != by_cond.end()) groups.push_back({c, it->second});
+    run_tests(b, groups, opt, a.notes,
+              "exp " + key.first + " phase " + std::to_string(key.second) + " val_main");
+    a.prediction.push_back(std::move(b));
   }
   for (const std::vector<std::string>& set :
        {std::vector<std::string>{"1", "2", "3"}, std::vector<std::string>{"6", "7"}}) {

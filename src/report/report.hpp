@@ -32,7 +32,9 @@ struct GroupStats {
 // One omnibus test (t1way) and, where it is significant, its post-hoc comparisons (lincon
 // with Holm across all pairs).
 struct TestBlock {
-  std::string what;        // "markers" (minus the raw baseline) or "val_loss"
+  // "markers" (minus the raw baseline), "val_main" (a condition's prediction error) or
+  // "val_loss"
+  std::string what;
   std::string experiment;  // "4", or "1,2,3" for a comparison across experiments
   int phase = 0;
   double baseline = 0;  // mean raw marker count (markers only)
@@ -48,7 +50,10 @@ struct TestBlock {
 
 struct Analysis {
   AnalyseOptions options;
-  std::vector<TestBlock> markers;   // per experiment and phase: MIW, WS0..WS5
+  std::vector<TestBlock> markers;  // per experiment and phase: MIW, WS0..WS5
+  // Per experiment and phase: each condition's val_main (MIW, WS0..WS5), where the rows hold
+  // them ([detect] runs, attenuate/condition_masks.hpp).
+  std::vector<TestBlock> prediction;
   std::vector<TestBlock> val_loss;  // exps 1,2,3 and exps 6,7
   std::vector<std::string> notes;   // what was skipped and why
   std::vector<DeadRun> dead_runs;   // only from files that carry main_active rows

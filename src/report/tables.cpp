@@ -48,8 +48,9 @@ std::string f_text(const TestBlock& b) {
 }
 
 bool is_reported_pair(const TestBlock& b, const stats::Comparison& c) {
-  // Markers: the paper reports the six MIW-vs-WSk rows of the 21 (Holm across all 21).
-  return b.what != "markers" || c.group1 == "MIW";
+  // Markers: the paper reports the six MIW-vs-WSk rows of the 21 (Holm across all 21), and
+  // the prediction error is reported alike.
+  return b.what == "val_loss" || c.group1 == "MIW";
 }
 
 std::string tests_csv(const Analysis& a) {
@@ -67,6 +68,7 @@ std::string tests_csv(const Analysis& a) {
       s += ",,,,,0,\"" + b.skipped + "\"\n";
   };
   for (const auto& b : a.markers) row(b);
+  for (const auto& b : a.prediction) row(b);
   for (const auto& b : a.val_loss) row(b);
   return s;
 }
@@ -80,6 +82,7 @@ std::string groups_csv(const Analysis& a) {
            "," + num(a.options.tr) + "\n";
   };
   for (const auto& b : a.markers) rows(b);
+  for (const auto& b : a.prediction) rows(b);
   for (const auto& b : a.val_loss) rows(b);
   return s;
 }
@@ -99,6 +102,7 @@ std::string posthoc_csv(const Analysis& a) {
            std::to_string(b.posthoc.comparisons.size()) + "," + num(a.options.tr) + "\n";
   };
   for (const auto& b : a.markers) rows(b);
+  for (const auto& b : a.prediction) rows(b);
   for (const auto& b : a.val_loss) rows(b);
   return s;
 }
@@ -175,10 +179,11 @@ std::string val_loss_table(const Analysis& a) {
   return s;
 }
 
-std::vector<const TestBlock*> select(const Analysis& a, const std::vector<std::string>& exps) {
+std::vector<const TestBlock*> select(const std::vector<TestBlock>& blocks,
+                                     const std::vector<std::string>& exps) {
   std::vector<const TestBlock*> out;
   for (const std::string& e : exps)
-    for (const TestBlock& b : a.markers)
+    for (const TestBlock& b : blocks)
       if (b.experiment == e) out.push_back(&b);
   return out;
 }
@@ -193,6 +198,7 @@ std::string summary_text(const Analysis& a) {
   auto block = [&](const TestBlock& b) {
     s += label_of(b);
     if (b.what == "markers") s += " (markers minus raw baseline " + short_num(b.baseline) + ")";
+    if (b.what == "val_main") s += " (each condition's prediction error, val_main)";
     s += ": ";
     if (!b.tested) {
       s += "not tested (" + b.skipped + ")\n";
@@ -216,6 +222,7 @@ std::string summary_text(const Analysis& a) {
     }
   };
   for (const auto& b : a.markers) block(b);
+  for (const auto& b : a.prediction) block(b);
   for (const auto& b : a.val_loss) block(b);
   if (!a.dead_runs.empty()) {
     s += "\nRuns whose output predicts no flow at the end (main_active = 0; dead output ReLU, "
@@ -279,8 +286,16 @@ std::vector<std::filesystem::path> write_tables(const Analysis& a,
        false},
   };
   for (const Tex& x : texs) {
-    const auto blocks = select(a, x.exps);
+    const auto blocks = select(a.markers, x.exps);
     if (!blocks.empty()) put(x.file, marks_table(a, blocks, x.caption, x.label, x.by_phase));
+    // The same comparison over each condition's prediction error, beside it.
+    const auto errors = select(a.prediction, x.exps);
+    const std::string file = x.file;
+    if (!errors.empty())
+      put(file.substr(0, file.size() - 4) + "_val_main.tex",
+          marks_table(a, errors,
+                      std::string("Prediction error (val\\_main) per condition: ") + x.caption,
+                      std::string(x.label) + "_val_main", x.by_phase));
   }
   if (!a.val_loss.empty()) put("val_loss.tex", val_loss_table(a));
   return written;

@@ -60,6 +60,19 @@ const std::array<scene::Pose, scene::kNumBoards>& board_poses();
 // eye (large occluders) and come to rest on the floor in view, in front of the bottom row.
 inline constexpr double kDropAlong0 = 0.20, kDropAlong1 = 0.60;
 inline constexpr double kDropAcross0 = -0.25, kDropAcross1 = 0.25;
+// The original's drop footprints, in the robot's base frame: U(a, b) metres forward of the
+// base and U(a, b) to its left, the same range for both. The original dropped at x, z ~
+// U(0, 0.3) (DS2) and U(0.1, 0.4) (DS3) in a frame with its origin on the floor under the
+// robot; analysis/SCENE.md maps it into ours.
+inline constexpr std::array<double, 2> kAuthorsFootprintDs2{0.0, 0.3};
+inline constexpr std::array<double, 2> kAuthorsFootprintDs3{0.1, 0.4};
+// BallsForm::Authors drops within both footprints at their common corner nearest the eye,
+// where a falling ball is seen largest: the place calibrated on the validation-loss ratios of
+// exps. 1-3 (analysis/SCENE.md, "Calibration").
+inline constexpr std::array<double, 2> kAuthorsDrop{0.1, 0.2};
+// BallsForm::InView's DS2 region (head frame): close to the eye and inside the view.
+inline constexpr double kInViewDs2Along0 = 0.1, kInViewDs2Along1 = 0.3;
+inline constexpr double kInViewDs2Across = 0.1;
 // A ball that rolls out of this floor region (same frame) is re-dropped.
 inline constexpr double kKeepAlong0 = 0.10, kKeepAlong1 = 1.20;
 inline constexpr double kKeepAcross = 0.55;

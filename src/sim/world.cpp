@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdarg>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -37,6 +38,7 @@ enum : unsigned long {
   kCatArm = 4,
   kCatBall = 8,
 };
+constexpr unsigned long kBallCollides = kCatStatic | kCatTorso | kCatArm | kCatBall;
 
 struct WorldDeleter {
   void operator()(dxWorld* w) const { dWorldDestroy(w); }
@@ -85,6 +87,8 @@ struct Ball {
   dBodyID body;
   dGeomID geom;
   float gray;
+  bool landed;     // resting on the floor (Landing::Rest): disabled, colliding with nothing
+  double touched;  // Landing::Rest: time of its first floor contact since its drop, or -1
 };
 
 const Vector3d kTorsoCentre(-0.07, 0.0, 0.54);
@@ -124,6 +128,30 @@ std::string to_string(Scenario s) {
   return "?";
 }
 
+BallsForm parse_balls_form(const std::string& name) {
+  if (name == "authors") return BallsForm::Authors;
+  if (name == "in-view") return BallsForm::InView;
+  throw ConfigError("balls: expected \"authors\" or \"in-view\", got \"" + name + "\"");
+}
+
+void apply_balls_form(WorldConfig& w, BallsForm form) {
+  w.balls = form;
+  if (form == BallsForm::InView) {
+    w.drop_frame = DropFrame::Head;
+    const bool ds2 = w.scenario == Scenario::DS2;
+    w.drop_along_m = ds2 ? std::array{layout::kInViewDs2Along0, layout::kInViewDs2Along1}
+                         : std::array{layout::kDropAlong0, layout::kDropAlong1};
+    w.drop_across_m = ds2 ? std::array{-layout::kInViewDs2Across, layout::kInViewDs2Across}
+                          : std::array{layout::kDropAcross0, layout::kDropAcross1};
+    w.landed = Landing::Roll;
+    return;
+  }
+  w.drop_frame = DropFrame::Base;
+  w.drop_along_m = layout::kAuthorsDrop;
+  w.drop_across_m = layout::kAuthorsDrop;
+  w.landed = Landing::Rest;
+}
+
 WorldConfig load_world_config(const config::Config& cfg) {
   WorldConfig w;
   w.scenario = parse_scenario(cfg.get_string("world.scenario", "DS1", {"DS1", "DS2", "DS3"}));
@@ -137,6 +165,17 @@ WorldConfig load_world_config(const config::Config& cfg) {
   w.max_balls = static_cast<int>(cfg.get_int("world.max_balls", balls, 0, 100));
   w.ball_radius_m = cfg.get_double("world.ball_radius_m", 0.03, 0.005, 0.1);
   w.ball_drop_height_m = cfg.get_double("world.ball_drop_height_m", 1.0, 0.1, 3.0);
+  apply_balls_form(
+      w, parse_balls_form(cfg.get_string("world.balls", "authors", {"authors", "in-view"})));
+  w.drop_frame =
+      cfg.get_string("world.drop_frame", w.drop_frame == DropFrame::Base ? "base" : "head",
+                     {"base", "head"}) == "base"
+          ? DropFrame::Base
+          : DropFrame::Head;
+  w.landed = cfg.get_string("world.landed", w.landed == Landing::Rest ? "rest" : "roll",
+                            {"rest", "roll"}) == "rest"
+                 ? Landing::Rest
+                 : Landing::Roll;
   const auto range = [&](const char* key, std::array<double, 2> def, double lo, double hi) {
     const std::vector<double> v = cfg.get_doubles(key, {def[0], def[1]}, 2);
     if (!(v[0] >= lo && v[0] <= v[1] && v[1] <= hi))
@@ -146,6 +185,10 @@ WorldConfig load_world_config(const config::Config& cfg) {
   };
   w.drop_along_m = range("world.drop_along_m", w.drop_along_m, 0.0, 1.5);
   w.drop_across_m = range("world.drop_across_m", w.drop_across_m, -1.0, 1.0);
+  w.rest_after_s = cfg.get_double("world.rest_after_s", 0.0, 0.0, 60.0);
+  if (cfg.has("world.rest_after_s") && w.landed != Landing::Rest)
+    throw ConfigError(cfg.where("world.rest_after_s") +
+                      ": key 'world.rest_after_s' applies to landed = \"rest\" only");
   w.max_joint_speed_deg_s = cfg.get_double("world.max_joint_speed_deg_s", 60.0, 1.0, 1000.0);
   w.image_width = static_cast<int>(cfg.get_int("camera.width", 320, 160, 1920));
   w.image_height = static_cast<int>(cfg.get_int("camera.height", 240, 120, 1440));
@@ -213,6 +256,7 @@ struct World::Impl {
   std::array<dGeomID, kJoints> geoms{};
   std::array<dJointID, kJoints> joints{};
   std::vector<Ball> balls;
+  dGeomID floor = nullptr;
   JointVector target = kStart;
   std::uint64_t steps = 0, babble_steps = 1, ball_steps = 0;
   int dropped = 0, recycled = 0;
@@ -228,6 +272,7 @@ struct World::Impl {
   void babble();
   void drop(Ball& b);
   void drop_ball();
+  void settle_landed();
   static void near_callback(void* data, dGeomID o1, dGeomID o2);
 };
 
@@ -286,7 +331,7 @@ void World::Impl::build() {
     dGeomSetCategoryBits(g, cat);
     dGeomSetCollideBits(g, coll);
   };
-  dGeomID floor = dCreatePlane(space.get(), 0, 0, 1, 0);
+  floor = dCreatePlane(space.get(), 0, 0, 1, 0);
   dGeomSetCategoryBits(floor, kCatStatic);
   dGeomSetCollideBits(floor, kCatArm | kCatBall);
   static_box(kTorsoCentre, Matrix3d::Identity(), kTorsoHalf, kCatTorso, kCatBall);
@@ -370,8 +415,16 @@ void World::Impl::servo() {
 void World::Impl::drop(Ball& b) {
   const double along = ball_rng.uniform(cfg.drop_along_m[0], cfg.drop_along_m[1]);
   const double across = ball_rng.uniform(cfg.drop_across_m[0], cfg.drop_across_m[1]);
-  const Eigen::Vector2d xy = layout::from_heading(along, across);
+  const Eigen::Vector2d xy = cfg.drop_frame == DropFrame::Base
+                                 ? Eigen::Vector2d(along, across)
+                                 : layout::from_heading(along, across);
   b.gray = static_cast<float>(ball_rng.uniform(0.1, 1.0));
+  b.touched = -1.0;
+  if (b.landed) {
+    b.landed = false;
+    dBodyEnable(b.body);
+    dGeomSetCollideBits(b.geom, kBallCollides);
+  }
   dBodySetPosition(b.body, xy.x(), xy.y(), cfg.ball_drop_height_m);
   dBodySetLinearVel(b.body, 0, 0, 0);
   dBodySetAngularVel(b.body, 0, 0, 0);
@@ -380,14 +433,17 @@ void World::Impl::drop(Ball& b) {
 
 void World::Impl::drop_ball() {
   if (static_cast<int>(balls.size()) < cfg.max_balls) {
-    Ball b{dBodyCreate(world.get()), dCreateSphere(space.get(), cfg.ball_radius_m), 0.f};
+    Ball b{dBodyCreate(world.get()), dCreateSphere(space.get(), cfg.ball_radius_m), 0.f, false,
+           -1.0};
+    // The geom's data is the ball's slot + 1, so the contact callback finds a landing ball.
+    dGeomSetData(b.geom, reinterpret_cast<void*>(static_cast<std::uintptr_t>(balls.size() + 1)));
     dMass m;
     dMassSetSphereTotal(&m, kBallMass, cfg.ball_radius_m);
     dBodySetMass(b.body, &m);
     dBodySetAngularDamping(b.body, 0.005);
     dGeomSetBody(b.geom, b.body);
     dGeomSetCategoryBits(b.geom, kCatBall);
-    dGeomSetCollideBits(b.geom, kCatStatic | kCatTorso | kCatArm | kCatBall);
+    dGeomSetCollideBits(b.geom, kBallCollides);
     balls.push_back(b);
     drop(balls.back());
   } else {
@@ -404,6 +460,18 @@ void World::Impl::near_callback(void* data, dGeomID o1, dGeomID o2) {
   dContact c[kMaxContacts];
   const int n = dCollide(o1, o2, kMaxContacts, &c[0].geom, sizeof(dContact));
   const bool ball = (dGeomGetCategoryBits(o1) | dGeomGetCategoryBits(o2)) & kCatBall;
+  if (n > 0 && ball && self->cfg.landed == Landing::Rest &&
+      (o1 == self->floor || o2 == self->floor)) {
+    // A ball that reaches the floor rests there rest_after_s later (settle_landed); with 0 at
+    // once, without bouncing.
+    const auto slot = reinterpret_cast<std::uintptr_t>(dGeomGetData(o1 == self->floor ? o2 : o1));
+    Ball& b = self->balls[slot - 1];
+    if (b.touched < 0) b.touched = static_cast<double>(self->steps) * self->dt;
+    if (self->cfg.rest_after_s <= 0) {
+      b.landed = true;
+      return;
+    }
+  }
   for (int i = 0; i < n; ++i) {
     c[i].surface.mode = dContactSoftCFM | dContactApprox1 | (ball ? dContactBounce : 0);
     c[i].surface.mu = 0.6;
@@ -412,6 +480,22 @@ void World::Impl::near_callback(void* data, dGeomID o1, dGeomID o2) {
     c[i].surface.bounce_vel = 0.2;
     dJointID j = dJointCreateContact(self->world.get(), self->contacts.get(), &c[i]);
     dJointAttach(j, b1, b2);
+  }
+}
+
+void World::Impl::settle_landed() {
+  const double now = static_cast<double>(steps + 1) * dt;
+  for (auto& b : balls) {
+    if (b.touched >= 0 && now - b.touched >= cfg.rest_after_s - 1e-9) b.landed = true;
+    if (!b.landed || !dBodyIsEnabled(b.body)) continue;
+    dBodySetLinearVel(b.body, 0, 0, 0);
+    dBodySetAngularVel(b.body, 0, 0, 0);
+    const dReal* p = dBodyGetPosition(b.body);
+    dBodySetPosition(b.body, p[0], p[1], cfg.ball_radius_m);  // on the floor, not in it
+    dBodyDisable(b.body);
+    // Nothing touches it any more: a disabled body that a contact joined to a moving one
+    // would be woken by ODE and roll on.
+    dGeomSetCollideBits(b.geom, 0);
   }
 }
 
@@ -428,6 +512,7 @@ void World::Impl::tick() {
   dSpaceCollide(space.get(), this, &near_callback);
   dWorldStep(world.get(), dt);
   dJointGroupEmpty(contacts.get());
+  settle_landed();
   ++steps;
   // The next target is set as soon as the step before it ends, so a sample taken at a
   // babbling instant records the command that drives the motion from that frame on (the
@@ -435,12 +520,17 @@ void World::Impl::tick() {
   // tick instead gave the same motion but recorded the old command on that frame.
   if (steps % babble_steps == 0) babble();
   // A ball that rolled away over the floor (out of the camera's view) comes back from above
-  // at a new drop point; it is a recycled ball, not a scheduled drop.
+  // at a new drop point; it is a recycled ball, not a scheduled drop. Resting balls stay
+  // where they are, in view or not, until the cap re-drops them; only a ball that fell
+  // through the floor is recycled then.
+  const bool keep_region = cfg.landed == Landing::Roll;
   for (auto& b : balls) {
+    if (b.landed) continue;
     const dReal* p = dBodyGetPosition(b.body);
     const Eigen::Vector2d h = layout::to_heading(Eigen::Vector2d(p[0], p[1]));
-    if (p[2] < -0.1 || h.x() < layout::kKeepAlong0 || h.x() > layout::kKeepAlong1 ||
-        std::abs(h.y()) > layout::kKeepAcross) {
+    if (p[2] < -0.1 ||
+        (keep_region && (h.x() < layout::kKeepAlong0 || h.x() > layout::kKeepAlong1 ||
+                         std::abs(h.y()) > layout::kKeepAcross))) {
       drop(b);
       ++recycled;
     }
@@ -493,6 +583,10 @@ void World::set_command_deg(const JointVector& target) {
 int World::balls_alive() const { return static_cast<int>(impl_->balls.size()); }
 int World::balls_dropped() const { return impl_->dropped; }
 int World::balls_recycled() const { return impl_->recycled; }
+int World::balls_landed() const {
+  return static_cast<int>(std::count_if(impl_->balls.begin(), impl_->balls.end(),
+                                        [](const Ball& b) { return b.landed; }));
+}
 
 scene::Scene World::background_scene(const WorldConfig&) {
   scene::Scene s;

@@ -1,6 +1,6 @@
 # The trainer: the loop, the optimizer, checkpoints, in-memory and file data, the benchmark.
 add_library(efference_train adam.cpp checkpoint.cpp samples.cpp loop.cpp loader.cpp trainer.cpp
-            job.cpp bench.cpp preflight.cpp)
+            job.cpp bench.cpp preflight.cpp evaluate.cpp)
 # The PyTorch peer of `efference bench train --peer`, in the source tree it was built from.
 set_source_files_properties(bench.cpp PROPERTIES COMPILE_DEFINITIONS
   EFFERENCE_PEER_SCRIPT="${PROJECT_SOURCE_DIR}/bench/torch_peer.py")

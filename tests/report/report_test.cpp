@@ -237,3 +237,43 @@ TEST(MetricsCsv, ErrorsNameTheLine) {
 
 }  // namespace
 }  // namespace efference::report
+
+namespace efference::report {
+namespace {
+
+// Each condition's prediction error (val_main rows of a condition): the same test as the
+// markers, without a baseline; the trainer's own val_main (condition "-") is not a group.
+TEST(Analyse, TestsEachConditionsPredictionError) {
+  std::vector<MetricRow> rows = metrics::parse_csv(testing::synthetic_metrics(), "s");
+  int k = 0;
+  for (int r = 0; r < 10; ++r)
+    for (int ep = 0; ep < 10; ++ep) {
+      rows.push_back({"1", 0, r, ep, "-", "val_main", 9.0});
+      for (const std::string& c : metrics::attenuated_conditions())
+        rows.push_back({"1", 0, r, ep, c, "val_main",
+                        (c == "WS5" ? 4e-5 : 3e-5) + 1e-6 * testing::wiggle(++k)});
+    }
+  const Analysis a = analyse(rows, {0.1, 0.05});
+  ASSERT_EQ(a.prediction.size(), 1u);
+  const TestBlock& b = a.prediction[0];
+  EXPECT_EQ(b.what, "val_main");
+  ASSERT_EQ(b.groups.size(), 7u);
+  EXPECT_EQ(b.groups[0].label, "MIW");
+  EXPECT_NEAR(b.groups[0].mean, 3e-5, 1e-6);  // not the trainer's 9.0, not minus a baseline
+  ASSERT_TRUE(b.posthoc_done);
+  for (const auto& c : b.posthoc.comparisons)
+    if (c.group1 == "MIW" && c.group2 == "WS5") EXPECT_LT(c.p_adjusted, 0.001);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("efference_report_val_main_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  write_tables(a, dir);
+  const std::string t = read_file(dir / "tables" / "exp1_3_markers_val_main.tex");
+  EXPECT_NE(t.find("Model vs WS5 & ***"), std::string::npos) << t;
+  EXPECT_NE(read_file(dir / "tables" / "tests.csv").find("val_main,\"1\",0,"), std::string::npos);
+  EXPECT_NE(read_file(dir / "tables" / "summary.txt").find("each condition's prediction error"),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace efference::report

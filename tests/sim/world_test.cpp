@@ -113,9 +113,60 @@ TEST(World, ServosTrackTargetsAtBoundedSpeed) {
   EXPECT_EQ(w.command_deg()[0], robot::kJointMaxDeg[0]);
 }
 
-static sim::WorldConfig scenario(sim::Scenario s) {
-  auto cfg = config::Config::parse("[world]\nscenario = \"" + sim::to_string(s) + "\"\n", "t.toml");
+static sim::WorldConfig scenario(sim::Scenario s, const char* balls = "in-view") {
+  auto cfg = config::Config::parse(
+      "[world]\nscenario = \"" + sim::to_string(s) + "\"\nballs = \"" + balls + "\"\n", "t.toml");
   return sim::load_world_config(cfg);
+}
+
+// Pixels of ball slot `slot` in the camera's view.
+static int ball_pixels(const sim::World& w, const sim::WorldConfig& cfg, int slot) {
+  render::Renderer r(cfg.image_width, cfg.image_height);
+  render::Frame f;
+  r.render(w.scene(), sim::World::camera(cfg), f);
+  int px = 0;
+  for (auto id : f.ids) px += id == scene::kIdBallFirst + slot;
+  return px;
+}
+
+// The authors' drops: beside the base, close to the eye. A ball crosses the view while it
+// falls, then rests where it landed (mostly out of view) until it is re-dropped at the cap.
+TEST(World, AuthorsBallsCrossTheViewAndRestWhereTheyLand) {
+  const sim::WorldConfig cfg = scenario(sim::Scenario::DS3, "authors");
+  EXPECT_EQ(cfg.drop_frame, sim::DropFrame::Base);
+  EXPECT_EQ(cfg.landed, sim::Landing::Rest);
+  EXPECT_EQ(cfg.drop_along_m, sim::layout::kAuthorsDrop);
+  // The calibrated place lies within both of the authors' footprints.
+  for (const auto& f : {sim::layout::kAuthorsFootprintDs2, sim::layout::kAuthorsFootprintDs3}) {
+    EXPECT_GE(sim::layout::kAuthorsDrop[0], f[0]);
+    EXPECT_LE(sim::layout::kAuthorsDrop[1], f[1]);
+  }
+  sim::World w(cfg, 7);
+  // Each of the first 20 drops, 0.05-0.5 s after it: seen at some instant while it falls.
+  int crossed = 0;
+  for (int k = 0; k < 20; ++k) {
+    bool seen = false;
+    for (double t = 0.05; t < 0.5; t += 0.05) {
+      w.advance_to(k + t);
+      seen = seen || ball_pixels(w, cfg, k) > 0;
+    }
+    crossed += seen;
+    w.advance_to(k + 0.99);
+  }
+  EXPECT_GE(crossed, 10);
+  // Landed balls do not move: the scene's spheres 0.5 s apart, between two drops.
+  w.advance_to(25.6);
+  const auto a = w.scene().spheres;
+  w.advance_to(25.95);
+  const auto b = w.scene().spheres;
+  ASSERT_EQ(a.size(), b.size());
+  int resting = 0;
+  for (std::size_t i = 0; i + 1 < a.size(); ++i)  // the last one is the one still falling
+    resting += (a[i].center - b[i].center).norm() < 1e-9 &&
+               std::abs(a[i].center.z() - cfg.ball_radius_m) < 1e-9;
+  EXPECT_GE(resting, 20);
+  EXPECT_GE(w.balls_landed(), 20);
+  EXPECT_EQ(w.balls_recycled(), 0);  // only the schedule drops: one ball per second
 }
 
 TEST(World, BallsFollowTheScenarioSchedule) {
@@ -217,6 +268,25 @@ TEST(WorldConfig, ScenarioDefaultsOverridesAndErrors) {
       ConfigError);
   EXPECT_THROW(sim::load_world_config(config::Config::parse("[world]\nphysics_hz = 5\n", "x")),
                ConfigError);
+  // The balls' form sets the drop frame, region and landing; each key still overrides it.
+  const auto authors = sim::load_world_config(
+      config::Config::parse("[world]\nscenario = \"DS2\"\nlanded = \"roll\"\n", "x"));
+  EXPECT_EQ(authors.balls, sim::BallsForm::Authors);
+  EXPECT_EQ(authors.drop_frame, sim::DropFrame::Base);
+  EXPECT_EQ(authors.drop_across_m, sim::layout::kAuthorsDrop);
+  EXPECT_EQ(authors.landed, sim::Landing::Roll);
+  const auto in_view = sim::load_world_config(
+      config::Config::parse("[world]\nscenario = \"DS3\"\nballs = \"in-view\"\n", "x"));
+  EXPECT_EQ(in_view.drop_frame, sim::DropFrame::Head);
+  EXPECT_EQ(in_view.drop_along_m[0], sim::layout::kDropAlong0);
+  EXPECT_EQ(in_view.landed, sim::Landing::Roll);
+  const auto in_view2 = sim::load_world_config(
+      config::Config::parse("[world]\nscenario = \"DS2\"\nballs = \"in-view\"\n", "x"));
+  EXPECT_EQ(in_view2.drop_across_m[1], sim::layout::kInViewDs2Across);
+  for (const char* bad_key : {"balls = \"thrown\"", "drop_frame = \"eye\"", "landed = \"sink\""})
+    EXPECT_THROW(sim::load_world_config(
+                     config::Config::parse(std::string("[world]\n") + bad_key + "\n", "x")),
+                 ConfigError);
   sim::WorldConfig bad;
   bad.physics_hz = 0;
   EXPECT_THROW(sim::World(bad, 1), ConfigError);
