@@ -222,3 +222,40 @@ TEST(TrainDetect, SoftConditionsThroughSetAndTheirThreadCount) {
   EXPECT_NE(bad.err.find("key 'detect.soft': expected true or false"), std::string::npos)
       << bad.err;
 }
+
+// Each attenuated condition's own mask and error rows beside its markers, and `evaluate`
+// giving a saved run's val_loss on its test set as the trainer wrote it.
+TEST(TrainDetect, ConditionMasksRowsAndEvaluateReproducesTheTrainersLoss) {
+  const Fixture& fx = fixture();
+  const fs::path out = fx.dir.path / "masks";
+  ASSERT_EQ(run_cli("train " + fx.job.string() + " --out " + out.string() + " --reps 1 --quiet",
+                    fx.dir.path)
+                .code,
+            0);
+  const std::string csv = slurp(out / "metrics.csv");
+  for (const char* cond : {"MIW", "WS0", "WS5"})
+    for (const char* metric : {"main_masked", "flow_iou", "val_main"})
+      EXPECT_NE(csv.find("1,0,0,1," + std::string(cond) + "," + metric + ","), std::string::npos)
+          << cond << " " << metric << "\n"
+          << csv;
+  EXPECT_EQ(csv.find(",raw,main_masked,"), std::string::npos);  // raw has no mask
+  // The last epoch's val_loss, as written (9 significant digits).
+  const std::string key = "1,0,0,1,-,val_loss,";
+  const std::size_t at = csv.find(key);
+  ASSERT_NE(at, std::string::npos) << csv;
+  const double want = std::stod(csv.substr(at + key.size()));
+  fs::path ckpt;
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    if (e.path().filename() == "checkpoint.bin") ckpt = e.path();
+  ASSERT_FALSE(ckpt.empty());
+  const auto ev = efference::testing::run_cli_output(
+      "evaluate " + fx.data.string() + " " + ckpt.string() + " --format json", fx.dir.path);
+  ASSERT_EQ(ev.code, 0) << ev.err;
+  const std::size_t v = ev.out.find("\"val_loss\": ");
+  ASSERT_NE(v, std::string::npos) << ev.out;
+  EXPECT_NEAR(std::stod(ev.out.substr(v + 12)), want, 1e-8 * want) << ev.out;
+  const Result bad = run_cli(
+      "evaluate " + fx.data.string() + " " + ckpt.string() + " --scaling minmax", fx.dir.path);
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--scaling"), std::string::npos) << bad.err;
+}
