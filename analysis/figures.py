@@ -1,7 +1,12 @@
 #!/usr/bin/python3
-"""The paper's figures 3, 4 and 7-10 from tidy metrics files (analysis/METRICS.md).
+"""The paper's figures 3-10 from tidy metrics files (analysis/METRICS.md) and sequences.
 
     /usr/bin/python3 analysis/figures.py --out DIR out/exp1/metrics.csv ... out/exp7/metrics.csv
+    /usr/bin/python3 analysis/figures.py --out DIR --sequence enter
+
+With --sequence KIND (Figs. 5 and 6, `efference sequence`): DIR/KIND.csv holds the frames'
+values and DIR/KIND-arrays/ their images (.npy: image, flow, predicted, attenuated); the
+figure DIR/KIND.{pdf,svg,png} shows the paper's five rows per frame.
 
 As the paper draws them: per experiment one panel, the mean over runs of every epoch with a
 band of one SD, all conditions of an experiment in that panel; the phases of exps 4 and 5
@@ -139,16 +144,81 @@ def panel(ax, data, exp, kind):
     ax.grid(True, linewidth=0.4, alpha=0.5)
 
 
+SEQUENCE_TITLES = {
+    "enter": "Fig. 5: the hand entering the field of view",
+    "leave": "Fig. 6: the hand leaving the field of view",
+}
+MODALITIES = [("miw_visual", "visual", "tab:blue"), ("miw_proprio", "proprio", "tab:orange"),
+              ("miw_motor", "motor", "tab:green")]
+
+
+def sequence(out, kind):
+    """The five rows of Figs. 5/6 per frame: v(t+1), observed flow, MIW, predicted flow,
+    attenuated image."""
+    with open(os.path.join(out, kind + ".csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    arrays = os.path.join(out, kind + "-arrays")
+    image, flow, predicted, attenuated = (np.load(os.path.join(arrays, n + ".npy"))
+                                          for n in ("image", "flow", "predicted", "attenuated"))
+    n = len(rows)
+    top = max(float(flow.max()), float(predicted.max()), 1e-9)
+    fig, axes = plt.subplots(5, n, figsize=(1.55 * n + 0.9, 6.6), squeeze=False)
+    labels = ["v(t+1)", "observed\nflow", "MIW", "predicted\nflow", "attenuated"]
+    for k, r in enumerate(rows):
+        axes[0][k].imshow(image[k], cmap="gray", vmin=0, vmax=255)
+        axes[0][k].set_title("t = %.1f s\narm %.2f" % (float(r["time_s"]), float(r["arm_share"])),
+                             fontsize=7)
+        axes[1][k].imshow(flow[k], cmap="magma", vmin=0, vmax=top)
+        w = [float(r[m]) for m, _, _ in MODALITIES]
+        axes[2][k].bar(range(3), w, color=[c for _, _, c in MODALITIES])
+        axes[2][k].set_ylim(0, 1)
+        axes[2][k].set_xticks(range(3))
+        axes[2][k].set_xticklabels(["v", "p", "m"], fontsize=7)
+        axes[2][k].tick_params(axis="y", labelsize=6)
+        for i, v in enumerate(w):
+            axes[2][k].text(i, v + 0.02, "%.2f" % v, ha="center", fontsize=5.5)
+        axes[3][k].imshow(predicted[k], cmap="magma", vmin=0, vmax=top)
+        axes[4][k].imshow(attenuated[k], cmap="gray", vmin=0, vmax=255)
+        axes[4][k].set_xlabel("mask %.2f" % float(r["mask_share"]), fontsize=7)
+        for row in (0, 1, 3, 4):
+            axes[row][k].set_xticks([])
+            axes[row][k].set_yticks([])
+        if k > 0:
+            axes[2][k].set_yticklabels([])
+    for row, label in enumerate(labels):
+        axes[row][0].set_ylabel(label, fontsize=8)
+    first = rows[0]
+    fig.suptitle("%s (samples %s-%s, episode %s)" % (SEQUENCE_TITLES.get(kind, kind),
+                                                     first["sample"], rows[-1]["sample"],
+                                                     first["episode"]), fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    save(fig, os.path.join(out, kind))
+
+
+def save(fig, stem):
+    fig.savefig(stem + ".pdf", metadata={"CreationDate": None})
+    fig.savefig(stem + ".svg", metadata={"Date": None})
+    fig.savefig(stem + ".png", dpi=150, metadata={"Software": None})
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", required=True, help="output directory (created)")
-    ap.add_argument("metrics", nargs="+", help="tidy metrics files (analysis/METRICS.md)")
+    ap.add_argument("--sequence", metavar="KIND",
+                    help="draw DIR/KIND.csv and DIR/KIND-arrays/ (Figs. 5/6) instead")
+    ap.add_argument("metrics", nargs="*", help="tidy metrics files (analysis/METRICS.md)")
     args = ap.parse_args()
+    if not args.metrics and not args.sequence:
+        ap.error("give metrics files or --sequence KIND")
     if MISSING is not None:
         print("figures.py: %s (Debian: apt-get install python3-matplotlib; run with "
               "/usr/bin/python3)" % MISSING, file=sys.stderr)
         return 3
     matplotlib.rcParams["svg.hashsalt"] = "efference"  # fixed ids: the same bytes on re-run
+    if args.sequence:
+        sequence(args.out, args.sequence)
+        return 0
     data = read(args.metrics)
     present = {e for (e, _, _) in data}
     os.makedirs(args.out, exist_ok=True)
@@ -172,10 +242,7 @@ def main():
                    frameon=False)
         fig.suptitle(title + ", exps " + ", ".join(shown), fontsize=11)
         fig.tight_layout(rect=(0, 0.07, 1, 1))
-        fig.savefig(os.path.join(args.out, name + ".pdf"), metadata={"CreationDate": None})
-        fig.savefig(os.path.join(args.out, name + ".svg"), metadata={"Date": None})
-        fig.savefig(os.path.join(args.out, name + ".png"), dpi=150, metadata={"Software": None})
-        plt.close(fig)
+        save(fig, os.path.join(args.out, name))
     return 0
 
 

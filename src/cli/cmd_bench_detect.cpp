@@ -45,15 +45,11 @@ double main_active(nn::Model& model, const train::SampleSet& test) {
 // A checkpoint's weights, in whichever preset's layout they fit.
 LiveModel load_checkpoint(const std::filesystem::path& path) {
   const train::Checkpoint c = train::read_checkpoint(path);
-  for (const char* v : nn::kVariants) {
-    LiveModel m{nn::Model(nn::ModelOptions::variant(v), 1), path.string(), v};
-    if (train::layout_hash(m.model) != c.layout_hash || m.model.num_params() != c.params.size())
-      continue;
-    std::copy(c.params.begin(), c.params.end(), m.model.params().begin());
-    m.epochs = c.epoch + 1;
-    return m;
-  }
-  throw InputError(path.string() + ": holds neither the paper's nor the as-coded model layout");
+  LiveModel m;
+  m.model = train::model_from_checkpoint(c, path, &m.variant);
+  m.source = path.string();
+  m.epochs = c.epoch + 1;
+  return m;
 }
 
 // Trains on DATA's train part until the output is above zero on a share of the test pixels

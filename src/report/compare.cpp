@@ -11,77 +11,13 @@
 #include "core/atomic_dir.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "report/ours.hpp"
 #include "report/paper_check.hpp"
 #include "report/paper_figures.hpp"
+#include "report/sequence.hpp"
 
 namespace efference::report {
 namespace {
-
-const TestBlock* find_block(const Analysis& a, const PaperTest& t) {
-  for (const TestBlock& b : t.what == "markers" ? a.markers : a.val_loss)
-    if (b.experiment == t.experiment && (t.what != "markers" || b.phase == t.phase)) return &b;
-  return nullptr;
-}
-
-const GroupStats* find_group(const TestBlock* b, const std::string& name) {
-  if (!b) return nullptr;
-  for (const GroupStats& g : b->groups)
-    if (g.label == name) return &g;
-  return nullptr;
-}
-
-// What our analysis says about one test or pair: absent (with why), or a significance, a
-// direction and the numbers.
-struct Ours {
-  bool available = false;
-  std::string why;  // when not available, or a remark
-  bool significant = false;
-  std::string larger;  // the group with the larger trimmed mean; empty if equal or unknown
-  double p = 1;
-  bool has_p = false;
-};
-
-Ours ours_test(const TestBlock* b, double alpha) {
-  Ours o;
-  if (!b) {
-    o.why = "not in the reproduction";
-  } else if (!b->tested) {
-    o.why = "not tested: " + b->skipped;
-  } else {
-    o.available = true;
-    o.has_p = true;
-    o.p = b->omnibus.p_value;
-    o.significant = o.p < alpha;
-  }
-  return o;
-}
-
-Ours ours_pair(const TestBlock* b, const std::string& x, const std::string& y, double alpha) {
-  Ours o = ours_test(b, alpha);
-  if (!o.available) return o;
-  o.has_p = false;
-  if (!o.significant) {
-    // As the paper does: no post-hoc comparisons after a non-significant omnibus test.
-    o.why = "no post-hoc comparisons: our omnibus test is not significant";
-    return o;
-  }
-  if (!b->posthoc_done) {
-    o.available = false;
-    o.why = "no post-hoc comparisons: " + b->posthoc_skipped;
-    return o;
-  }
-  for (const stats::Comparison& c : b->posthoc.comparisons)
-    if ((c.group1 == x && c.group2 == y) || (c.group1 == y && c.group2 == x)) {
-      o.has_p = true;
-      o.p = c.p_adjusted;
-      o.significant = o.p < alpha;
-      if (c.psihat != 0) o.larger = c.psihat > 0 ? c.group1 : c.group2;
-      return o;
-    }
-  o.available = false;
-  o.why = "no comparison of " + x + " and " + y + " in our analysis";
-  return o;
-}
 
 std::string yes_no(bool b) { return b ? "yes" : "no"; }
 
@@ -341,6 +277,83 @@ std::vector<std::filesystem::path> find_metrics_files(const std::filesystem::pat
   return out;
 }
 
+SequenceRun find_sequence_run(const std::filesystem::path& dir,
+                              const std::vector<std::filesystem::path>& metrics) {
+  namespace fs = std::filesystem;
+  SequenceRun r;
+  std::error_code ec;
+  for (const fs::path& m : metrics) {
+    const fs::path c = m.parent_path() / "exp1" / "run00" / "checkpoint.bin";
+    if (fs::is_regular_file(c, ec)) {
+      r.checkpoint = c;
+      break;
+    }
+  }
+  std::vector<fs::path> ds1;
+  for (fs::directory_iterator it(dir / "data", ec); !ec && it != fs::directory_iterator();
+       it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.rfind("ds1-", 0) == 0 && it->path().extension() == ".h5") ds1.push_back(it->path());
+  }
+  std::sort(ds1.begin(), ds1.end());
+  if (!ds1.empty()) r.data = ds1.front();
+  if (r.checkpoint.empty() || r.data.empty()) return {};
+  return r;
+}
+
+namespace {
+
+std::vector<FrameSeries> frame_series(const std::vector<FrameRun>& runs,
+                                      const std::string& source) {
+  std::vector<FrameSeries> out;
+  for (const FrameRun& r : runs) {
+    FrameSeries s;
+    s.run = "exp " + std::to_string(r.experiment) + " run " + std::to_string(r.run);
+    s.source = source;
+    for (const FrameValues& f : r.frames) {
+      s.arm_share.push_back(f.arm_share);
+      s.visual.push_back(f.miw[0]);
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+// Figs. 5/6: drawn into OUT/sequence/ from run 0 of exp. 1 if it is at hand, else the frames
+// a reproduction keeps in DIR/sequence/frames.csv; names the written files in `names`.
+std::vector<FrameSeries> sequence_frames(const std::filesystem::path& dir,
+                                         const std::vector<std::filesystem::path>& files,
+                                         const std::filesystem::path& tmp,
+                                         const CompareOptions& opt, std::vector<std::string>& names,
+                                         std::string& note) {
+  namespace fs = std::filesystem;
+  const SequenceRun run = opt.sequence ? find_sequence_run(dir, files) : SequenceRun{};
+  if (!run.checkpoint.empty()) {
+    SequenceOptions so;
+    so.figures = opt.figures;
+    so.python = opt.python;
+    so.figures_script = opt.figures_script;
+    const SequenceOutcome o = write_sequences(run.checkpoint, run.data, tmp / "sequence", so);
+    for (const fs::path& p : o.written) names.push_back("sequence/" + p.filename().string());
+    const std::string from = run.checkpoint.lexically_relative(dir).generic_string();
+    note = "Figs. 5/6 from " + from + " on " + run.data.lexically_relative(dir).generic_string();
+    if (!o.figures_note.empty()) note += " (" + o.figures_note + ")";
+    return frame_series({o.frames}, "sequence/frames.csv of " + from);
+  }
+  const fs::path kept = dir / "sequence" / "frames.csv";
+  std::error_code ec;
+  if (fs::is_regular_file(kept, ec)) {
+    note = "Figs. 5/6 finding from " + kept.string();
+    return frame_series(read_frames_csv(kept), "sequence/frames.csv");
+  }
+  note =
+      "no Figs. 5/6: no exp1/run00/checkpoint.bin beside the metrics with DIR/data/ds1-*.h5, "
+      "nor DIR/sequence/frames.csv";
+  return {};
+}
+
+}  // namespace
+
 CompareOutcome compare_reproduction(const std::filesystem::path& dir,
                                     const std::filesystem::path& paper_path,
                                     const std::filesystem::path& out, const CompareOptions& opt) {
@@ -352,15 +365,22 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   AnalyseOptions ao = opt.analyse;
   ao.alpha = paper.alpha;  // `holds` compares significance at the paper's level
   const std::vector<MetricRow> rows = metrics::read_csvs(files);
+  const Analysis analysis = analyse(rows, ao);
   CompareOutcome res;
-  res.table = compare(paper, analyse(rows, ao), inputs);
+  res.table = compare(paper, analysis, inputs);
   AtomicDir tmp(out);
+  std::vector<std::string> names;
+  const std::vector<FrameSeries> frames =
+      sequence_frames(dir, files, tmp.temp_path(), opt, names, res.sequence_note);
+  res.findings = findings(paper, analysis, rows, inputs, frames);
   const std::pair<const char*, std::string> docs[] = {
       {"compare.md", side_by_side_markdown(res.table)},
       {"compare.csv", side_by_side_csv(res.table)},
       {"compare.tex", side_by_side_latex(res.table)},
+      {"findings.md", findings_markdown(res.findings)},
+      {"findings.csv", findings_csv(res.findings)},
+      {"findings.tex", findings_latex(res.findings)},
   };
-  std::vector<std::string> names;
   for (const auto& [name, text] : docs) {
     write_file_atomic(tmp.temp_path() / name, text);
     names.push_back(name);
@@ -374,6 +394,7 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
     res.figures_note = "figures not drawn (--no-figures)";
   }
   tmp.commit();
+  std::sort(names.begin(), names.end());
   for (const auto& n : names) res.written.push_back(out / n);
   return res;
 }

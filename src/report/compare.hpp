@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "report/findings.hpp"
 #include "report/paper_numbers.hpp"
 #include "report/report.hpp"
 
@@ -61,19 +62,34 @@ std::vector<std::filesystem::path> find_metrics_files(const std::filesystem::pat
 struct CompareOptions {
   AnalyseOptions analyse;
   bool figures = true;
+  // Figs. 5/6 for run 0 of exp. 1 when its checkpoint and DS1 are at hand (find_sequence_run).
+  bool sequence = true;
   std::string python = "/usr/bin/python3";  // Debian's, which sees python3-matplotlib
   std::filesystem::path figures_script;     // empty: analysis/figures.py of this source tree
 };
 
 struct CompareOutcome {
   SideBySide table;
+  Findings findings;
+  std::string sequence_note;  // where the Figs. 5/6 frames came from, or why there are none
   std::vector<std::filesystem::path> written;  // under OUT, after the rename
   std::string figures_note;                    // why figures were not drawn, if they were not
 };
 
+// Run 0 of exp. 1 as a reproduction keeps it: a job's run directory beside one of DIR's
+// metrics files (M/exp1/run00/checkpoint.bin, train::run_dir) and DS1 in DIR/data
+// (ds1-<hash>.h5, the first in name order). Empty paths when either is missing.
+struct SequenceRun {
+  std::filesystem::path checkpoint, data;
+};
+SequenceRun find_sequence_run(const std::filesystem::path& dir,
+                              const std::vector<std::filesystem::path>& metrics);
+
 // Reads DIR's metrics files, analyses them as `efference analyse` does, compares with the
-// numbers file and writes OUT/compare.{md,csv,tex} and OUT/figures/ (analysis/figures.py),
-// all into a temporary directory that then replaces OUT in one rename.
+// numbers file and writes OUT/compare.{md,csv,tex}, OUT/findings.{md,csv,tex} and
+// OUT/figures/ (analysis/figures.py); with run 0 of exp. 1 at hand, OUT/sequence/ (Figs. 5
+// and 6, write_sequences), else the Figs. 5/6 finding reads DIR/sequence/frames.csv if there
+// is one. All into a temporary directory that then replaces OUT in one rename.
 CompareOutcome compare_reproduction(const std::filesystem::path& dir,
                                     const std::filesystem::path& paper,
                                     const std::filesystem::path& out, const CompareOptions& opt);

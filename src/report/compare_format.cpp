@@ -2,19 +2,13 @@
 // typeset). Nothing here depends on time or place, so a re-run writes the same bytes.
 // GCC 12 reports a false -Wrestrict in std::string operator+ at -O3 (GCC bug 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
-#include <cstdio>
 #include <string>
 
+#include "report/cells.hpp"
 #include "report/compare.hpp"
 
 namespace efference::report {
 namespace {
-
-std::string shortg(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 std::string test_label(const SideBySideRow& r) {
   if (r.what == "val_loss") return "val_loss, exps " + r.experiment;
@@ -31,61 +25,6 @@ std::string method_text(const SideBySide& s) {
   return "tests as `efference analyse` runs them: Welch's test = t1way on trimmed means (tr = " +
          shortg(s.options.tr) +
          "), post-hoc = lincon with Holm across all pairs; alpha = " + shortg(s.alpha);
-}
-
-std::string md_cell(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '|' || c == '*' || c == '_' || c == '<' || c == '>') o += '\\';
-    o += c;
-  }
-  return o;
-}
-
-std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"') o += '"';
-    o += c;
-  }
-  return o + "\"";
-}
-
-std::string tex_cell(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '\\':
-        o += "\\textbackslash{}";
-        break;
-      case '&':
-      case '%':
-      case '$':
-      case '#':
-      case '_':
-      case '{':
-      case '}':
-        o += '\\';
-        o += c;
-        break;
-      case '~':
-        o += "\\textasciitilde{}";
-        break;
-      case '^':
-        o += "\\textasciicircum{}";
-        break;
-      case '<':
-        o += "$<$";
-        break;
-      case '>':
-        o += "$>$";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
 }
 
 }  // namespace

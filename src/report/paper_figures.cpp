@@ -18,6 +18,14 @@ namespace efference::report {
 FigureRun draw_paper_figures(const std::vector<std::filesystem::path>& metrics,
                              const std::filesystem::path& dir, const std::string& python,
                              const std::filesystem::path& script) {
+  std::vector<std::string> args;
+  args.reserve(metrics.size());
+  for (const auto& m : metrics) args.push_back(m.string());
+  return run_figure_script(args, dir, python, script);
+}
+
+FigureRun run_figure_script(const std::vector<std::string>& more, const std::filesystem::path& dir,
+                            const std::string& python, const std::filesystem::path& script) {
   namespace fs = std::filesystem;
   const fs::path s = script.empty() ? fs::path(EFFERENCE_FIGURES_SCRIPT) : script;
   FigureRun run;
@@ -27,7 +35,7 @@ FigureRun draw_paper_figures(const std::vector<std::filesystem::path>& metrics,
     return run;
   }
   std::vector<std::string> args = {python, s.string(), "--out", dir.string()};
-  for (const auto& m : metrics) args.push_back(m.string());
+  args.insert(args.end(), more.begin(), more.end());
   std::vector<char*> argv;
   argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());

@@ -20,4 +20,9 @@ FigureRun draw_paper_figures(const std::vector<std::filesystem::path>& metrics,
                              const std::filesystem::path& dir, const std::string& python,
                              const std::filesystem::path& script = {});
 
+// Runs `python script --out DIR ARGS...` as draw_paper_figures does (the same notes and
+// errors); `files` lists what DIR holds afterwards.
+FigureRun run_figure_script(const std::vector<std::string>& args, const std::filesystem::path& dir,
+                            const std::string& python, const std::filesystem::path& script = {});
+
 }  // namespace efference::report

@@ -120,6 +120,13 @@ PaperTest read_test(const config::Config& t) {
     if (!y.larger.empty() && y.larger != y.a && y.larger != y.b)
       throw ConfigError(q.where("larger") + ": key 'larger' must name a or b, got '" + y.larger +
                         "'");
+    y.implied = q.get_string("implied", "");
+    if (!y.implied.empty() && y.implied != y.a && y.implied != y.b)
+      throw ConfigError(q.where("implied") + ": key 'implied' must name a or b, got '" + y.implied +
+                        "'");
+    if (!y.implied.empty() && !y.larger.empty())
+      throw ConfigError(q.where("implied") +
+                        ": a pair states 'larger' or implies it ('implied'), not both");
     x.pairs.push_back(std::move(y));
   }
   return x;

@@ -42,6 +42,9 @@ struct PaperPair {
   std::string mark;                 // "n.s.", "*", "**", "***" as printed, or empty
   std::optional<bool> significant;  // the text's claim, or empty
   std::string larger;               // the group the text says has the larger mean, or empty
+  // The group the text implies has the larger mean without saying so ("WS2 performed equally
+  // well as the dynamic MIW", of a phase whose other sets differ from it), or empty.
+  std::string implied;
 };
 
 struct PaperTest {

@@ -1,5 +1,8 @@
 #include "train/trainer.hpp"
 
+#include <algorithm>
+
+#include "core/error.hpp"
 #include "core/rng.hpp"
 
 namespace efference::train {
@@ -9,6 +12,18 @@ std::uint64_t layout_hash(const nn::Model& m) {
   for (const auto& t : m.tensors())
     s += t.name + ":" + std::to_string(t.offset) + "+" + std::to_string(t.size) + ";";
   return fnv1a(s);
+}
+
+nn::Model model_from_checkpoint(const Checkpoint& c, const std::filesystem::path& path,
+                                std::string* variant) {
+  for (const char* v : nn::kVariants) {
+    nn::Model m(nn::ModelOptions::variant(v), 1);
+    if (layout_hash(m) != c.layout_hash || m.num_params() != c.params.size()) continue;
+    std::copy(c.params.begin(), c.params.end(), m.params().begin());
+    if (variant) *variant = v;
+    return m;
+  }
+  throw InputError(path.string() + ": holds neither the paper's nor the as-coded model layout");
 }
 
 namespace {

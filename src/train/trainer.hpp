@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "nn/model.hpp"
+#include "train/checkpoint.hpp"
 #include "train/loader.hpp"
 #include "train/loop.hpp"
 
@@ -54,5 +55,11 @@ RunResult train_run(const RunSpec& spec, const TrainData& data,
 
 // Hash of the model's tensor names and sizes (checkpoint compatibility).
 std::uint64_t layout_hash(const nn::Model& m);
+
+// A checkpoint's weights in whichever preset's layout they fit (nn::kVariants), for
+// prediction; `variant` receives the preset's name. Throws InputError naming `path` when
+// neither fits.
+nn::Model model_from_checkpoint(const Checkpoint& c, const std::filesystem::path& path,
+                                std::string* variant = nullptr);
 
 }  // namespace efference::train
