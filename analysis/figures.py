@@ -166,8 +166,8 @@ def sequence(out, kind):
     labels = ["v(t+1)", "observed\nflow", "MIW", "predicted\nflow", "attenuated"]
     for k, r in enumerate(rows):
         axes[0][k].imshow(image[k], cmap="gray", vmin=0, vmax=255)
-        axes[0][k].set_title("t = %.1f s\narm %.2f" % (float(r["time_s"]), float(r["arm_share"])),
-                             fontsize=7)
+        axes[0][k].set_title("t = %.1f s\narm in input %.2f" % (float(r["time_s"]),
+                                                              float(r["arm_share"])), fontsize=7)
         axes[1][k].imshow(flow[k], cmap="magma", vmin=0, vmax=top)
         w = [float(r[m]) for m, _, _ in MODALITIES]
         axes[2][k].bar(range(3), w, color=[c for _, _, c in MODALITIES])

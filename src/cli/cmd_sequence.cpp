@@ -14,13 +14,15 @@ int run_sequence(const Args& args) {
       "efference sequence CHECKPOINT DATA.h5 --out DIR [--kind enter|leave] [--frames N]",
       "Figs. 5 and 6 of the paper for one run: predicts every frame of DATA.h5's test part\n"
       "with the checkpoint's model and its learned weights (MIW), picks by the renderer's\n"
-      "truth (the cells the arm moved in, /samples/source) the clearest window of N frames\n"
-      "of one episode in which the hand enters the view, and one in which it leaves, and\n"
+      "truth (the input's cells that differ from /background/image, the scene rendered\n"
+      "without arm and balls: on DS1, the arm in view) the clearest window of N frames of\n"
+      "one episode in which the hand enters the view, and one in which it leaves, and\n"
       "draws the paper's five rows per frame: the observed image v(t+1), the observed flow,\n"
       "the MIW per modality, the predicted flow and the attenuated image. Writes\n"
       "DIR/enter.{pdf,svg,png} and DIR/leave.* (analysis/figures.py, Debian's\n"
       "python3-matplotlib), their frames' values as DIR/enter.csv and DIR/leave.csv, and\n"
-      "DIR/frames.csv: the arm's share and the weights of every test frame (read by\n"
+      "DIR/frames.csv: the arm's share (in view; moving, /samples/source) and the weights\n"
+      "of every test frame (read by\n"
       "`efference compare` for the Figs. 5/6 finding).");
   p.positional("CHECKPOINT", "a run's checkpoint.bin (OUT/exp<E>/run<RR>/checkpoint.bin)");
   p.positional("DATA.h5", "the dataset the run was tested on (its last 5% is the test part)");

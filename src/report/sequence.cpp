@@ -5,6 +5,7 @@
 #include "report/sequence.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -47,7 +48,7 @@ void write_npy(const fs::path& path, const char* dtype, const std::vector<int>& 
 struct TestPart {
   std::int64_t begin = 0;  // first sample of the part in the file
   std::vector<std::int32_t> episode;
-  std::vector<double> time, arm_share;
+  std::vector<double> time, arm_share, arm_moving;
   std::vector<float> flow, predicted, miw;  // (N,32,32), (N,32,32), (N,3)
 };
 
@@ -76,12 +77,20 @@ TestPart predict_test_part(const train::Checkpoint& c, const fs::path& checkpoin
     const int k = static_cast<int>(std::min<std::int64_t>(256, test.count - f));
     model.predict(buf.range(test, f, k), t.predicted.data() + f * kPixels, t.miw.data() + f * 3);
   }
+  const data::Background bg = data::read_background(data);
+  if (bg.image.size() != static_cast<std::size_t>(kPixels))
+    throw InputError(data.string() + ": /background/image is not 32x32");
   t.arm_share.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    t.arm_share[i] =
-        static_cast<double>(std::count(test.source.begin() + i * kPixels,
-                                       test.source.begin() + (i + 1) * kPixels, std::uint8_t{1})) /
-        kPixels;
+  t.arm_moving.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    int shown = 0, moved = 0;
+    for (int k = 0; k < kPixels; ++k) {
+      shown += test.image[i * kPixels + k] != bg.image[k];
+      moved += test.source[i * kPixels + k] == 1;
+    }
+    t.arm_share[i] = static_cast<double>(shown) / kPixels;
+    t.arm_moving[i] = static_cast<double>(moved) / kPixels;
+  }
   return t;
 }
 
@@ -92,8 +101,8 @@ double mean_of(const float* x, int n) {
 }
 
 constexpr const char* kWindowHeader =
-    "frame,sample,episode,time_s,arm_share,miw_visual,miw_proprio,miw_motor,flow_mean,"
-    "predicted_mean,mask_share\n";
+    "frame,sample,episode,time_s,arm_share,arm_moving,miw_visual,miw_proprio,miw_motor,"
+    "flow_mean,predicted_mean,mask_share\n";
 
 // The window's frames at the detection resolution, attenuated, as CSV and .npy arrays.
 std::vector<fs::path> write_window(const TestPart& t, const fs::path& data, const Window& w,
@@ -117,11 +126,11 @@ std::vector<fs::path> write_window(const TestPart& t, const fs::path& data, cons
     const auto masked =
         std::count_if(up.begin(), up.end(), [](float v) { return v > nn::kMaskThreshold; });
     char b[320];
-    std::snprintf(b, sizeof b, "%d,%lld,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", k,
+    std::snprintf(b, sizeof b, "%d,%lld,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", k,
                   static_cast<long long>(t.begin + static_cast<std::int64_t>(i)), t.episode[i],
-                  t.time[i], t.arm_share[i], t.miw[i * 3], t.miw[i * 3 + 1], t.miw[i * 3 + 2],
-                  mean_of(t.flow.data() + i * kPixels, kPixels), mean_of(pred, kPixels),
-                  static_cast<double>(masked) / static_cast<double>(px));
+                  t.time[i], t.arm_share[i], t.arm_moving[i], t.miw[i * 3], t.miw[i * 3 + 1],
+                  t.miw[i * 3 + 2], mean_of(t.flow.data() + i * kPixels, kPixels),
+                  mean_of(pred, kPixels), static_cast<double>(masked) / static_cast<double>(px));
     csv += b;
   }
   const std::string name = to_string(kind);
@@ -145,6 +154,7 @@ FrameRun frame_run(const TestPart& t, const train::Checkpoint& c) {
     r.frames.push_back(FrameValues{t.begin + static_cast<std::int64_t>(i),
                                    t.episode[i],
                                    t.arm_share[i],
+                                   t.arm_moving[i],
                                    {t.miw[i * 3], t.miw[i * 3 + 1], t.miw[i * 3 + 2]}});
   return r;
 }
@@ -162,18 +172,32 @@ double crossing_score(std::span<const double> share, Crossing c) {
   return (s.back() - s.front()) - 2 * s.front() - falls;
 }
 
+// How far a window's main change sits from its middle: the first frame past half the change.
+int off_centre(std::span<const double> s) {
+  const double from = s.front(), to = s.back();
+  const int n = static_cast<int>(s.size());
+  int k = 0;
+  while (k < n && std::abs(s[k] - from) <= 0.5 * std::abs(to - from)) ++k;
+  return std::abs(2 * k - n);
+}
+
 Window pick_window(std::span<const double> share, std::span<const std::int32_t> episode, int n,
                    Crossing c) {
   Window best;
   best.frames = n;
+  int best_off = 0;
   const auto count = static_cast<std::int64_t>(share.size());
   for (std::int64_t f = 0; n >= 2 && f + n <= count; ++f) {
     if (episode[f] != episode[f + n - 1]) continue;  // samples of an episode are contiguous
-    const double s = crossing_score(share.subspan(f, n), c);
-    if (s > best.score) {
-      best.first = f;
-      best.score = s;
-    }
+    const auto w = share.subspan(f, n);
+    const double s = crossing_score(w, c);
+    if (s <= 0 || s < best.score - 1e-12) continue;
+    // Of windows scoring alike (a plateau shifted along), the one with the change in its middle.
+    const int off = off_centre(w);
+    if (best.first >= 0 && s <= best.score + 1e-12 && off >= best_off) continue;
+    best.first = f;
+    best.score = s;
+    best_off = off;
   }
   return best;
 }
@@ -195,7 +219,7 @@ SequenceOutcome write_sequences(const fs::path& checkpoint, const fs::path& data
       throw InputError(data.string() + ": no " + std::to_string(opt.frames) +
                        " consecutive test frames of one episode in which the hand " +
                        (kind == Crossing::Enter ? "enters" : "leaves") +
-                       " the view (/samples/source)");
+                       " the view (the input against /background/image)");
     res.windows.emplace_back(kind, w);
     const fs::path arrays = out / (std::string(to_string(kind)) + "-arrays");
     for (const fs::path& p : write_window(t, data, w, kind, out, arrays)) res.written.push_back(p);

@@ -1,8 +1,9 @@
 #pragma once
 // The paper's Figs. 5 and 6: a test sequence in which the hand enters the camera's view and
-// one in which it leaves, picked by the renderer's truth (the cells the arm moved in,
-// /samples/source), shown in five rows per frame: the observed image v(t+1), the observed
-// flow, the learned MIW, the predicted flow, the attenuated image. `efference sequence`.
+// one in which it leaves, picked by the renderer's truth (the input's cells that differ from
+// the stored background, the scene rendered without arm and balls), shown in five rows per frame:
+// the observed image v(t+1), the observed flow, the learned MIW, the predicted flow, the attenuated
+// image. `efference sequence`.
 #include <cstdint>
 #include <filesystem>
 #include <span>
@@ -26,8 +27,8 @@ struct Window {
   int frames = 0;
   double score = 0;
 };
-// The best-scoring window of n consecutive samples within one episode (the earliest of equal
-// scores), over the whole test part.
+// The best-scoring window of n consecutive samples within one episode, over the whole test
+// part; of equal scores, the one whose change sits nearest its middle, then the earliest.
 Window pick_window(std::span<const double> share, std::span<const std::int32_t> episode, int n,
                    Crossing c);
 
@@ -49,7 +50,7 @@ struct SequenceOutcome {
 
 // Predicts every test frame of DATA with the checkpoint's model and its learned weights,
 // picks a window per kind and writes into OUT (created; its files of these names replaced):
-// frames.csv (sequence_frames.hpp), <kind>.csv (the window's frames: arm share, weights,
+// frames.csv (sequence_frames.hpp), <kind>.csv (the window's frames: arm shares, weights,
 // mean observed and predicted flow, mask share) and <kind>.{pdf,svg,png}. Throws InputError
 // naming the file for a bad checkpoint or dataset, or when no window shows the crossing.
 SequenceOutcome write_sequences(const std::filesystem::path& checkpoint,

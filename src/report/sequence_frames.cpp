@@ -38,17 +38,18 @@ std::string format_frames_csv(const std::vector<FrameRun>& runs) {
   char b[256];
   for (const FrameRun& r : runs)
     for (const FrameValues& f : r.frames) {
-      std::snprintf(b, sizeof b, "%d,%d,%lld,%d,%.9g,%.9g,%.9g,%.9g\n", r.experiment, r.run,
-                    static_cast<long long>(f.sample), f.episode, f.arm_share, f.miw[0], f.miw[1],
-                    f.miw[2]);
+      std::snprintf(b, sizeof b, "%d,%d,%lld,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.experiment, r.run,
+                    static_cast<long long>(f.sample), f.episode, f.arm_share, f.arm_moving,
+                    f.miw[0], f.miw[1], f.miw[2]);
       t += b;
     }
   return t;
 }
 
 std::vector<FrameRun> parse_frames_csv(std::string_view text, const std::string& name) {
-  static const char* columns[] = {"experiment", "run",        "sample",      "episode",
-                                  "arm_share",  "miw_visual", "miw_proprio", "miw_motor"};
+  static const char* columns[] = {"experiment", "run",         "sample",
+                                  "episode",    "arm_share",   "arm_moving",
+                                  "miw_visual", "miw_proprio", "miw_motor"};
   std::vector<FrameRun> runs;
   std::size_t pos = 0;
   int line_no = 0;
@@ -73,7 +74,7 @@ std::vector<FrameRun> parse_frames_csv(std::string_view text, const std::string&
     if (runs.empty() || runs.back().experiment != e || runs.back().run != r)
       runs.push_back(FrameRun{e, r, {}});
     runs.back().frames.push_back(FrameValues{
-        static_cast<std::int64_t>(v[2]), static_cast<int>(v[3]), v[4], {v[5], v[6], v[7]}});
+        static_cast<std::int64_t>(v[2]), static_cast<int>(v[3]), v[4], v[5], {v[6], v[7], v[8]}});
   }
   if (line_no == 0)
     throw InputError(name + ": empty (expected the header '" + kFramesHeader + "')");

@@ -44,14 +44,19 @@ TEST(Sequence, PicksTheBestWindowWithinOneEpisode) {
   EXPECT_EQ(w.first, 5);
   EXPECT_NEAR(w.score, 0.3, 1e-12);
   EXPECT_EQ(pick_window(share, episode, 4, Crossing::Leave).first, -1);  // the arm never leaves
+  // Of a jump seen from windows shifted along, the one with the jump in its middle.
+  const std::vector<double> jump = {0, 0, 0, 0, 0.3, 0.3, 0.3, 0.3};
+  EXPECT_EQ(pick_window(jump, std::vector<std::int32_t>(8, 0), 4, Crossing::Enter).first, 2);
+  const std::vector<double> drop(jump.rbegin(), jump.rend());
+  EXPECT_EQ(pick_window(drop, std::vector<std::int32_t>(8, 0), 4, Crossing::Leave).first, 2);
   const std::vector<double> flat(6, 0.2);
   EXPECT_EQ(pick_window(flat, std::vector<std::int32_t>(6, 0), 3, Crossing::Enter).first, -1);
 }
 
 TEST(Sequence, FramesCsvRoundTripAndErrors) {
   const std::vector<FrameRun> runs = {
-      {1, 0, {{10, 3, 0.25, {0.2, 0.3, 0.5}}, {11, 3, 0, {0.1, 0.4, 0.5}}}},
-      {1, 1, {{10, 3, 0.25, {0.3, 0.3, 0.4}}}}};
+      {1, 0, {{10, 3, 0.25, 0.1, {0.2, 0.3, 0.5}}, {11, 3, 0, 0, {0.1, 0.4, 0.5}}}},
+      {1, 1, {{10, 3, 0.25, 0.1, {0.3, 0.3, 0.4}}}}};
   const std::string text = format_frames_csv(runs);
   EXPECT_EQ(text.substr(0, text.find('\n')), kFramesHeader);
   const std::vector<FrameRun> back = parse_frames_csv(text, "f.csv");
@@ -60,7 +65,7 @@ TEST(Sequence, FramesCsvRoundTripAndErrors) {
   EXPECT_EQ(back[0].frames[1].sample, 11);
   EXPECT_DOUBLE_EQ(back[1].frames[0].miw[2], 0.4);
   try {
-    parse_frames_csv(std::string(kFramesHeader) + "\n1,0,10,3,x,0.2,0.3,0.5\n", "f.csv");
+    parse_frames_csv(std::string(kFramesHeader) + "\n1,0,10,3,x,0,0.2,0.3,0.5\n", "f.csv");
     ADD_FAILURE() << "a bad number was read";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("f.csv:2: field 'arm_share'"), std::string::npos)
@@ -70,11 +75,11 @@ TEST(Sequence, FramesCsvRoundTripAndErrors) {
   EXPECT_THROW(parse_frames_csv(std::string(kFramesHeader) + "\n1,0,10\n", "f.csv"), InputError);
 }
 
-// A DS1 of 2,000 samples in episodes of 500: its test part is the last 100 samples.
+// A DS1 of 2,000 samples in episodes of 1,000: its test part is the last 100 samples.
 fs::path small_ds1(const fs::path& dir) {
   const fs::path file = dir / "ds1.h5";
   const std::string text =
-      "[dataset]\nsamples = 2000\nepisode_samples = 500\nseed = 3\n[world]\nscenario = "
+      "[dataset]\nsamples = 2000\nepisode_samples = 1000\nseed = 3\n[world]\nscenario = "
       "\"DS1\"\n";
   generate::RunOptions o;
   o.threads = 2;
