@@ -29,11 +29,33 @@ TEST(CompareCli, UsageAndAFullRun) {
   // Exp. 1's omnibus test holds in the synthetic data; exp. 5 is not in it.
   EXPECT_NE(csv.find("markers,1,0,omnibus,F,9.652,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("markers,5,2,omnibus,p,< 0.0001,-,-,no,"), std::string::npos) << csv;
+  // The findings: exp. 1's omnibus test holds, exp. 5's is no data; the tally heads the md.
+  const std::string findings = testing::slurp(t.path / "out" / "findings.csv");
+  EXPECT_NE(findings.find("omnibus,\"Sec. III-A, 'In exp. 1, the Welch's test ...'\",exp 1 markers,"
+                          "omnibus,"),
+            std::string::npos)
+      << findings;
+  const std::string md = testing::slurp(t.path / "out" / "findings.md");
+  EXPECT_EQ(md.find("# The paper's findings in the reproduction\n\n**126 findings: "), 0u) << md;
 }
 
-// Every reproduction committed under analysis/reproduction/ (its exp*/metrics.csv and the
-// compare/ tables made from them) is rebuilt from its metrics: the same bytes, so the
-// committed tables are what the committed numbers say.
+TEST(CompareCli, SequenceUsage) {
+  efference::testing::TempDir t("efference-report", "seqcli");
+  EXPECT_EQ(testing::run_cli("sequence a.bin b.h5", t.path).code, 2);  // no --out
+  const auto k = testing::run_cli("sequence a.bin b.h5 --out o --kind sideways", t.path);
+  EXPECT_EQ(k.code, 2);
+  EXPECT_NE(k.err.find("--kind: expected enter, leave or both, got 'sideways'"), std::string::npos)
+      << k.err;
+  EXPECT_EQ(testing::run_cli("sequence a.bin b.h5 --out o --frames 1", t.path).code, 2);
+  const auto m = testing::run_cli("sequence missing.bin b.h5 --out o", t.path);
+  EXPECT_NE(m.code, 0);
+  EXPECT_NE(m.err.find("missing.bin"), std::string::npos) << m.err;
+}
+
+// Every reproduction committed under analysis/reproduction/ (its exp*/metrics.csv, the
+// sequence/frames.csv of a run where it keeps one, and the compare/ tables made from them) is
+// rebuilt from them: the same bytes, so the committed tables, the findings among them, are
+// what the committed numbers say.
 TEST(CompareCli, RebuildsTheCommittedReproductions) {
   namespace fs = std::filesystem;
   const fs::path root = fs::path(EFFERENCE_SOURCE_DIR) / "analysis" / "reproduction";
@@ -47,7 +69,8 @@ TEST(CompareCli, RebuildsTheCommittedReproductions) {
                                         " --out " + out.string() + " --no-figures",
                                     t.path);
     ASSERT_EQ(r.code, 0) << entry.path() << ": " << r.err;
-    for (const char* f : {"compare.md", "compare.csv", "compare.tex"})
+    for (const char* f : {"compare.md", "compare.csv", "compare.tex", "findings.md",
+                          "findings.csv", "findings.tex"})
       EXPECT_TRUE(testing::slurp(out / f) == testing::slurp(entry.path() / "compare" / f))
           << entry.path() / "compare" / f << " is not what its metrics give";
     ++checked;
