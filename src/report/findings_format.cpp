@@ -52,7 +52,7 @@ std::string tally_table(const Tally& t) {
   for (std::size_t k = 0; k < std::size(kFindingKinds); ++k) {
     int total = 0;
     for (std::size_t v = 0; v < std::size(kVerdicts); ++v) total += t.by_kind[k][v];
-    m += std::string("| ") + to_string(kFindingKinds[k]) + " | " + std::to_string(total) + " |";
+    m += "| " + md_cell(to_string(kFindingKinds[k])) + " | " + std::to_string(total) + " |";
     for (std::size_t v = 0; v < std::size(kVerdicts); ++v)
       m += " " + std::to_string(t.by_kind[k][v]) + " |";
     m += "\n";
@@ -78,7 +78,7 @@ std::string findings_markdown(const Findings& f) {
   m += "| kind | test | item | paper | ours | direction | verdict | note | where in the paper "
        "|\n|---|---|---|---|---|---|---|---|---|\n";
   for (const Finding& r : f.rows)
-    m += std::string("| ") + to_string(r.kind) + " | " + md_cell(r.test) + " | " + md_cell(r.item) +
+    m += "| " + md_cell(to_string(r.kind)) + " | " + md_cell(r.test) + " | " + md_cell(r.item) +
          " | " + md_cell(r.paper) + " | " + md_cell(r.ours) + " | " + r.direction + " | **" +
          to_string(r.verdict) + "** | " + md_cell(r.note) + " | " + md_cell(r.where) + " |\n";
   return m;

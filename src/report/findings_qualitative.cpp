@@ -97,6 +97,7 @@ double one_sample_p(const Stat& s) {
 
 std::vector<double> values(const std::map<int, double>& x) {
   std::vector<double> v;
+  v.reserve(x.size());
   for (const auto& [r, y] : x) v.push_back(y);
   return v;
 }
@@ -232,8 +233,9 @@ void fig8(const Index& ix, double alpha, std::vector<Finding>& out) {
       "... WS4 and WS5 ... tended to perform better in those phases' (Fig. 8)";
   const std::string miw = metrics::attenuated_conditions().front();
   for (const char* e : {"4", "5"})
-    for (const auto& [ws, sign] :
+    for (const auto& [set, sign] :
          {std::pair{"WS0", -1}, std::pair{"WS1", -1}, std::pair{"WS4", +1}, std::pair{"WS5", +1}}) {
+      const std::string ws = set;
       auto gap = [&](const std::set<int>& phases) {
         return minus(ix.per_run(e, "markers", ws, phases), ix.per_run(e, "markers", miw, phases));
       };

@@ -127,7 +127,7 @@ std::vector<fs::path> write_window(const TestPart& t, const fs::path& data, cons
         std::count_if(up.begin(), up.end(), [](float v) { return v > nn::kMaskThreshold; });
     char b[320];
     std::snprintf(b, sizeof b, "%d,%lld,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", k,
-                  static_cast<long long>(t.begin + static_cast<std::int64_t>(i)), t.episode[i],
+                  static_cast<long long>(t.begin) + static_cast<long long>(i), t.episode[i],
                   t.time[i], t.arm_share[i], t.arm_moving[i], t.miw[i * 3], t.miw[i * 3 + 1],
                   t.miw[i * 3 + 2], mean_of(t.flow.data() + i * kPixels, kPixels),
                   mean_of(pred, kPixels), static_cast<double>(masked) / static_cast<double>(px));
@@ -159,6 +159,18 @@ FrameRun frame_run(const TestPart& t, const train::Checkpoint& c) {
   return r;
 }
 
+// A window scoring at least this share of the best is as clear as the best.
+constexpr double kNearBest = 0.8;
+
+// How far a window's main change sits from its middle: the first frame past half the change.
+int off_centre(std::span<const double> s) {
+  const double from = s.front(), to = s.back();
+  const int n = static_cast<int>(s.size());
+  int k = 0;
+  while (k < n && std::abs(s[k] - from) <= 0.5 * std::abs(to - from)) ++k;
+  return std::abs(2 * k - n);
+}
+
 }  // namespace
 
 const char* to_string(Crossing c) { return c == Crossing::Enter ? "enter" : "leave"; }
@@ -172,29 +184,26 @@ double crossing_score(std::span<const double> share, Crossing c) {
   return (s.back() - s.front()) - 2 * s.front() - falls;
 }
 
-// How far a window's main change sits from its middle: the first frame past half the change.
-int off_centre(std::span<const double> s) {
-  const double from = s.front(), to = s.back();
-  const int n = static_cast<int>(s.size());
-  int k = 0;
-  while (k < n && std::abs(s[k] - from) <= 0.5 * std::abs(to - from)) ++k;
-  return std::abs(2 * k - n);
-}
-
 Window pick_window(std::span<const double> share, std::span<const std::int32_t> episode, int n,
                    Crossing c) {
+  const auto count = static_cast<std::int64_t>(share.size());
+  std::vector<std::pair<std::int64_t, double>> scored;  // windows within one episode
+  double top = 0;
+  for (std::int64_t f = 0; n >= 2 && f + n <= count; ++f) {
+    if (episode[f] != episode[f + n - 1]) continue;  // samples of an episode are contiguous
+    const double s = crossing_score(share.subspan(f, n), c);
+    scored.emplace_back(f, s);
+    top = std::max(top, s);
+  }
+  // Of the windows that score near the best, the one with the change in its middle (the
+  // frames before and after it both shown), then the higher score, then the earliest.
   Window best;
   best.frames = n;
   int best_off = 0;
-  const auto count = static_cast<std::int64_t>(share.size());
-  for (std::int64_t f = 0; n >= 2 && f + n <= count; ++f) {
-    if (episode[f] != episode[f + n - 1]) continue;  // samples of an episode are contiguous
-    const auto w = share.subspan(f, n);
-    const double s = crossing_score(w, c);
-    if (s <= 0 || s < best.score - 1e-12) continue;
-    // Of windows scoring alike (a plateau shifted along), the one with the change in its middle.
-    const int off = off_centre(w);
-    if (best.first >= 0 && s <= best.score + 1e-12 && off >= best_off) continue;
+  for (const auto& [f, s] : scored) {
+    if (top <= 0 || s < kNearBest * top) continue;
+    const int off = off_centre(share.subspan(f, n));
+    if (best.first >= 0 && (off > best_off || (off == best_off && s <= best.score))) continue;
     best.first = f;
     best.score = s;
     best_off = off;

@@ -27,8 +27,9 @@ struct Window {
   int frames = 0;
   double score = 0;
 };
-// The best-scoring window of n consecutive samples within one episode, over the whole test
-// part; of equal scores, the one whose change sits nearest its middle, then the earliest.
+// A clear window of n consecutive samples within one episode, over the whole test part: of
+// those scoring at least 0.8 of the best score, the one whose change sits nearest its middle,
+// then the higher score, then the earliest. first -1 when no window scores above 0.
 Window pick_window(std::span<const double> share, std::span<const std::int32_t> episode, int n,
                    Crossing c);
 
