@@ -69,8 +69,8 @@ TEST(CompareCli, RebuildsTheCommittedReproductions) {
                                         " --out " + out.string() + " --no-figures",
                                     t.path);
     ASSERT_EQ(r.code, 0) << entry.path() << ": " << r.err;
-    for (const char* f : {"compare.md", "compare.csv", "compare.tex", "findings.md",
-                          "findings.csv", "findings.tex"})
+    for (const char* f : {"compare.md", "compare.csv", "compare.tex", "findings.md", "findings.csv",
+                          "findings.tex"})
       EXPECT_TRUE(testing::slurp(out / f) == testing::slurp(entry.path() / "compare" / f))
           << entry.path() / "compare" / f << " is not what its metrics give";
     ++checked;

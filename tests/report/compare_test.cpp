@@ -286,7 +286,7 @@ TEST(CompareReproduction, SameBytesOnRerunAndTheOutputReplacedWhole) {
   CompareOptions o;
   o.figures = false;
   const CompareOutcome r1 = compare_reproduction(t.path / "repro", t.path / "numbers.toml", out, o);
-  ASSERT_EQ(r1.written.size(), 3u);
+  ASSERT_EQ(r1.written.size(), 6u);  // compare.* and findings.*
   EXPECT_FALSE(fs::exists(out / "stale.txt"));
   EXPECT_EQ(r1.table.inputs,
             (std::vector<std::string>{"exp1/metrics.csv", "exp2/metrics.csv", "exp3/metrics.csv",
@@ -294,6 +294,7 @@ TEST(CompareReproduction, SameBytesOnRerunAndTheOutputReplacedWhole) {
   std::map<std::string, std::string> first;
   for (const auto& f : r1.written) first[f.filename().string()] = testing::slurp(f);
   EXPECT_EQ(first["compare.md"], side_by_side_markdown(r1.table));
+  EXPECT_EQ(first["findings.md"], findings_markdown(r1.findings));
   compare_reproduction(t.path / "repro", t.path / "numbers.toml", out, o);
   for (const auto& [name, bytes] : first) EXPECT_EQ(testing::slurp(out / name), bytes) << name;
   int entries = 0;
