@@ -267,7 +267,7 @@ class Builder {
     const Ours o = ours_pair(b, c.a, c.b, alpha);
     f.ours = o.available ? ours_side(t, c, b, o) : "-";
     f.verdict = verdict_of(sig, larger, o);
-    f.note = o.available ? "" : o.why;
+    f.note = o.has_p ? "" : o.why;  // absent, or no post-hoc comparisons (and why)
     const std::string& miw = metrics::attenuated_conditions().front();
     if (markers && sig && o.available && o.significant && larger.empty() && !o.larger.empty() &&
         o.larger != miw)

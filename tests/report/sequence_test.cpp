@@ -1,6 +1,6 @@
 // Figs. 5/6: the window score and pick on arm shares of known shape, frames.csv read back and
-// refused where malformed, and `write_sequences` end to end on a small generated DS1 with an
-// initialised model's checkpoint (no figures: the figure script has its own CLI test).
+// refused where malformed, `write_sequences` end to end on a small generated DS1 with an
+// initialised model's checkpoint, and compare drawing them for the run of exp. 1 at hand.
 #pragma GCC diagnostic ignored \
     "-Wrestrict"  // GCC 12 false positive in string operator+ (bug 105329)
 #include "report/sequence.hpp"
@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "generate/pipeline.hpp"
+#include "report/compare.hpp"
 #include "train/checkpoint.hpp"
 #include "train/trainer.hpp"
 
@@ -75,37 +77,50 @@ TEST(Sequence, FramesCsvRoundTripAndErrors) {
   EXPECT_THROW(parse_frames_csv(std::string(kFramesHeader) + "\n1,0,10\n", "f.csv"), InputError);
 }
 
-// A DS1 of 2,000 samples in episodes of 1,000: its test part is the last 100 samples.
-fs::path small_ds1(const fs::path& dir) {
-  const fs::path file = dir / "ds1.h5";
-  const std::string text =
-      "[dataset]\nsamples = 2000\nepisode_samples = 1000\nseed = 3\n[world]\nscenario = "
-      "\"DS1\"\n";
-  generate::RunOptions o;
-  o.threads = 2;
-  o.quiet = true;
-  generate::generate_dataset(generate::load_job(config::Config::parse(text, "small.toml")), file,
-                             o);
-  return file;
+// A DS1 of 2,000 samples in episodes of 1,000: its test part is the last 100 samples, in
+// which the hand enters the view and leaves it. Generated once per test binary.
+struct SmallDs1 {
+  efference::testing::TempDir dir{"efference-report", "ds1"};
+  fs::path file = dir.path / "ds1.h5";
+  SmallDs1() {
+    const std::string text =
+        "[dataset]\nsamples = 2000\nepisode_samples = 1000\nseed = 3\n[world]\nscenario = "
+        "\"DS1\"\n";
+    generate::RunOptions o;
+    o.threads = 2;
+    o.quiet = true;
+    generate::generate_dataset(generate::load_job(config::Config::parse(text, "small.toml")), file,
+                               o);
+  }
+};
+
+const fs::path& small_ds1() {
+  static const SmallDs1 d;
+  return d.file;
 }
 
-TEST(Sequence, WritesFramesAndWindowsOfARun) {
-  efference::testing::TempDir t("efference-report", "sequence");
-  const fs::path data = small_ds1(t.path);
+// An initialised model's checkpoint as run 2 of exp. 1.
+void write_model(const fs::path& path, int run) {
   nn::Model m(nn::ModelOptions::as_coded(), 7);
   train::Checkpoint c;
   c.layout_hash = train::layout_hash(m);
   c.experiment = 1;
-  c.run = 2;
+  c.run = run;
   c.params.assign(m.params().begin(), m.params().end());
   c.m.assign(c.params.size(), 0.f);
   c.v.assign(c.params.size(), 0.f);
+  fs::create_directories(path.parent_path());
+  train::write_checkpoint(path, c);
+}
+
+TEST(Sequence, WritesFramesAndWindowsOfARun) {
+  efference::testing::TempDir t("efference-report", "sequence");
   const fs::path ckpt = t.path / "checkpoint.bin";
-  train::write_checkpoint(ckpt, c);
+  write_model(ckpt, 2);
   SequenceOptions o;
   o.frames = 4;
   o.figures = false;
-  const SequenceOutcome r = write_sequences(ckpt, data, t.path / "out", o);
+  const SequenceOutcome r = write_sequences(ckpt, small_ds1(), t.path / "out", o);
   ASSERT_EQ(r.frames.frames.size(), 100u);
   EXPECT_EQ(r.frames.run, 2);
   EXPECT_EQ(r.frames.frames.front().sample, 1900);
@@ -119,7 +134,49 @@ TEST(Sequence, WritesFramesAndWindowsOfARun) {
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5) << csv;  // header and 4 frames
     EXPECT_FALSE(fs::exists(t.path / "out" / (std::string(to_string(kind)) + "-arrays")));
   }
-  EXPECT_THROW(write_sequences(data, data, t.path / "bad", o), InputError);
+  EXPECT_THROW(write_sequences(small_ds1(), small_ds1(), t.path / "bad", o), InputError);
+}
+
+bool have_matplotlib() {
+  return std::system("/usr/bin/python3 -c 'import matplotlib, numpy' 2>/dev/null") == 0;
+}
+
+// A reproduction as `efference run` leaves it: DIR/exp1/metrics.csv, the run's checkpoint in
+// DIR/exp1/exp1/run00/ and DS1 in DIR/data/. compare draws Figs. 5 and 6 into OUT/sequence/
+// and the Figs. 5/6 finding has data; without the checkpoint it reads DIR/sequence/frames.csv.
+TEST(Sequence, CompareDrawsTheRunOfExp1AtHand) {
+  efference::testing::TempDir t("efference-report", "seqcmp");
+  const fs::path dir = t.path / "repro";
+  fs::create_directories(dir / "exp1");
+  fs::create_directories(dir / "data");
+  std::string metrics = metrics::header() + "\n";
+  for (int r = 0; r < 3; ++r)
+    for (const char* c : {"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"})
+      metrics += "1,0," + std::to_string(r) + ",0," + c + ",markers," +
+                 std::to_string(7 + 0.1 * r + (c[0] == 'r' ? 0 : 0.5)) + "\n";
+  write_file_atomic(dir / "exp1" / "metrics.csv", metrics);
+  write_model(dir / "exp1" / "exp1" / "run00" / "checkpoint.bin", 0);
+  fs::copy_file(small_ds1(), dir / "data" / "ds1-0123456789abcdef.h5");
+  const fs::path paper = fs::path(EFFERENCE_SOURCE_DIR) / "analysis" / "paper.toml";
+  CompareOptions o;
+  o.figures = have_matplotlib();
+  const CompareOutcome r = compare_reproduction(dir, paper, t.path / "out", o);
+  EXPECT_TRUE(fs::exists(t.path / "out" / "sequence" / "frames.csv"));
+  EXPECT_EQ(fs::exists(t.path / "out" / "sequence" / "enter.png"), o.figures);
+  EXPECT_FALSE(fs::exists(t.path / "out" / "sequence" / "enter-arrays"));
+  const Finding& f = r.findings.rows.back();
+  ASSERT_EQ(f.test, "Figs. 5/6");
+  EXPECT_NE(f.verdict, Verdict::NoData) << f.note;
+  EXPECT_EQ(f.note, "from sequence/frames.csv of exp1/exp1/run00/checkpoint.bin");
+  // Kept frames, no checkpoint: the row reads them.
+  fs::remove_all(dir / "exp1" / "exp1");
+  fs::create_directories(dir / "sequence");
+  fs::copy_file(t.path / "out" / "sequence" / "frames.csv", dir / "sequence" / "frames.csv");
+  o.figures = false;
+  const CompareOutcome k = compare_reproduction(dir, paper, t.path / "out2", o);
+  EXPECT_EQ(k.findings.rows.back().ours, f.ours);
+  EXPECT_EQ(k.findings.rows.back().note, "from sequence/frames.csv");
+  EXPECT_FALSE(fs::exists(t.path / "out2" / "sequence"));
 }
 
 }  // namespace
