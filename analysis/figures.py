@@ -161,14 +161,17 @@ def sequence(out, kind):
     image, flow, predicted, attenuated = (np.load(os.path.join(arrays, n + ".npy"))
                                           for n in ("image", "flow", "predicted", "attenuated"))
     n = len(rows)
-    top = max(float(flow.max()), float(predicted.max()), 1e-9)
+    # Each flow row on its own scale (its maximum over the window, in the row's label): a
+    # prediction is often weaker than the flow it predicts, and would vanish on the other's.
+    top_flow, top_pred = (max(float(a.max()), 1e-9) for a in (flow, predicted))
     fig, axes = plt.subplots(5, n, figsize=(1.55 * n + 0.9, 6.6), squeeze=False)
-    labels = ["v(t+1)", "observed\nflow", "MIW", "predicted\nflow", "attenuated"]
+    labels = ["v(t+1)", "observed flow\n(0-%.3g)" % top_flow, "MIW",
+              "predicted flow\n(0-%.3g)" % top_pred, "attenuated"]
     for k, r in enumerate(rows):
         axes[0][k].imshow(image[k], cmap="gray", vmin=0, vmax=255)
         axes[0][k].set_title("t = %.1f s\narm in input %.2f" % (float(r["time_s"]),
                                                               float(r["arm_share"])), fontsize=7)
-        axes[1][k].imshow(flow[k], cmap="magma", vmin=0, vmax=top)
+        axes[1][k].imshow(flow[k], cmap="magma", vmin=0, vmax=top_flow)
         w = [float(r[m]) for m, _, _ in MODALITIES]
         axes[2][k].bar(range(3), w, color=[c for _, _, c in MODALITIES])
         axes[2][k].set_ylim(0, 1)
@@ -177,7 +180,7 @@ def sequence(out, kind):
         axes[2][k].tick_params(axis="y", labelsize=6)
         for i, v in enumerate(w):
             axes[2][k].text(i, v + 0.02, "%.2f" % v, ha="center", fontsize=5.5)
-        axes[3][k].imshow(predicted[k], cmap="magma", vmin=0, vmax=top)
+        axes[3][k].imshow(predicted[k], cmap="magma", vmin=0, vmax=top_pred)
         axes[4][k].imshow(attenuated[k], cmap="gray", vmin=0, vmax=255)
         axes[4][k].set_xlabel("mask %.2f" % float(r["mask_share"]), fontsize=7)
         for row in (0, 1, 3, 4):
