@@ -261,7 +261,9 @@ class Builder {
     for (const PaperPair* s : c.statements)
       if (pair_significant(*s, alpha) != sig)
         disagree = "the paper's statements disagree on its significance; the first is taken";
-    const auto [larger, source] = paper_direction(t, c);
+    // A direction is part of the claim only where the paper finds a difference.
+    const auto [larger, source] =
+        sig ? paper_direction(t, c) : std::pair<std::string, const char*>{"", "-"};
     f.direction = source;
     f.paper = paper_side(t, c, sig, larger);
     const Ours o = ours_pair(b, c.a, c.b, alpha);
