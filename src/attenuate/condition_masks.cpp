@@ -96,10 +96,11 @@ void append_mask_rows(const ConditionMask& m, const metrics::MetricRow& key,
     r.value = value;
     rows.push_back(std::move(r));
   };
-  add("main_masked", m.main_masked);
-  add("flow_iou", m.flow_iou);
-  if (m.arm_iou) add("arm_iou", *m.arm_iou);
-  add("val_main", m.val_main);
+  const auto& name = metrics::condition_mask_metrics();  // in this order
+  add(name[0].c_str(), m.main_masked);
+  add(name[1].c_str(), m.flow_iou);
+  if (m.arm_iou) add(name[2].c_str(), *m.arm_iou);
+  add(name[3].c_str(), m.val_main);
 }
 
 }  // namespace efference::attenuate

@@ -98,9 +98,15 @@ std::vector<MetricRow> parse_csv(std::string_view text, const std::string& name)
     r.metric = std::string(f[5]);
     if (!contains(metric_names(), r.metric))
       fail("unknown metric '" + r.metric + "' (expected one of " + joined(metric_names()) + ")");
-    if ((r.metric == "markers") == (r.condition == kNoCondition))
-      fail(r.metric == "markers" ? "markers rows need a condition (raw, MIW, WSk, soft_*)"
-                                 : r.metric + " rows take the condition '-'");
+    if (r.metric == "markers" && r.condition == kNoCondition)
+      fail("markers rows need a condition (raw, MIW, WSk, soft_*)");
+    const bool per_condition = contains(condition_mask_metrics(), r.metric);
+    if (r.metric != "markers" && r.condition != kNoCondition &&
+        (!per_condition || r.condition == "raw"))
+      fail(per_condition ? r.metric +
+                               " rows take the condition '-' or an attenuated one (MIW, "
+                               "WSk, soft_*), not raw"
+                         : r.metric + " rows take the condition '-'");
     const std::string v(f[6]);
     char* stop = nullptr;
     r.value = std::strtod(v.c_str(), &stop);

@@ -27,6 +27,10 @@ std::string header();
 // The metrics the trainer and the detector write; a misspelt name would otherwise be read and
 // silently left out of every test.
 const std::vector<std::string>& metric_names();
+// The metrics a row may carry for one attenuated condition (its own mask and prediction
+// error, attenuate/condition_masks.hpp) as well as for the trainer (condition "-"):
+// main_masked, flow_iou, arm_iou, val_main.
+const std::vector<std::string>& condition_mask_metrics();
 // The paper's conditions (sec. III, Table II): raw, then the attenuated MIW, WS0..WS5.
 inline constexpr int kWeightSets = 6;
 const std::vector<std::string>& condition_names();

@@ -22,6 +22,11 @@ const std::vector<std::string>& metric_names() {
   return m;
 }
 
+const std::vector<std::string>& condition_mask_metrics() {
+  static const std::vector<std::string> m = {"main_masked", "flow_iou", "arm_iou", "val_main"};
+  return m;
+}
+
 const std::vector<std::string>& condition_names() {
   static const std::vector<std::string> c = [] {
     std::vector<std::string> v = {"raw", "MIW"};

@@ -224,6 +224,13 @@ TEST(MetricsCsv, ErrorsNameTheLine) {
   // The trainer's extra per-head metrics are read (and not tested by analyse).
   EXPECT_EQ(err(h + "1,0,0,0,-,val_main,2\n1,0,0,0,-,miw_visual,0.3\n"), "");
   EXPECT_NE(err(h + "1,0,0,0,-,markers,2\n").find("need a condition"), std::string::npos);
+  // A condition's own mask and error rows beside the trainer's; raw has no mask, and the other
+  // metrics are the trainer's alone.
+  EXPECT_EQ(err(h + "1,0,0,0,-,val_main,2\n1,0,0,0,MIW,val_main,2\n1,0,0,0,WS3,main_masked,0.2\n"
+                    "1,0,0,0,soft_poisson,arm_iou,0.1\n1,0,0,0,WS0,flow_iou,0.3\n"),
+            "");
+  EXPECT_NE(err(h + "1,0,0,0,raw,main_masked,0.2\n").find("not raw"), std::string::npos);
+  EXPECT_NE(err(h + "1,0,0,0,MIW,val_loss,2\n").find("take the condition '-'"), std::string::npos);
   EXPECT_NE(err(h + "1,0,0,0,-,val_loss,nan\n").find("not a finite number"), std::string::npos);
   EXPECT_NE(err(h + "1,0,0,0,-,val_loss,1\n1,0,0,0,-,val_loss,2\n").find("m.csv:3: duplicate"),
             std::string::npos);
@@ -261,8 +268,11 @@ TEST(Analyse, TestsEachConditionsPredictionError) {
   EXPECT_EQ(b.groups[0].label, "MIW");
   EXPECT_NEAR(b.groups[0].mean, 3e-5, 1e-6);  // not the trainer's 9.0, not minus a baseline
   ASSERT_TRUE(b.posthoc_done);
-  for (const auto& c : b.posthoc.comparisons)
-    if (c.group1 == "MIW" && c.group2 == "WS5") EXPECT_LT(c.p_adjusted, 0.001);
+  for (const auto& c : b.posthoc.comparisons) {
+    if (c.group1 == "MIW" && c.group2 == "WS5") {
+      EXPECT_LT(c.p_adjusted, 0.001);
+    }
+  }
   const auto dir = std::filesystem::temp_directory_path() /
                    ("efference_report_val_main_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
