@@ -24,16 +24,21 @@ std::string fixed(double v, int decimals) {
 std::string sig_text(bool significant) { return significant ? "significant" : "not significant"; }
 
 // What the markers rows of one experiment and phase detect, before the baseline is taken off:
-// each condition's mean over runs and epochs, and the model's mean mask share.
+// each condition's mean over runs and epochs, and each condition's mean mask share: its own
+// main_masked rows, or for MIW the trainer's (condition "-") where a file has no others.
 struct Level {
-  std::map<std::string, std::pair<double, int>> markers;  // condition -> sum, count
-  std::pair<double, int> mask{0, 0};
-  double mean(const std::string& c) const {
-    const auto it = markers.find(c);
-    return it == markers.end() || it->second.second == 0 ? -1
-                                                         : it->second.first / it->second.second;
+  using Sums = std::map<std::string, std::pair<double, int>>;  // condition -> sum, count
+  Sums markers, masks;
+  static double mean_of(const Sums& s, const std::string& c) {
+    const auto it = s.find(c);
+    return it == s.end() || it->second.second == 0 ? -1 : it->second.first / it->second.second;
   }
-  double mask_share() const { return mask.second == 0 ? -1 : mask.first / mask.second; }
+  double mean(const std::string& c) const { return mean_of(markers, c); }
+  double mask_share(const std::string& c) const {
+    const double own = mean_of(masks, c);
+    if (own >= 0 || c != metrics::attenuated_conditions().front()) return own;
+    return mean_of(masks, metrics::kNoCondition);
+  }
 };
 
 using Levels = std::map<std::pair<std::string, int>, Level>;
@@ -46,7 +51,7 @@ Levels levels_of(const std::vector<MetricRow>& rows) {
       s.first += r.value;
       s.second += 1;
     } else if (r.metric == "main_masked") {
-      auto& s = out[{r.experiment, r.phase}].mask;
+      auto& s = out[{r.experiment, r.phase}].masks[r.condition];
       s.first += r.value;
       s.second += 1;
     }
@@ -55,8 +60,8 @@ Levels levels_of(const std::vector<MetricRow>& rows) {
 }
 
 // Whether every one of `conds` sits at the ceiling: it detects within the margin of the
-// background's count or, for MIW (the only condition whose mask is measured), the model's
-// mask covers at least the rule's share of the image. The note gives the numbers.
+// background's count or its mask (where measured; for MIW at least the trainer's) covers at
+// least the rule's share of the image. The note gives the numbers.
 struct CeilingCheck {
   bool at = false;
   std::string why;
@@ -68,16 +73,16 @@ CeilingCheck ceiling_of(const Levels& levels, const PaperTest& t,
   const auto it = levels.find({t.experiment, t.phase});
   if (it == levels.end()) return c;
   const Level& l = it->second;
-  const std::string& miw = metrics::attenuated_conditions().front();
   std::string counts;
   for (const auto& k : conds) {
     const double m = l.mean(k);
     if (m < 0) return c;
     const bool by_count = rule.background - m <= rule.margin;
-    const bool by_mask = k == miw && l.mask_share() >= rule.mask_share;
+    const double share = l.mask_share(k);
+    const bool by_mask = share >= 0 && share >= rule.mask_share;
     if (!by_count && !by_mask) return c;
     counts += (counts.empty() ? "" : ", ") + k + " " + fixed(m, 2) +
-              (by_count ? "" : " (mask share " + fixed(l.mask_share(), 3) + ")");
+              (by_count ? "" : " (mask share " + fixed(share, 3) + ")");
   }
   c.at = true;
   c.why = counts + " against the background's " + fixed(rule.background, 0) + " (within " +

@@ -27,8 +27,9 @@ std::string rules_text(const Findings& f) {
          "qualitative row: our effect is not significant at alpha); **ceiling**: a markers row "
          "each of whose conditions detects within " +
          shortg(c.margin) + " markers of the background's " + shortg(c.background) +
-         " or, for MIW, masks at least " + shortg(c.mask_share) +
-         " of the image (`main_masked`; the WS sets' masks are not measured), whatever the "
+         " or masks at least " + shortg(c.mask_share) +
+         " of the image (its own `main_masked` rows; without them, MIW's is the trainer's and "
+         "the WS sets' are not measured), whatever the "
          "test says (the note gives the test's own verdict); **no data**: the reproduction lacks "
          "what the row needs. A pair's "
          "direction is the one the paper states, else the one its text implies "
