@@ -81,6 +81,8 @@ bool ArgParser::parse(const Args& args) {
         if (i + 1 >= args.size()) throw UsageError("--" + name + " needs a value " + opt->metavar);
         value = args[++i];
       }
+      if (value.empty())
+        throw UsageError("--" + name + ": expected " + opt->metavar + ", got an empty value");
       if (!opt->repeatable && values_.count(name)) throw UsageError("--" + name + " given twice");
       values_[name].push_back(value);
       continue;
@@ -92,6 +94,8 @@ bool ArgParser::parse(const Args& args) {
       }
       throw UsageError("unexpected argument '" + a + "' (see --help)");
     }
+    if (a.empty())
+      throw UsageError("argument " + pos_[npos].name + ": expected a value, got an empty one");
     values_[pos_[npos++].name].push_back(a);
   }
   for (std::size_t k = npos; k < pos_.size(); ++k)
@@ -163,7 +167,15 @@ std::vector<int> apply_cpus(const ArgParser& p) {
 
 int apply_threads(const ArgParser& p) {
   int t = p.has("threads") ? static_cast<int>(p.get_int("threads", 0, 4096)) : 0;
-  if (t == 0) t = omp_get_num_procs();
+  const int cores = omp_get_num_procs();  // the CPUs this process may run on
+  if (t == 0) t = cores;
+  if (t > cores) {
+    // More threads than cores only take turns on them (and OpenMP's barriers spin).
+    std::fprintf(stderr,
+                 "note: --threads %d, but %d CPUs are available to this process: using %d\n", t,
+                 cores, cores);
+    t = cores;
+  }
   omp_set_num_threads(t);
   omp_set_dynamic(0);
   return t;

@@ -6,6 +6,8 @@
 
 #include "cli/args.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "core/stop.hpp"
 #include "report/output_set.hpp"
 #include "report/report.hpp"
 
@@ -21,13 +23,14 @@ Registrar analyse_cmd{
            "across MIW and WS0..WS5 (t1way; where significant lincon with Holm across all\n"
            "pairs); validation loss across exps 1-3 and 6 vs 7. Writes DIR/tables/\n"
            "(tests.csv, groups.csv, posthoc.csv, *.tex, summary.txt) and DIR/figures/ (per-epoch\n"
-           "PNG plots of losses, markers, weights). Format of the input:\n"
-           "analysis/METRICS.md.");
+           "PNG plots of losses, markers, weights). DIR holds these two and nothing else: it\n"
+           "is replaced as a whole in one rename. Format of the input: analysis/METRICS.md.");
        p.positional("METRICS.csv",
                     "tidy metrics: experiment,phase,run,epoch,condition,metric,value; more files "
                     "are analysed together (e.g. out/exp*/metrics.csv)",
                     true, true);
-       p.option("out", "DIR", "output directory (tables/ is created inside)");
+       p.option("out", "DIR",
+                "output directory (tables/ and figures/ inside), replaced as a whole");
        p.option("tr", "TR", "trimming level (the paper's df imply 0.1)", "0.1");
        p.option("alpha", "A", "significance level", "0.05");
        if (!p.parse(args)) return 0;
@@ -41,6 +44,9 @@ Registrar analyse_cmd{
          throw UsageError("--alpha must be in (0, 1), got " + p.get("alpha"));
        std::vector<std::filesystem::path> files_in;
        for (const auto& f : p.all("METRICS.csv")) files_in.emplace_back(f);
+       check_output_path(p.get("out"), files_in);
+       install_stop_handler();  // SIGTERM, SIGINT, SIGHUP: temporaries removed, exit 75
+       const OutputLock lock = OutputLock::existing(p.get("out"), "efference analyse");
        const auto rows = metrics::read_csvs(files_in);
        const report::Analysis a = report::analyse(rows, o);
        const report::WrittenSet w = report::write_analysis(a, rows, p.get("out"));

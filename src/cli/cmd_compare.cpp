@@ -5,6 +5,7 @@
 
 #include "cli/args.hpp"
 #include "core/error.hpp"
+#include "core/stop.hpp"
 #include "report/compare.hpp"
 
 namespace efference::cli {
@@ -39,6 +40,7 @@ Registrar compare_cmd{
          throw UsageError("--tr must be in [0, 0.5), got " + p.get("tr"));
        o.python = p.get("python");
        o.figures = !p.flag_set("no-figures");
+       install_stop_handler();  // SIGTERM, SIGINT, SIGHUP: the script stopped, exit 75
        const report::CompareOutcome r =
            report::compare_reproduction(p.get("DIR"), p.get("paper"), p.get("out"), o);
        const report::RowCounts c = report::count_rows(r.table);

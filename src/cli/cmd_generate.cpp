@@ -15,8 +15,9 @@ int run_generate(const Args& args) {
               "Simulates the scenario (datasets/ds1.toml, ds2.toml, ds3.toml) and writes one HDF5\n"
               "dataset (schema: datasets/SCHEMA.md). Episodes run in parallel; the file is\n"
               "byte-identical for any --threads. The file appears only when complete (written\n"
-              "as FILE.h5.tmp.PID, renamed at the end); a killed run leaves at most that\n"
-              "temporary, which may be deleted. Rerunning restarts from scratch (no resume).");
+              "as FILE.h5.tmp.<pid>.<random>.<pid namespace>.<host>, renamed at the end); a\n"
+              "killed run leaves at most that temporary, which may be deleted. Rerunning\n"
+              "restarts from scratch (no resume).");
   p.positional("SCENARIO.toml", "scenario file");
   p.option("out", "FILE.h5", "output dataset");
   p.option("samples", "N", "number of samples (overrides dataset.samples)");

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <new>
 #include <string>
 
 #include "cli/command.hpp"
@@ -80,12 +81,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "efference %s: error: %s\n", cmd->name.c_str(), e.what());
     return e.exit_code();
   } catch (const std::filesystem::filesystem_error& e) {
-    // The file system refused, wherever it was asked: an I/O error naming the path.
+    // The file system refused, wherever it was asked: an I/O error naming the path (or a
+    // resource error: no descriptor or memory left).
     std::string paths = e.path1().string();
     if (!e.path2().empty()) paths += ", " + e.path2().string();
-    std::fprintf(stderr, "efference %s: error: %s: %s\n", cmd->name.c_str(), paths.c_str(),
-                 e.code().message().c_str());
-    return 74;
+    try {
+      efference::throw_system_error(paths, e.code().value());
+    } catch (const efference::Error& mapped) {
+      std::fprintf(stderr, "efference %s: error: %s\n", cmd->name.c_str(), mapped.what());
+      return mapped.exit_code();
+    }
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "efference %s: error: out of memory (a smaller --samples, fewer --threads, or "
+                 "a node with more memory)\n",
+                 cmd->name.c_str());
+    return efference::ResourceError("").exit_code();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "efference %s: internal error: %s\n", cmd->name.c_str(), e.what());
     return 70;

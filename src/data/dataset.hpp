@@ -12,7 +12,7 @@
 
 namespace efference::data {
 
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 // Version 1 is version 2 without the optional /samples/flow_true: still read, as a file
 // generated with dataset.flow_true = false; version 3 is version 4 without the optional
 // /samples/flow_direction.
@@ -80,6 +80,10 @@ struct Background {
   std::vector<std::uint8_t> image_hi;  // (H,W)
 };
 
+// A lower bound of the bytes a file of `samples` rows described by `info` takes on disk
+// (compression included), for checking the free space before generating.
+std::uint64_t min_file_bytes(const DatasetInfo& info, std::int64_t samples, int deflate_level);
+
 struct WriterOptions {
   int deflate_level = 4;  // 0..9; shuffle is always on
   int chunk_samples = 0;  // rows per chunk of /samples/*; 0 = about 1 MiB of image_hi
@@ -115,6 +119,10 @@ void register_hdf5_version();
 // attribute is not as expected, or if a float field holds NaN/Inf.
 DatasetInfo read_info(const std::filesystem::path& path);
 Background read_background(const std::filesystem::path& path);
+// Reads every chunk of every dataset, so HDF5 checks each one's Fletcher32 checksum (schema
+// version 5; older files have none and pass): InputError naming the dataset whose bytes
+// changed after it was written.
+void verify_checksums(const std::filesystem::path& path);
 // Samples [first, first+count) (count < 0: to the end). image_hi only if with_hi.
 Samples read_samples(const std::filesystem::path& path, std::int64_t first = 0,
                      std::int64_t count = -1, bool with_hi = false);

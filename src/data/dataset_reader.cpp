@@ -1,6 +1,11 @@
 // Reader: every shape, type and attribute is checked against the schema table before any
 // data is handed out, and float fields are scanned for NaN/Inf, so the trainer can trust
 // what it gets.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -27,7 +32,19 @@ h5::Handle open_file(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec))
     bad(name, "file", "is a directory, expected an HDF5 file");
   if (!std::filesystem::is_regular_file(path, ec)) bad(name, "file", "no such file");
-  if (H5Fis_hdf5(name.c_str()) <= 0) bad(name, "file", "not an HDF5 file");
+  // Opened first by ourselves: a file that cannot be opened (no descriptor left, no
+  // permission) is not a file that is not HDF5.
+  const int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw_system_error("cannot open " + name, errno);
+  ::close(fd);
+  const htri_t is_hdf5 = H5Fis_hdf5(name.c_str());
+  if (is_hdf5 < 0) {
+    // HDF5 could not open it although we could a moment ago: try once more for the reason.
+    const int again = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
+    if (again < 0) throw_system_error("cannot open " + name, errno);
+    ::close(again);
+  }
+  if (is_hdf5 <= 0) bad(name, "file", "not an HDF5 file");
   return h5::file(h5::check(H5Fopen(name.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), Kind::Input, name,
                             "file", "cannot open (corrupt or truncated?)"));
 }
@@ -80,6 +97,20 @@ T read_num_attr(hid_t f, const std::string& file, const char* attr, hid_t mem, H
                "cannot read");
   return v;
 }
+
+bool has_checksum(hid_t dset) {
+  h5::Handle dcpl = h5::plist(H5Dget_create_plist(dset));
+  unsigned flags = 0;
+  std::size_t n = 0;
+  unsigned cd[1] = {};
+  char fname[16];
+  return dcpl.valid() && H5Pget_filter_by_id2(dcpl.get(), H5Z_FILTER_FLETCHER32, &flags, &n, cd,
+                                              sizeof fname, fname, nullptr) >= 0;
+}
+
+constexpr const char* kReadFailed =
+    "read failed: its checksum does not match (the file was changed after it was written) or "
+    "the file is corrupt; delete it to regenerate";
 
 struct Opened {
   h5::Handle dset;
@@ -142,7 +173,7 @@ void read_rows(const Opened& o, const std::string& file, const std::string& obj,
       h5::dataspace(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr));
   h5::check_rc(
       H5Dread(o.dset.get(), schema::mem_type(type), mspace.get(), fspace.get(), H5P_DEFAULT, dst),
-      Kind::Input, file, obj, "read failed (corrupt?)");
+      Kind::Input, file, obj, kReadFailed);
 }
 
 template <class T>
@@ -208,7 +239,16 @@ DatasetInfo read_info(const std::filesystem::path& path) {
     bad(file, "/background/image_hi", "expected shape (H,W)");
   info.hi_height = static_cast<int>(bg.dims[0]);
   info.hi_width = static_cast<int>(bg.dims[1]);
-  open_checked(r, file, "/background/image", schema::Type::U8, {kImage, kImage}, false);
+  Opened bg_lo =
+      open_checked(r, file, "/background/image", schema::Type::U8, {kImage, kImage}, false);
+  // Version 5 stores every dataset with its checksum; one without was not written by us.
+  const bool checksums = info.schema_version >= 5;
+  const auto need_checksum = [&](const Opened& o, const std::string& obj) {
+    if (checksums && !has_checksum(o.dset.get()))
+      bad(file, obj, "has no checksum (every dataset of a version 5 file has one)");
+  };
+  need_checksum(bg, "/background/image_hi");
+  need_checksum(bg_lo, "/background/image");
 
   // Version 2's optional fields come as a pair; either one alone is a damaged file.
   info.flow_true = H5Lexists(r, "/samples/flow_true", H5P_DEFAULT) > 0;
@@ -230,8 +270,48 @@ DatasetInfo read_info(const std::filesystem::path& path) {
       bad(file, obj,
           "holds " + std::to_string(o.dims[0]) + " samples, attribute samples says " +
               std::to_string(info.samples));
+    need_checksum(o, obj);
   }
   return info;
+}
+
+void verify_checksums(const std::filesystem::path& path) {
+  const DatasetInfo info = read_info(path);
+  if (info.schema_version < 5) return;  // written without checksums
+  h5::Handle f = open_file(path);
+  const std::string file = path.string();
+  std::vector<std::string> objs = {"/background/image", "/background/image_hi"};
+  for (const schema::Field& fld : schema::sample_fields())
+    if (schema::present(fld, info)) objs.push_back(std::string("/samples/") + fld.name);
+  std::vector<unsigned char> buf;
+  for (const std::string& obj : objs) {
+    h5::Handle d = h5::dataset(h5::check(H5Dopen2(f.get(), obj.c_str(), H5P_DEFAULT), Kind::Input,
+                                         file, obj, "cannot open"));
+    h5::Handle type = h5::datatype(H5Dget_type(d.get()));
+    h5::Handle space = h5::dataspace(H5Dget_space(d.get()));
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank <= 0) bad(file, obj, "cannot read the shape");
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    // Rows of the first dimension, a few MiB at a time; every chunk is read, so every
+    // checksum is checked.
+    std::size_t row_bytes = H5Tget_size(type.get());
+    for (std::size_t i = 1; i < dims.size(); ++i) row_bytes *= dims[i];
+    const hsize_t step = std::max<hsize_t>(1, (8u << 20) / std::max<std::size_t>(row_bytes, 1));
+    for (hsize_t first = 0; first < dims[0]; first += step) {
+      std::vector<hsize_t> start(dims.size(), 0), cnt = dims;
+      start[0] = first;
+      cnt[0] = std::min(step, dims[0] - first);
+      buf.resize(row_bytes * cnt[0]);
+      h5::check_rc(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr,
+                                       cnt.data(), nullptr),
+                   Kind::Input, file, obj, "cannot select rows");
+      h5::Handle mspace =
+          h5::dataspace(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr));
+      h5::check_rc(H5Dread(d.get(), type.get(), mspace.get(), space.get(), H5P_DEFAULT, buf.data()),
+                   Kind::Input, file, obj, kReadFailed);
+    }
+  }
 }
 
 Background read_background(const std::filesystem::path& path) {
@@ -247,13 +327,13 @@ Background read_background(const std::filesystem::path& path) {
       open_checked(f.get(), file, "/background/image", schema::Type::U8, {kImage, kImage}, false);
   h5::check_rc(
       H5Dread(o.dset.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, b.image.data()),
-      Kind::Input, file, "/background/image", "read failed");
+      Kind::Input, file, "/background/image", kReadFailed);
   Opened h =
       open_checked(f.get(), file, "/background/image_hi", schema::Type::U8,
                    {static_cast<hsize_t>(b.hi_height), static_cast<hsize_t>(b.hi_width)}, false);
   h5::check_rc(
       H5Dread(h.dset.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, b.image_hi.data()),
-      Kind::Input, file, "/background/image_hi", "read failed");
+      Kind::Input, file, "/background/image_hi", kReadFailed);
   return b;
 }
 

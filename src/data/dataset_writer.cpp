@@ -51,6 +51,18 @@ h5::Handle no_times_plist(hid_t cls) {
 
 void register_hdf5_version() { register_library_version("hdf5", hdf5_version()); }
 
+std::uint64_t min_file_bytes(const DatasetInfo& info, std::int64_t samples, int deflate_level) {
+  std::uint64_t per_sample = 0;
+  for (const schema::Field& f : schema::sample_fields())
+    if (schema::present(f, info))
+      per_sample +=
+          schema::values_per_sample(f, info.hi_width, info.hi_height) * schema::type_size(f.type);
+  // Deflate shrinks the rendered images and flows about 10x (DS1 at level 1: about 8 kB a
+  // sample of 83 kB); 40x is a bound no scenario comes near.
+  if (deflate_level > 0) per_sample /= 40;
+  return per_sample * static_cast<std::uint64_t>(std::max<std::int64_t>(samples, 0));
+}
+
 struct DatasetWriter::Impl {
   struct Column {
     const schema::Field* field;
@@ -101,7 +113,7 @@ struct DatasetWriter::Impl {
   // the flush room, so every handle closes.
   void abandon() {
     for (Column& c : columns) c.pending.clear();
-    if (::truncate(atomic.temp_path().c_str(), 0) != 0) return;  // gone: nothing to free
+    if (::ftruncate(atomic.fd(), 0) != 0) return;  // nothing to free
   }
 
   // Writes every whole chunk staged in c (all of it if `all`).
@@ -135,8 +147,11 @@ DatasetWriter::DatasetWriter(const std::filesystem::path& path, const DatasetInf
   Impl& m = *impl_;
   const std::string tmp = m.atomic.temp_path().string();
   h5::Handle fcpl = h5::plist(H5Pcreate(H5P_FILE_CREATE));
-  m.file = h5::file(h5::check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT),
-                              Kind::Io, name, "file", "cannot create " + tmp));
+  // Through the descriptor the temporary was created with (O_EXCL | O_NOFOLLOW): the name in
+  // the directory could be replaced meanwhile, the descriptor cannot.
+  m.file = h5::file(
+      h5::check(H5Fcreate(m.atomic.open_name().c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT),
+                Kind::Io, name, "file", "cannot create " + tmp));
   const hid_t root = m.file.get();
 
   register_hdf5_version();
@@ -164,12 +179,14 @@ DatasetWriter::DatasetWriter(const std::filesystem::path& path, const DatasetInf
       h5::group(h5::check(H5Gcreate2(root, "samples", H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
                           Kind::Io, name, "/samples", "cannot create group"));
 
-  // Background: two small fixed-size datasets, contiguous.
+  // Background: two small fixed-size datasets, each one chunk with its checksum.
   auto write_fixed = [&](const char* obj, const std::vector<hsize_t>& dims,
                          const std::vector<std::uint8_t>& v) {
     h5::Handle space =
         h5::dataspace(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr));
     h5::Handle dcpl = no_times_plist(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data());
+    H5Pset_fletcher32(dcpl.get());
     h5::Handle d = h5::dataset(h5::check(
         H5Dcreate2(bg.get(), obj, H5T_STD_U8LE, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
         Kind::Io, name, std::string("/background/") + obj, "cannot create"));
@@ -206,6 +223,9 @@ DatasetWriter::DatasetWriter(const std::filesystem::path& path, const DatasetInf
       H5Pset_shuffle(dcpl.get());
       H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options.deflate_level));
     }
+    // Last in the pipeline: the checksum covers the chunk as stored, and the reader's
+    // H5Dread fails on a chunk whose bytes changed.
+    H5Pset_fletcher32(dcpl.get());
     const std::string obj = std::string("/samples/") + f.name;
     c.dset = h5::dataset(h5::check(H5Dcreate2(samples.get(), f.name, schema::file_type(f.type),
                                               space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),

@@ -32,6 +32,14 @@ bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
                        ", the job asks for " + d.job.hash +
                        " (the name carries the hash: the file was renamed or edited); "
                        "delete it to regenerate");
+    // Every stored chunk against its checksum: a file changed since it was written is
+    // refused, naming the dataset, before any run reads it.
+    data::verify_checksums(d.file);
+    if (info.schema_version < 5)
+      std::fprintf(stderr,
+                   "note: %s has no checksums (schema version %d); delete it to regenerate it "
+                   "with them\n",
+                   d.file.c_str(), info.schema_version);
     if (!o.quiet)
       std::fprintf(stderr, "dataset %s: reusing %s (%lld samples)\n", d.name.c_str(),
                    d.file.c_str(), static_cast<long long>(info.samples));
@@ -101,8 +109,15 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   for (const DatasetSpec& d : job.datasets) (ensure_dataset(d, o) ? s.generated : s.reused)++;
   if (o.stage == Stage::Generate) return s;
 
+  // What ran, beside the job file's own text: the runs and the datasets' sizes as used.
+  std::string as_run = "\n# as run: reps = " + std::to_string(s.reps) +
+                       (o.reps > 0 ? " (--reps " + std::to_string(o.reps) + ")" : "") + "\n";
+  for (const DatasetSpec& d : job.datasets)
+    as_run += "# as run: dataset " + d.name + " = " + d.file.string() + ", " +
+              std::to_string(d.job.dataset.samples) + " samples" +
+              (d.job.dataset.test_only ? " (its test part stored)" : "") + "\n";
   s.trained = static_cast<int>(train_stage(job.train, job.detect, t, o.out / "job.toml",
-                                           provenance(job.config_hash, job.canonical))
+                                           provenance(job.config_hash, job.canonical) + as_run)
                                    .size());
   // A slice leaves the merge and the statistics to --stage analyse.
   if (o.stage == Stage::All && s.trained == s.reps) analyse();

@@ -1,10 +1,12 @@
 #include "generate/pipeline.hpp"
 
 #include <omp.h>
+#include <sys/statvfs.h>
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -29,6 +31,30 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   std::error_code ec;
   if (std::filesystem::is_directory(out, ec))
     throw IoError("cannot write " + out.string() + ": it is a directory");
+  {
+    // The disk space the file needs at least, before anything runs.
+    data::DatasetInfo shape;
+    shape.hi_width = job.world.image_width;
+    shape.hi_height = job.world.image_height;
+    shape.flow_true = job.dataset.flow_true;
+    shape.flow_direction = job.flow_direction;
+    const std::int64_t stored = job.dataset.samples - first_stored_sample(job.dataset);
+    const std::uint64_t need = data::min_file_bytes(shape, stored, job.dataset.deflate_level);
+    const std::filesystem::path dir = out.parent_path().empty() ? "." : out.parent_path();
+    struct statvfs v {};
+    if (::statvfs(dir.c_str(), &v) == 0) {
+      const std::uint64_t free = static_cast<std::uint64_t>(v.f_bavail) * v.f_frsize;
+      if (free < need) {
+        char msg[256];
+        std::snprintf(msg, sizeof msg,
+                      ": %lld samples need at least %.3g GB, and %.3g GB are free on %s",
+                      static_cast<long long>(stored), static_cast<double>(need) / 1e9,
+                      static_cast<double>(free) / 1e9, dir.c_str());
+        throw IoError("cannot write " + out.string() + msg +
+                      " (disk full: free some space or use fewer --samples)");
+      }
+    }
+  }
   vision::pin_opencv_threads();
   data::register_hdf5_version();
   // Always, not only when the variational method first builds a solver: library_versions is
@@ -92,7 +118,9 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
       for (;;) {
         const std::int64_t e = next_episode.fetch_add(1);
         if (e >= n_episodes) break;
-        throw_if_stop_requested("generate " + out.string());
+        throw_if_stop_requested("generate " + out.string(),
+                                "its temporary is removed and no dataset written (generate "
+                                "starts from scratch: run it again)");
         {
           // Bounded: do not run further ahead of the writer than `capacity` episodes. The
           // thread holding episode next_write never waits, so this cannot deadlock.

@@ -80,16 +80,10 @@ std::vector<std::filesystem::path> write_preview(const std::filesystem::path& da
     char name[64];
     std::snprintf(name, sizeof name, "sample_%06d.png", i);
     const std::filesystem::path path = dir / name;
-    AtomicFile f(path);
     std::vector<unsigned char> png;
     if (!cv::imencode(".png", sheet, png)) throw IoError("cannot encode " + path.string());
-    {
-      std::FILE* fp = std::fopen(f.temp_path().c_str(), "wb");
-      if (!fp) throw IoError("cannot create " + f.temp_path().string());
-      const bool ok = std::fwrite(png.data(), 1, png.size(), fp) == png.size();
-      if (std::fclose(fp) != 0 || !ok) throw IoError("write failed for " + f.temp_path().string());
-    }
-    f.commit();
+    write_file_atomic(path,
+                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
     written.push_back(path);
   }
   return written;

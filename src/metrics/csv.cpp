@@ -73,7 +73,9 @@ std::vector<MetricRow> parse_csv(std::string_view text, const std::string& name)
     if (!have_header) {
       bool ok = f.size() == kFields;
       for (std::size_t i = 0; ok && i < kFields; ++i) ok = f[i] == kColumns[i];
-      if (!ok) fail("expected the header '" + header() + "', got '" + std::string(line) + "'");
+      if (!ok)
+        fail("expected the header '" + header() + "', got '" + visible(line) + "'" +
+             bom_hint(line));
       have_header = true;
       return;
     }

@@ -11,6 +11,8 @@
 #include "core/atomic_dir.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "core/stop.hpp"
 #include "report/paper_check.hpp"
 #include "report/paper_figures.hpp"
 
@@ -344,8 +346,18 @@ std::vector<std::filesystem::path> find_metrics_files(const std::filesystem::pat
 CompareOutcome compare_reproduction(const std::filesystem::path& dir,
                                     const std::filesystem::path& paper_path,
                                     const std::filesystem::path& out, const CompareOptions& opt) {
+  // OUT is replaced as a whole: not the root, not a folder holding what compare reads, not a
+  // folder a running job holds, not a folder of other files.
+  check_output_path(out, {dir, paper_path});
   const PaperNumbers paper = read_paper_numbers(paper_path);
   const std::vector<std::filesystem::path> files = find_metrics_files(dir);
+  {
+    std::vector<std::filesystem::path> inputs(files);
+    inputs.push_back(paper_path);
+    check_output_path(out, inputs);
+  }
+  const OutputLock lock = OutputLock::existing(out, "efference compare");
+  check_replaceable(out, {"compare.md", "compare.csv", "compare.tex", "figures"}, "compare");
   std::vector<std::string> inputs;
   inputs.reserve(files.size());
   for (const auto& f : files) inputs.push_back(f.lexically_relative(dir).generic_string());
@@ -373,6 +385,8 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   } else {
     res.figures_note = "figures not drawn (--no-figures)";
   }
+  throw_if_stop_requested("compare " + out.string(),
+                          "its temporaries are removed and the earlier output kept");
   tmp.commit();
   for (const auto& n : names) res.written.push_back(out / n);
   return res;

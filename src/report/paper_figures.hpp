@@ -15,7 +15,9 @@ struct FigureRun {
 
 // Runs `python script --out DIR METRICS...`. A missing interpreter or matplotlib is not an
 // error: nothing is drawn and `note` says what to install. Any other failure of the script
-// throws Error. An empty `script` means analysis/figures.py of this source tree.
+// throws ToolError (exit 69). A stop signal (stop.hpp) stops the script too and throws
+// Interrupted; the script never outlives this process. An empty `script` means analysis/figures.py
+// of this source tree.
 FigureRun draw_paper_figures(const std::vector<std::filesystem::path>& metrics,
                              const std::filesystem::path& dir, const std::string& python,
                              const std::filesystem::path& script = {});

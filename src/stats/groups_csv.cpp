@@ -29,12 +29,13 @@ std::vector<Sample> parse_groups_csv(std::string_view text, const std::string& n
     };
     const std::size_t comma = line.find(',');
     if (comma == std::string_view::npos || line.find(',', comma + 1) != std::string_view::npos)
-      fail("expected 2 comma-separated fields (group,value), got '" + std::string(line) + "'");
+      fail("expected 2 comma-separated fields (group,value), got '" + visible(line) + "'" +
+           (header ? "" : bom_hint(line)));
     const std::string_view f1 = unquote(trim(line.substr(0, comma)));
     const std::string_view f2 = unquote(trim(line.substr(comma + 1)));
     if (!header) {
       if (f1 != "group" || f2 != "value")
-        fail("expected the header 'group,value', got '" + std::string(line) + "'");
+        fail("expected the header 'group,value', got '" + visible(line) + "'" + bom_hint(line));
       header = true;
       return;
     }

@@ -21,6 +21,10 @@ TEST(Errors, EachKindHasItsExitCode) {
   EXPECT_EQ(code_of(InputError("i")), 2);
   EXPECT_EQ(code_of(PhysicsError("p")), 3);
   EXPECT_EQ(code_of(IoError("o")), 74);
+  EXPECT_EQ(code_of(ToolError("t")), 69);
+  EXPECT_EQ(code_of(ResourceError("r")), 71);
+  EXPECT_EQ(code_of(Interrupted("s")), 75);
+  EXPECT_EQ(code_of(Error("a kind nobody named")), 70);
 }
 
 // Code that handles bad input (analyse skips a bad file, for one) must not take a diverged
@@ -40,8 +44,8 @@ TEST(Errors, PhysicsDivergenceIsNeitherInputNorIo) {
       Error);
 }
 
-// The README's sentence "exit codes: 2 ..., 3 ..., 74 ..., 70 internal" names every code
-// main() can return for an error (70: any other exception).
+// The README's table after "exit codes:" names every code main() can return for an error
+// (70: any other exception).
 TEST(Errors, ReadmeListsEveryExitCode) {
   const std::string readme = testing::slurp(std::string(EFFERENCE_SOURCE_DIR) + "/README.md");
   // Plain parsing, not <regex>: GCC 12's regex headers trip -Wmaybe-uninitialized under
@@ -62,7 +66,9 @@ TEST(Errors, ReadmeListsEveryExitCode) {
       listed.insert(std::stoi(sentence.substr(i, j - i)));
     i = j;
   }
-  for (int code : {code_of(UsageError("")), code_of(PhysicsError("")), code_of(IoError("")), 70})
+  for (int code : {code_of(UsageError("")), code_of(PhysicsError("")), code_of(IoError("")),
+                   code_of(ToolError("")), code_of(ResourceError("")), code_of(Interrupted("")),
+                   code_of(Error(""))})
     EXPECT_EQ(listed.count(code), 1u) << code << " not in: " << sentence;
 }
 

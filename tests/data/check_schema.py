@@ -34,7 +34,7 @@ def main():
                   "collection_samples"]:
             if k not in a:
                 fail("missing root attribute " + k)
-        if int(a["schema_version"]) != 4:
+        if int(a["schema_version"]) != 5:
             fail("schema_version %r" % a["schema_version"])
         first, whole = int(a["first_sample"]), int(a["collection_samples"])
         if int(a["test_only"]) not in (0, 1):

@@ -1,7 +1,10 @@
 // The reader must refuse damaged or foreign files with an InputError naming the file and
 // the dataset or attribute; each case edits a valid file with the HDF5 C API.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -213,6 +216,71 @@ TEST(DatasetReader, RejectsMissingAndForeignFiles) {
   const auto txt = dir.path / "text.h5";
   std::ofstream(txt) << "not hdf5\n";
   expect_rejected(txt, "not an HDF5 file");
+}
+
+// With no file descriptor left a valid file is not "not an HDF5 file": the message says
+// what ran out.
+TEST(DatasetReader, NoDescriptorLeftIsAResourceErrorNotAForeignFile) {
+  TempDir dir("rej-emfile");
+  const auto good = write_valid(dir.path, make_samples(0, 4, kW, kH));
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &old), 0);
+  rlimit low = old;
+  low.rlim_cur = 64;
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  std::vector<int> fds;
+  for (int fd; (fd = ::open("/dev/null", O_RDONLY)) >= 0;) fds.push_back(fd);
+  std::string what;
+  try {
+    read_info(good);
+  } catch (const ResourceError& e) {
+    what = e.what();
+  } catch (const std::exception& e) {
+    what = std::string("another error: ") + e.what();
+  }
+  for (int fd : fds) ::close(fd);
+  ::setrlimit(RLIMIT_NOFILE, &old);
+  EXPECT_NE(what.find("too many open files"), std::string::npos) << what;
+  EXPECT_EQ(what.find("not an HDF5 file"), std::string::npos) << what;
+  EXPECT_NO_THROW(read_info(good));
+}
+
+// Every dataset carries a checksum; a file whose stored bytes changed is refused, naming the
+// dataset, and one whose dataset lost its checksum too.
+TEST(DatasetReader, ChangedBytesAreRefusedNamingTheDataset) {
+  TempDir dir("rej-checksum");
+  const auto good = write_valid(dir.path, make_samples(0, 4, kW, kH));
+  EXPECT_NO_THROW(verify_checksums(good));
+  const hid_t f = H5Fopen(good.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t d = H5Dopen2(f, "/background/image_hi", H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  hsize_t offset[2] = {0, 0};
+  unsigned mask = 0;
+  haddr_t addr = 0;
+  hsize_t size = 0;
+  ASSERT_GE(H5Dget_chunk_info(d, space, 0, offset, &mask, &addr, &size), 0);
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  {
+    std::fstream io(good, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekg(static_cast<std::streamoff>(addr + 1));
+    char c = 0;
+    io.get(c);
+    io.seekp(static_cast<std::streamoff>(addr + 1));
+    io.put(static_cast<char>(c ^ 0x21));
+  }
+  EXPECT_NO_THROW(read_info(good));  // the attributes and shapes are intact
+  try {
+    verify_checksums(good);
+    ADD_FAILURE() << "a changed byte passed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/background/image_hi: read failed: its checksum"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(read_background(good), InputError);
 }
 
 }  // namespace

@@ -202,15 +202,25 @@ TEST(OutputDir, SigtermLeavesTheLastEpochAndResumeEndsInTheSameBytes) {
 
 TEST(OutputDir, StaleTemporaryOfAGoneProcessIsRemoved) {
   Fixture f;
-  const fs::path stale = f.dir.path / "ds1.h5.tmp.999999999";
+  // This host's and PID namespace's, of a process that is gone; another host's is kept.
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  std::string ns;
+  for (char c : fs::read_symlink("/proc/self/ns/pid").string())
+    if (c >= '0' && c <= '9') ns.push_back(c);
+  const fs::path stale =
+      f.dir.path / ("ds1.h5.tmp.999999999.0123456789abcdef." + ns + "." + std::string(host));
+  const fs::path other = f.dir.path / ("ds1.h5.tmp.999999999.0123456789abcdef." + ns + ".other");
   ASSERT_NE(::kill(999999999, 0), 0);
   std::ofstream(stale) << "half";
+  std::ofstream(other) << "half";
   const auto r =
       run_cli("generate " + std::string(EFFERENCE_SOURCE_DIR) + "/datasets/ds1.toml --out " +
                   f.data.string() + " --samples 20 --set dataset.episode_samples=20 --quiet",
               f.dir.path);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(other));
   EXPECT_NE(r.err.find("removed " + stale.string()), std::string::npos) << r.err;
 }
 

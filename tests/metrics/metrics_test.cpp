@@ -77,5 +77,19 @@ TEST(Metrics, DeadRunsAreThoseEndingAPhaseWithNoActivePixel) {
   EXPECT_EQ(last_value(rows, "val_loss", -1), -1);
 }
 
+TEST(Metrics, AByteOrderMarkBeforeTheHeaderIsNamed) {
+  const std::string text =
+      "\xEF\xBB\xBF"
+      "experiment,phase,run,epoch,condition,metric,value\n1,0,0,0,-,val_loss,1\n";
+  try {
+    parse_csv(text, "m.csv");
+    ADD_FAILURE() << "a header with a BOM passed";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("got '<UTF-8 BOM>experiment,"), std::string::npos) << what;
+    EXPECT_NE(what.find("byte order mark"), std::string::npos) << what;
+  }
+}
+
 }  // namespace
 }  // namespace efference::metrics

@@ -281,13 +281,13 @@ TEST(CompareReproduction, SameBytesOnRerunAndTheOutputReplacedWhole) {
   testing::write_synthetic_reproduction(t.path / "repro");
   std::ofstream(t.path / "numbers.toml") << kNumbers;
   const fs::path out = t.path / "out";
-  fs::create_directories(out);
-  std::ofstream(out / "stale.txt") << "from an older comparison";
+  fs::create_directories(out / "figures");
+  std::ofstream(out / "figures" / "stale.png") << "from an older comparison";
   CompareOptions o;
   o.figures = false;
   const CompareOutcome r1 = compare_reproduction(t.path / "repro", t.path / "numbers.toml", out, o);
   ASSERT_EQ(r1.written.size(), 3u);
-  EXPECT_FALSE(fs::exists(out / "stale.txt"));
+  EXPECT_FALSE(fs::exists(out / "figures"));
   EXPECT_EQ(r1.table.inputs,
             (std::vector<std::string>{"exp1/metrics.csv", "exp2/metrics.csv", "exp3/metrics.csv",
                                       "exp4/metrics.csv", "exp6/metrics.csv"}));
@@ -306,6 +306,10 @@ TEST(CompareReproduction, SameBytesOnRerunAndTheOutputReplacedWhole) {
   std::ofstream(t.path / "bad.toml") << "alpha = 0.05\n[[test]]\nwhere = 1\n";
   EXPECT_THROW(compare_reproduction(t.path / "repro", t.path / "bad.toml", out, o), ConfigError);
   EXPECT_EQ(testing::slurp(out / "compare.csv"), first["compare.csv"]);
+  // A folder holding files compare does not write is not an earlier comparison: refused.
+  std::ofstream(out / "notes.txt") << "mine";
+  EXPECT_THROW(compare_reproduction(t.path / "repro", t.path / "numbers.toml", out, o), UsageError);
+  EXPECT_EQ(testing::slurp(out / "notes.txt"), "mine");
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
-// analyse's outputs as one set (issue 13, item 4): a figure that cannot be drawn is left out
-// with a note, and a failure while writing leaves the previous tables and figures as they
-// were, with no staging directory behind.
+// analyse's outputs as one set: a figure that cannot be drawn is left out with a note, and a
+// failure while writing leaves the previous tables and figures as they were, with no staging
+// directory behind; a directory of other files is not replaced.
 #include "report/output_set.hpp"
 
 #include <gtest/gtest.h>
@@ -66,8 +66,9 @@ TEST(OutputSet, AFailureLeavesThePreviousSetUntouched) {
   if (!m.ok()) GTEST_SKIP() << m.why();
   const auto rows = metrics::parse_csv(synthetic_metrics(), "m.csv");
   const Analysis a = analyse(rows, {});
-  write_analysis(a, rows, t);
-  const auto before = contents(t);
+  const fs::path out = t / "analysis";
+  write_analysis(a, rows, out);
+  const auto before = contents(out);
   // Fill the disk: the next set cannot be staged.
   {
     std::ofstream fill(t / "fill", std::ios::binary);
@@ -75,12 +76,18 @@ TEST(OutputSet, AFailureLeavesThePreviousSetUntouched) {
     while (fill.write(block.data(), static_cast<std::streamsize>(block.size()))) {
     }
   }
-  EXPECT_THROW(write_analysis(a, rows, t), IoError);
-  auto after = contents(t);
-  after.erase("fill");
-  EXPECT_EQ(after, before);
+  EXPECT_THROW(write_analysis(a, rows, out), IoError);
+  EXPECT_EQ(contents(out), before);
   for (const auto& e : fs::directory_iterator(t))
-    EXPECT_EQ(e.path().filename().string().rfind(".analysis", 0), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
+TEST(OutputSet, ADirectoryOfOtherFilesIsNotReplaced) {
+  efference::testing::TempDir dir("efference-report", "other");
+  std::ofstream(dir.path / "notes.txt") << "mine";
+  const auto rows = metrics::parse_csv(synthetic_metrics(), "m.csv");
+  EXPECT_THROW(write_analysis(analyse(rows, {}), rows, dir.path), UsageError);
+  EXPECT_EQ(efference::testing::slurp(dir.path / "notes.txt"), "mine");
 }
 
 }  // namespace
