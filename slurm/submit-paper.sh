@@ -50,7 +50,9 @@ for j in "${jobs[@]}"; do
   after=(--after "$gen")
 done
 deps=$(IFS=:; echo "${analyses[*]}")
-sb=(sbatch --parsable --cpus-per-task="$cpus" --chdir="$PWD")
+# --kill-on-invalid-dep: a step whose dependency can never be met (a task before it failed)
+# is cancelled instead of staying PENDING (DependencyNeverSatisfied) for ever.
+sb=(sbatch --parsable --kill-on-invalid-dep=yes --cpus-per-task="$cpus" --chdir="$PWD")
 [ -n "$partition" ] && sb+=(--partition="$partition")
 compare=$("${sb[@]}" --job-name=eff-compare --dependency=afterok:"$deps" \
   --output="$out/slurm/compare-%j.log" \

@@ -55,7 +55,9 @@ fi
 mkdir -p "$out/slurm"
 common=("$job" --out "$out" --data "$data" --threads "$cpus" --reps "$reps" "${extra[@]}")
 quoted=$(printf '%q ' "$bin" run "${common[@]}")
-sb=(sbatch --parsable --cpus-per-task="$cpus" --chdir="$PWD")
+# --kill-on-invalid-dep: a step whose dependency can never be met (a task before it failed)
+# is cancelled instead of staying PENDING (DependencyNeverSatisfied) for ever.
+sb=(sbatch --parsable --kill-on-invalid-dep=yes --cpus-per-task="$cpus" --chdir="$PWD")
 [ -n "$partition" ] && sb+=(--partition="$partition")
 
 gen_dep=()
