@@ -4,6 +4,7 @@
 #include "cli/args.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
 #include "experiment/runner.hpp"
 
 namespace efference::cli {
@@ -44,7 +45,10 @@ int run_run(const Args& args) {
   if (!p.has("out") && o.stage != experiment::Stage::Generate)
     throw UsageError("missing --out DIR (see --help)");
   o.threads = apply_threads(p);
-  if (p.has("out")) o.out = p.get("out");
+  if (p.has("out")) {
+    check_output_path(p.get("out"), {});
+    o.out = p.get("out");
+  }
   o.resume = p.flag_set("resume");
   o.quiet = p.flag_set("quiet");
   if (p.has("runs")) o.runs = p.get("runs");

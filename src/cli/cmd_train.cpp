@@ -39,6 +39,7 @@ int run_train(const Args& args) {
   p.flag("quiet", "no progress output");
   if (!p.parse(args)) return 0;
   if (!p.has("out")) throw UsageError("missing --out DIR (see --help)");
+  check_output_path(p.get("out"), {});
   train::JobOptions opt;
   opt.threads = apply_threads(p);
   opt.reps = static_cast<int>(p.get_int("reps", 1, 10000));
@@ -57,7 +58,8 @@ int run_train(const Args& args) {
   const bool slice = p.has("runs") && !p.flag_set("merge");
   const OutputLock lock(opt.out, slice ? train::slice_runs(opt) : std::vector<int>{},
                         "efference train " + p.get("JOB.toml"));
-  const std::string record = experiment::provenance(job.config_hash, cfg.canonical());
+  const std::string record = experiment::provenance(job.config_hash, cfg.canonical()) +
+                             "\n# as run: reps = " + std::to_string(opt.reps) + "\n";
   const auto record_file = opt.out / "train_config.toml";
   if (p.flag_set("merge")) {
     const auto rows = train::collect_metrics(job, opt.out, opt.reps);

@@ -35,7 +35,7 @@ fs::path normal_path(const fs::path& p) {
   return a;
 }
 
-AtomicDir::AtomicDir(fs::path target) {
+AtomicDir::AtomicDir(const fs::path& target) {
   if (target.empty()) throw UsageError("cannot write an output directory with an empty name");
   target_ = normal_path(target);
   if (!target_.has_relative_path())

@@ -11,7 +11,7 @@ class AtomicDir {
   // Creates the temporary sibling (mkdir, which never follows a link planted at its name;
   // atomic_file.hpp names it), after removing the stale ones of gone processes of this host.
   // The parent must exist (IoError); the root directory is refused (UsageError).
-  explicit AtomicDir(std::filesystem::path target);
+  explicit AtomicDir(const std::filesystem::path& target);
   ~AtomicDir();  // removes the temporary (and, after commit, the replaced old directory)
   AtomicDir(const AtomicDir&) = delete;
   AtomicDir& operator=(const AtomicDir&) = delete;

@@ -143,7 +143,7 @@ AtomicFile::~AtomicFile() {
 }
 
 std::string AtomicFile::open_name() const {
-  const std::string proc = "/proc/self/fd/" + std::to_string(fd_);
+  std::string proc = "/proc/self/fd/" + std::to_string(fd_);
   struct stat a {
   }, b{};
   // The same file through /proc, or (without /proc) the temporary's own name.

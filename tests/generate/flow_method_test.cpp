@@ -115,7 +115,7 @@ TEST(FlowMethod, DirectionIsAnOptionalChannelBesideAnUnchangedTarget) {
   run(job_with({"flow.direction=true"}), dir.path / "dir.h5", 2);
   const data::DatasetInfo pi = data::read_info(dir.path / "plain.h5");
   const data::DatasetInfo di = data::read_info(dir.path / "dir.h5");
-  EXPECT_EQ(pi.schema_version, 4);
+  EXPECT_EQ(pi.schema_version, data::kSchemaVersion);
   EXPECT_FALSE(pi.flow_direction);
   EXPECT_TRUE(di.flow_direction);
   const data::Samples p = data::read_samples(dir.path / "plain.h5");
