@@ -108,9 +108,8 @@ bool has_checksum(hid_t dset) {
                                               sizeof fname, fname, nullptr) >= 0;
 }
 
-constexpr const char* kReadFailed =
-    "read failed: its checksum does not match (the file was changed after it was written) or "
-    "the file is corrupt; delete it to regenerate";
+// check() adds what HDF5 found (a checksum that does not match, no memory left), if anything.
+constexpr const char* kReadFailed = "read failed";
 
 struct Opened {
   h5::Handle dset;

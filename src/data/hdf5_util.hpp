@@ -53,7 +53,10 @@ class Handle {
 
 enum class Kind { Io, Input };
 
-// Throws IoError or InputError "<file>: <object>: <what>" if id < 0 (or rc < 0).
+// Throws IoError or InputError "<file>: <object>: <what>" if id < 0 (or rc < 0), with what
+// HDF5's error stack names as the cause: a Fletcher32 checksum that does not match (an
+// InputError that says so); no memory, or no descriptor, left (a ResourceError: the file is
+// not at fault); a full disk (an IoError that says so).
 hid_t check(hid_t id, Kind kind, const std::string& file, const std::string& object,
             const std::string& what);
 void check_rc(herr_t rc, Kind kind, const std::string& file, const std::string& object,
