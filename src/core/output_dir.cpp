@@ -20,8 +20,16 @@
 namespace efference {
 namespace fs = std::filesystem;
 
-void create_output_dir(const fs::path& dir) {
+void create_output_dir(const fs::path& dir, int own_levels) {
   std::error_code ec;
+  fs::path own = dir;
+  for (int i = 0; i < own_levels && own.has_relative_path(); ++i, own = own.parent_path()) {
+    if (!own.has_filename()) own = own.parent_path();
+    if (fs::is_symlink(fs::symlink_status(own, ec)))
+      throw IoError("cannot write into " + own.string() +
+                    ": it is a symbolic link, which is not followed (remove it; someone else "
+                    "may have put it there)");
+  }
   if (fs::is_directory(dir, ec)) return;
   // The first component that exists but is not a directory is the clearest culprit.
   for (fs::path p = dir; !p.empty() && p != p.parent_path(); p = p.parent_path())

@@ -16,8 +16,11 @@
 namespace efference {
 
 // Creates `dir` and its parents; IoError "cannot create DIR: <reason>" (a file in the way,
-// a read-only file system, no permission).
-void create_output_dir(const std::filesystem::path& dir);
+// a read-only file system, no permission). The last `own_levels` components of `dir` are
+// folders the program names inside an output directory (a run's "exp1/run00"): one that
+// exists as a symbolic link is refused (IoError), so nothing is written through a link
+// planted there.
+void create_output_dir(const std::filesystem::path& dir, int own_levels = 0);
 
 // Refuses (UsageError, exit 2) an output path `option` ("--out") that is empty, the root
 // directory, or that equals or contains one of `inputs` (files or directories the command

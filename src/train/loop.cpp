@@ -180,7 +180,7 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
   LoopResult result;
   Position start;
   const bool files = !spec.out_dir.empty();
-  if (files) create_output_dir(spec.out_dir);
+  if (files) create_output_dir(spec.out_dir, 2);  // OUT/expN/runRR: the last two are ours
   if (files && spec.resume && std::filesystem::exists(spec.out_dir / kCheckpointFile)) {
     start = restore(spec, data, model, adam, result.metrics);
     // Count the epochs already done, so the ETA is for what remains.

@@ -159,3 +159,17 @@ TEST(Error, ResourceExhaustionHasItsOwnCodeAndWords) {
     EXPECT_NE(std::string(e.what()).find("disk full"), std::string::npos) << e.what();
   }
 }
+
+TEST(OutputDir, AFolderOfTheProgramsPlantedAsALinkIsRefused) {
+  efference::testing::TempDir t("efference-core", "dir-link");
+  const fs::path out = t.path / "out", elsewhere = t.path / "elsewhere";
+  fs::create_directories(out);
+  fs::create_directories(elsewhere);
+  fs::create_directory_symlink(elsewhere, out / "exp1");
+  EXPECT_THROW(efference::create_output_dir(out / "exp1" / "run00", 2), efference::IoError);
+  EXPECT_TRUE(fs::is_empty(elsewhere));
+  // The user's own --out may be a link: only the levels the program names are checked.
+  fs::create_directory_symlink(out, t.path / "alias");
+  EXPECT_NO_THROW(efference::create_output_dir(t.path / "alias" / "exp2" / "run00", 2));
+  EXPECT_TRUE(fs::is_directory(out / "exp2" / "run00"));
+}

@@ -125,6 +125,14 @@ TEST(Reliability, LinksPlantedAtEveryNameInAWorldWritableOutAreNotFollowed) {
   EXPECT_EQ(r.code, 74) << r.err;
   untouched();
   fs::remove(out / ".lock.run00");
+  // A run's folder planted as a link to a folder elsewhere: refused, nothing written there.
+  const fs::path elsewhere = f.dir.path / "elsewhere", out_b = f.dir.path / "out_b";
+  fs::create_directories(elsewhere);
+  fs::create_directories(out_b);
+  fs::create_directory_symlink(elsewhere, out_b / "exp1");
+  r = run_cli(f.run(out_b, data), f.dir.path);
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_TRUE(fs::is_empty(elsewhere));
   // A dataset's name planted in --data: read (and refused), never written through.
   fs::create_symlink(victims.back(), names.back());
   r = run_cli(f.run(f.dir.path / "other", data2), f.dir.path);
