@@ -106,6 +106,17 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
     analyse();
     return s;
   }
+  {
+    // The space every dataset still to be generated needs, before the first one starts.
+    std::vector<const generate::Job*> missing;
+    std::vector<std::filesystem::path> files;
+    for (const DatasetSpec& d : job.datasets)
+      if (!std::filesystem::exists(d.file)) {
+        missing.push_back(&d.job);
+        files.push_back(d.file);
+      }
+    if (o.stage != Stage::Train) generate::check_disk_space(missing, files);
+  }
   for (const DatasetSpec& d : job.datasets) (ensure_dataset(d, o) ? s.generated : s.reused)++;
   if (o.stage == Stage::Generate) return s;
 

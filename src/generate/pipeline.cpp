@@ -24,6 +24,40 @@ namespace efference::generate {
 
 std::string scenario_name(const Job& job) { return sim::to_string(job.world.scenario); }
 
+void check_disk_space(const std::vector<const Job*>& jobs,
+                      const std::vector<std::filesystem::path>& outs) {
+  std::uint64_t need = 0;
+  std::int64_t samples = 0;
+  for (std::size_t i = 0; i < jobs.size() && i < outs.size(); ++i) {
+    const Job& job = *jobs[i];
+    data::DatasetInfo shape;
+    shape.hi_width = job.world.image_width;
+    shape.hi_height = job.world.image_height;
+    shape.flow_true = job.dataset.flow_true;
+    shape.flow_direction = job.flow_direction;
+    const std::int64_t stored = job.dataset.samples - first_stored_sample(job.dataset);
+    need += data::min_file_bytes(shape, stored, job.dataset.deflate_level);
+    samples += stored;
+  }
+  if (outs.empty()) return;
+  std::filesystem::path dir =
+      outs[0].parent_path().empty() ? std::filesystem::path(".") : outs[0].parent_path();
+  // A --data not created yet goes where its nearest existing parent is.
+  std::error_code ec;
+  while (!std::filesystem::exists(dir, ec) && dir.has_relative_path()) dir = dir.parent_path();
+  if (dir.empty()) dir = ".";
+  struct statvfs v {};
+  if (::statvfs(dir.c_str(), &v) != 0) return;  // the writer names the problem
+  const std::uint64_t free = static_cast<std::uint64_t>(v.f_bavail) * v.f_frsize;
+  if (free >= need) return;
+  char msg[256];
+  std::snprintf(msg, sizeof msg, ": %lld samples need at least %.3g GB, and %.3g GB are free on %s",
+                static_cast<long long>(samples), static_cast<double>(need) / 1e9,
+                static_cast<double>(free) / 1e9, dir.c_str());
+  throw IoError("cannot write " + outs[0].string() + (outs.size() > 1 ? " and the others" : "") +
+                msg + " (disk full: free some space or use fewer --samples)");
+}
+
 RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
                            const RunOptions& options) {
   using Clock = std::chrono::steady_clock;
@@ -31,30 +65,7 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   std::error_code ec;
   if (std::filesystem::is_directory(out, ec))
     throw IoError("cannot write " + out.string() + ": it is a directory");
-  {
-    // The disk space the file needs at least, before anything runs.
-    data::DatasetInfo shape;
-    shape.hi_width = job.world.image_width;
-    shape.hi_height = job.world.image_height;
-    shape.flow_true = job.dataset.flow_true;
-    shape.flow_direction = job.flow_direction;
-    const std::int64_t stored = job.dataset.samples - first_stored_sample(job.dataset);
-    const std::uint64_t need = data::min_file_bytes(shape, stored, job.dataset.deflate_level);
-    const std::filesystem::path dir = out.parent_path().empty() ? "." : out.parent_path();
-    struct statvfs v {};
-    if (::statvfs(dir.c_str(), &v) == 0) {
-      const std::uint64_t free = static_cast<std::uint64_t>(v.f_bavail) * v.f_frsize;
-      if (free < need) {
-        char msg[256];
-        std::snprintf(msg, sizeof msg,
-                      ": %lld samples need at least %.3g GB, and %.3g GB are free on %s",
-                      static_cast<long long>(stored), static_cast<double>(need) / 1e9,
-                      static_cast<double>(free) / 1e9, dir.c_str());
-        throw IoError("cannot write " + out.string() + msg +
-                      " (disk full: free some space or use fewer --samples)");
-      }
-    }
-  }
+  check_disk_space({&job}, {out});
   vision::pin_opencv_threads();
   data::register_hdf5_version();
   // Always, not only when the variational method first builds a solver: library_versions is

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "generate/episode.hpp"
 #include "generate/job.hpp"
@@ -29,6 +30,12 @@ struct RunResult {
 
 // Writes the dataset to `out` (temporary name, renamed when complete). The output directory
 // is checked for writability before any episode runs.
+// Refuses (IoError naming the folder, before any work) to write the files `jobs[i]` into
+// `outs[i]` when their least size together (data::min_file_bytes) exceeds the free space of
+// the folder they go to (all in one folder, as --data keeps them).
+void check_disk_space(const std::vector<const Job*>& jobs,
+                      const std::vector<std::filesystem::path>& outs);
+
 RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
                            const RunOptions& options);
 
