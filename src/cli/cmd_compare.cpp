@@ -5,6 +5,7 @@
 
 #include "cli/args.hpp"
 #include "core/error.hpp"
+#include "core/stop.hpp"
 #include "report/compare.hpp"
 
 namespace efference::cli {
@@ -47,6 +48,7 @@ Registrar compare_cmd{
        o.python = p.get("python");
        o.figures = !p.flag_set("no-figures");
        o.sequence = !p.flag_set("no-sequence");
+       install_stop_handler();  // SIGTERM, SIGINT, SIGHUP: the script stopped, exit 75
        const report::CompareOutcome r =
            report::compare_reproduction(p.get("DIR"), p.get("paper"), p.get("out"), o);
        std::printf("%s\n", report::tally_line(report::tally(r.findings)).c_str());

@@ -12,6 +12,8 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "report/ours.hpp"
+#include "core/output_dir.hpp"
+#include "core/stop.hpp"
 #include "report/paper_check.hpp"
 #include "report/paper_figures.hpp"
 #include "report/sequence.hpp"
@@ -357,8 +359,18 @@ std::vector<FrameSeries> sequence_frames(const std::filesystem::path& dir,
 CompareOutcome compare_reproduction(const std::filesystem::path& dir,
                                     const std::filesystem::path& paper_path,
                                     const std::filesystem::path& out, const CompareOptions& opt) {
+  // OUT is replaced as a whole: not the root, not a folder holding what compare reads, not a
+  // folder a running job holds, not a folder of other files.
+  check_output_path(out, {dir, paper_path});
   const PaperNumbers paper = read_paper_numbers(paper_path);
   const std::vector<std::filesystem::path> files = find_metrics_files(dir);
+  {
+    std::vector<std::filesystem::path> inputs(files);
+    inputs.push_back(paper_path);
+    check_output_path(out, inputs);
+  }
+  const OutputLock lock = OutputLock::existing(out, "efference compare");
+  check_replaceable(out, {"compare.md", "compare.csv", "compare.tex", "figures"}, "compare");
   std::vector<std::string> inputs;
   inputs.reserve(files.size());
   for (const auto& f : files) inputs.push_back(f.lexically_relative(dir).generic_string());
@@ -393,6 +405,8 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   } else {
     res.figures_note = "figures not drawn (--no-figures)";
   }
+  throw_if_stop_requested("compare " + out.string(),
+                          "its temporaries are removed and the earlier output kept");
   tmp.commit();
   std::sort(names.begin(), names.end());
   for (const auto& n : names) res.written.push_back(out / n);
