@@ -11,9 +11,9 @@
 #include "core/atomic_dir.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "report/ours.hpp"
 #include "core/output_dir.hpp"
 #include "core/stop.hpp"
+#include "report/ours.hpp"
 #include "report/paper_check.hpp"
 #include "report/paper_figures.hpp"
 #include "report/sequence.hpp"
@@ -370,7 +370,11 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
     check_output_path(out, inputs);
   }
   const OutputLock lock = OutputLock::existing(out, "efference compare");
-  check_replaceable(out, {"compare.md", "compare.csv", "compare.tex", "figures"}, "compare");
+  // Everything compare writes: the tables below, the paper's figures and Figs. 5 and 6.
+  check_replaceable(out,
+                    {"compare.md", "compare.csv", "compare.tex", "findings.md", "findings.csv",
+                     "findings.tex", "figures", "sequence"},
+                    "compare");
   std::vector<std::string> inputs;
   inputs.reserve(files.size());
   for (const auto& f : files) inputs.push_back(f.lexically_relative(dir).generic_string());

@@ -435,8 +435,6 @@ void World::Impl::drop_ball() {
   if (static_cast<int>(balls.size()) < cfg.max_balls) {
     Ball b{dBodyCreate(world.get()), dCreateSphere(space.get(), cfg.ball_radius_m), 0.f, false,
            -1.0};
-    // The geom's data is the ball's slot + 1, so the contact callback finds a landing ball.
-    dGeomSetData(b.geom, reinterpret_cast<void*>(static_cast<std::uintptr_t>(balls.size() + 1)));
     dMass m;
     dMassSetSphereTotal(&m, kBallMass, cfg.ball_radius_m);
     dBodySetMass(b.body, &m);
@@ -464,8 +462,9 @@ void World::Impl::near_callback(void* data, dGeomID o1, dGeomID o2) {
       (o1 == self->floor || o2 == self->floor)) {
     // A ball that reaches the floor rests there rest_after_s later (settle_landed); with 0 at
     // once, without bouncing.
-    const auto slot = reinterpret_cast<std::uintptr_t>(dGeomGetData(o1 == self->floor ? o2 : o1));
-    Ball& b = self->balls[slot - 1];
+    const dGeomID g = o1 == self->floor ? o2 : o1;
+    Ball& b = *std::find_if(self->balls.begin(), self->balls.end(),
+                            [g](const Ball& x) { return x.geom == g; });
     if (b.touched < 0) b.touched = static_cast<double>(self->steps) * self->dt;
     if (self->cfg.rest_after_s <= 0) {
       b.landed = true;
