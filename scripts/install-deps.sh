@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package efference needs to build, test, benchmark and run on SLURM.
+# Installs every Debian 12 package efference needs to build, test, benchmark and run on SLURM
+# (chromium: the report's browser test).
 # Idempotent: packages already present are left alone. Needs root (or sudo).
 set -euo pipefail
 packages=(
@@ -8,7 +9,7 @@ packages=(
   libsuitesparse-dev libboost-math-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev clang-format clang-tidy
   python3-numpy python3-h5py python3-opencv python3-torch python3-matplotlib
-  slurm-wlm munge
+  slurm-wlm munge chromium
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Quick reproduction on a small embedded default: installs what is missing, builds, runs
 # experiments 1-3 of Table I (jobs/exp1.toml .. exp3.toml: train on DS1; test on DS1, DS2,
-# DS3; attenuation and marker detection after every epoch) on small datasets, and the
-# paper's statistics over the three. Minutes on a laptop. Outputs under out/quickstart/.
+# DS3; attenuation and marker detection after every epoch) on small datasets, the paper's
+# statistics over the three, and `efference compare` against the paper's numbers. Minutes on
+# a laptop. Outputs under out/quickstart/; it ends printing the findings tally and the path of
+# the report to open (out/quickstart/compare/report.html).
 # Sizes can be raised: QUICK_SAMPLES=25000 QUICK_REPS=10 QUICK_EPOCHS=10 bash scripts/quickstart.sh
 # The model is the jobs' default (the authors' step with a leaky output in training, clipped
 # at 0 for prediction, its last kernel initialised at a tenth of Keras' scale;
@@ -39,7 +41,12 @@ for exp in 1 2 3; do
 done
 
 # The three experiments together: the validation-loss test compares them.
-"$efference" analyse "$out"/exp{1,2,3}/metrics.csv --out "$out/analysis"
+"$efference" analyse "$out"/exp{1,2,3}/metrics.csv --out "$out/analysis" 2> "$out/analyse.log" ||
+  { cat "$out/analyse.log" >&2; exit 1; }
+# Beside the paper: the findings, the figures and the page to open (report.html).
+"$efference" compare "$out" --paper analysis/paper.toml --out "$out/compare" > "$out/compare.log" 2>&1 ||
+  { cat "$out/compare.log" >&2; exit 1; }
 echo
-echo "== summary ($out/analysis/tables/summary.txt)"
-cat "$out/analysis/tables/summary.txt"
+echo "== $(grep -m 1 "^[0-9]* findings: " "$out/compare.log")"
+echo "== statistics: $out/analysis/tables/summary.txt; findings: $out/compare/findings.md"
+echo "== report: $out/compare/report.html"

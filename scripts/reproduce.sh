@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole paper on this machine: experiments 1-7 of Table I (jobs/exp1.toml .. exp7.toml,
 # 10 runs each at full size, the jobs' default model), then the seven beside the paper's
-# published numbers (analysis/paper.toml) with `efference compare`.
+# published numbers (analysis/paper.toml) with `efference compare`. It ends printing the
+# findings tally and the path of the report to open (OUT/compare/report.html).
 #
 #   bash scripts/reproduce.sh [OUT] [efference run options, e.g. --threads 2 --reps 3]
 #
@@ -47,5 +48,7 @@ for j in "${jobs[@]}"; do
   echo "== $j (jobs/$j.toml)"
   "$efference" run "jobs/$j.toml" --out "$out/$j" --data "$out/data" --resume "$@"
 done
-"$efference" compare "$out" --paper analysis/paper.toml --out "$out/compare"
-echo "== the paper beside ours: $out/compare/compare.md"
+"$efference" compare "$out" --paper analysis/paper.toml --out "$out/compare" > "$out/compare.log" 2>&1 ||
+  { cat "$out/compare.log" >&2; exit 1; }
+echo "== $(grep -m 1 "^[0-9]* findings: " "$out/compare.log") (all of compare's output: $out/compare.log)"
+echo "== report: $out/compare/report.html"

@@ -1,11 +1,13 @@
 // efference compare DIR --paper analysis/paper.toml --out OUT: the paper beside a
 // reproduction.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "cli/args.hpp"
 #include "core/error.hpp"
 #include "report/compare.hpp"
+#include "report/html_report.hpp"
 
 namespace efference::cli {
 namespace {
@@ -27,8 +29,10 @@ Registrar compare_cmd{
            "and 7-10 (PDF, SVG, PNG; analysis/figures.py, with Debian's python3-matplotlib).\n"
            "With DIR/<job>/exp1/run00/checkpoint.bin and DIR/data/ds1-*.h5 at hand,\n"
            "OUT/sequence/ holds Figs. 5 and 6 of that run (as `efference sequence`); without,\n"
-           "the Figs. 5/6 finding reads DIR/sequence/frames.csv if present. OUT is replaced\n"
-           "in one rename.");
+           "the Figs. 5/6 finding reads DIR/sequence/frames.csv if present. OUT/report.html is\n"
+           "the page to open: the findings coloured by verdict, the figures inline, and each\n"
+           "job folder's seed, config hash, revision, libraries, runs and stage times (from\n"
+           "its job.toml and stages.csv). OUT is replaced in one rename.");
        p.positional("DIR", "a reproduction's output: metrics.csv files in DIR or one level down");
        p.option("paper", "FILE", "the paper's numbers (analysis/paper.toml)");
        p.option("out", "OUT", "output directory, replaced as a whole");
@@ -64,6 +68,8 @@ Registrar compare_cmd{
        if (!r.figures_note.empty())
          std::fprintf(stderr, "efference compare: %s\n", r.figures_note.c_str());
        std::printf("wrote %zu files under %s\n", r.written.size(), p.get("out").c_str());
+       std::printf("report: %s\n",
+                   (std::filesystem::path(p.get("out")) / report::kReportFile).c_str());
        return 0;
      }}};
 

@@ -1,5 +1,6 @@
 #include "experiment/runner.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <tuple>
@@ -13,14 +14,21 @@
 #include "generate/pipeline.hpp"
 #include "report/output_set.hpp"
 #include "report/report.hpp"
+#include "report/run_record.hpp"
 #include "train/preflight.hpp"
 
 namespace efference::experiment {
 
 namespace {
 
-// Generates the dataset unless its file exists with the same configuration.
-bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Generates the dataset unless its file exists with the same configuration; adds the
+// generation's wall time (0 s for a reused file) to `times`.
+bool ensure_dataset(const DatasetSpec& d, const RunOptions& o,
+                    std::vector<report::StageTime>& times) {
   if (!std::filesystem::exists(d.file) && o.stage == Stage::Train)
     // Array tasks must not generate: they would all write the same file at once.
     throw InputError(d.file.string() + ": dataset '" + d.name +
@@ -42,6 +50,7 @@ bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
                    "warning: %s was written by %s, this is %s; delete it to regenerate the "
                    "data with this build\n",
                    d.file.c_str(), info.efference_version.c_str(), efference_version().c_str());
+    times.push_back({"generate", d.name + " (reused)", 0});
     return false;
   }
   create_output_dir(d.file.parent_path().empty() ? "." : d.file.parent_path());
@@ -52,7 +61,23 @@ bool ensure_dataset(const DatasetSpec& d, const RunOptions& o) {
   if (!o.quiet)
     std::fprintf(stderr, "dataset %s: wrote %s (%lld samples in %.1f s)\n", d.name.c_str(),
                  d.file.c_str(), static_cast<long long>(r.samples), r.wall_s);
+  times.push_back({"generate", d.name, r.wall_s});
   return true;
+}
+
+// The training stage's wall time, summed over the runs this call trained.
+void add_train_times(const std::vector<train::RunResult>& results,
+                     std::vector<report::StageTime>& times) {
+  double steps = 0, eval = 0, detect = 0;
+  for (const train::RunResult& r : results) {
+    steps += r.loop.train_seconds;
+    eval += r.loop.eval_seconds;
+    detect += r.loop.hook_seconds;
+  }
+  const std::string runs = " (" + std::to_string(results.size()) + " runs)";
+  times.push_back({"train", "training steps" + runs, steps});
+  times.push_back({"train", "test-set evaluation" + runs, eval});
+  times.push_back({"train", "detection" + runs, detect});
 }
 
 }  // namespace
@@ -80,32 +105,42 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   // The generate stage writes only datasets (each atomically); the others own --out: array
   // tasks share it, each owning its runs.
   std::optional<OutputLock> lock;
+  const bool slice = o.stage == Stage::Train && !o.runs.empty();
   if (o.stage != Stage::Generate) {
-    const bool slice = o.stage == Stage::Train && !o.runs.empty();
     lock.emplace(o.out, slice ? train::slice_runs(t) : std::vector<int>{}, "efference run");
   }
   s.metrics = o.out / train::kMetricsFile;
   s.tables = o.out / "analysis" / "tables";
+  // Every call but a generate-only one (which does not own --out) adds its stages' times.
+  const std::filesystem::path stages_file =
+      o.out / report::stages_file_name(t.first_rep, t.last_rep, slice);
+  std::vector<report::StageTime> times;
   const auto analyse = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
     const auto rows = metrics::read_csv(s.metrics);
     const report::Analysis a = report::analyse(rows, {});
     report::write_analysis(a, rows, o.out / "analysis");
     if (!o.quiet) std::fputs(report::summary_text(a).c_str(), stderr);
     s.analysed = true;
+    times.push_back({"analyse", "statistics", seconds_since(t0)});
   };
   if (o.stage == Stage::Analyse) {
     metrics::write_csv(s.metrics, train::collect_metrics(job.train, o.out, s.reps));
     analyse();
+    report::append_stage_times(stages_file, times);
     return s;
   }
-  for (const DatasetSpec& d : job.datasets) (ensure_dataset(d, o) ? s.generated : s.reused)++;
+  for (const DatasetSpec& d : job.datasets)
+    (ensure_dataset(d, o, times) ? s.generated : s.reused)++;
   if (o.stage == Stage::Generate) return s;
 
-  s.trained = static_cast<int>(train_stage(job.train, job.detect, t, o.out / "job.toml",
-                                           provenance(job.config_hash, job.canonical))
-                                   .size());
+  const std::vector<train::RunResult> results = train_stage(
+      job.train, job.detect, t, o.out / "job.toml", provenance(job.config_hash, job.canonical));
+  s.trained = static_cast<int>(results.size());
+  add_train_times(results, times);
   // A slice leaves the merge and the statistics to --stage analyse.
   if (o.stage == Stage::All && s.trained == s.reps) analyse();
+  report::append_stage_times(stages_file, times);
   return s;
 }
 

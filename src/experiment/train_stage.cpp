@@ -9,14 +9,14 @@
 #include <utility>
 
 #include "core/atomic_file.hpp"
-#include "core/version.hpp"
 #include "metrics/metrics.hpp"
+#include "report/run_record.hpp"
 #include "train/preflight.hpp"
 
 namespace efference::experiment {
 
 std::string provenance(const std::string& config_hash, const std::string& canonical) {
-  return "# efference " + efference_version() + "\n# config hash " + config_hash + "\n" + canonical;
+  return report::job_record_text(config_hash, canonical);
 }
 
 std::vector<train::RunResult> train_stage(const train::TrainJob& job,

@@ -10,8 +10,8 @@
 
 namespace efference::experiment {
 
-// What OUT/job.toml and OUT/train_config.toml hold: the build, the configuration hash and
-// the effective configuration.
+// What OUT/job.toml and OUT/train_config.toml hold: the build, its libraries, the
+// configuration hash and the effective configuration (report::job_record_text).
 std::string provenance(const std::string& config_hash, const std::string& canonical);
 
 // Checks the datasets and, with --resume, the checkpoints (train::preflight), and loads the

@@ -1,7 +1,7 @@
 add_library(efference_report analyse.cpp tables.cpp plot.cpp figures.cpp
             paper_numbers.cpp paper_check.cpp ours.cpp cells.cpp compare.cpp compare_format.cpp
             findings.cpp findings_qualitative.cpp findings_format.cpp paper_figures.cpp
-            output_set.cpp sequence_frames.cpp sequence.cpp)
+            output_set.cpp sequence_frames.cpp sequence.cpp html_report.cpp run_record.cpp)
 target_link_libraries(efference_report PUBLIC efference_metrics efference_stats efference_core
                       efference_markers
                       PRIVATE efference_config efference_train efference_nn efference_data

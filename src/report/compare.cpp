@@ -11,6 +11,7 @@
 #include "core/atomic_dir.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "report/html_report.hpp"
 #include "report/ours.hpp"
 #include "report/paper_check.hpp"
 #include "report/paper_figures.hpp"
@@ -393,6 +394,13 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   } else {
     res.figures_note = "figures not drawn (--no-figures)";
   }
+  ReportPage page;
+  page.findings = &res.findings;
+  page.figures = read_figures({tmp.temp_path() / "figures", tmp.temp_path() / "sequence"});
+  page.figures_note = res.figures_note.empty() ? "the figure script drew none" : res.figures_note;
+  page.jobs = report_jobs(dir, files);
+  write_file_atomic(tmp.temp_path() / kReportFile, report_html(page));
+  names.emplace_back(kReportFile);
   tmp.commit();
   std::sort(names.begin(), names.end());
   for (const auto& n : names) res.written.push_back(out / n);

@@ -89,7 +89,8 @@ SequenceRun find_sequence_run(const std::filesystem::path& dir,
 // numbers file and writes OUT/compare.{md,csv,tex}, OUT/findings.{md,csv,tex} and
 // OUT/figures/ (analysis/figures.py); with run 0 of exp. 1 at hand, OUT/sequence/ (Figs. 5
 // and 6, write_sequences), else the Figs. 5/6 finding reads DIR/sequence/frames.csv if there
-// is one. All into a temporary directory that then replaces OUT in one rename.
+// is one; then OUT/report.html, the page of all of it (report_html). All into a temporary
+// directory that then replaces OUT in one rename.
 CompareOutcome compare_reproduction(const std::filesystem::path& dir,
                                     const std::filesystem::path& paper,
                                     const std::filesystem::path& out, const CompareOptions& opt);

@@ -1,4 +1,5 @@
-efference_add_test(NAME test_nn SOURCES kernels_test.cpp model_test.cpp shard_sum_test.cpp
+efference_add_test(NAME test_nn SOURCES kernels_test.cpp conv_float_test.cpp model_test.cpp
+                   shard_sum_test.cpp
                    LIBS efference_nn Eigen3::Eigen LABELS unit)
 efference_add_test(NAME test_nn_gradcheck SOURCES gradcheck_layers_test.cpp
                    gradcheck_model_test.cpp LIBS efference_nn LABELS gradcheck)

@@ -53,9 +53,9 @@ TEST(CompareCli, SequenceUsage) {
 }
 
 // Every reproduction committed under analysis/reproduction/ (its exp*/metrics.csv, the
-// sequence/frames.csv of a run where it keeps one, and the compare/ tables made from them) is
-// rebuilt from them: the same bytes, so the committed tables, the findings among them, are
-// what the committed numbers say.
+// sequence/frames.csv of a run where it keeps one, and the compare/ tables and report.html
+// made from them) is rebuilt from them: the same bytes, so the committed tables, the findings
+// among them, and the page are what the committed numbers say.
 TEST(CompareCli, RebuildsTheCommittedReproductions) {
   namespace fs = std::filesystem;
   const fs::path root = fs::path(EFFERENCE_SOURCE_DIR) / "analysis" / "reproduction";
@@ -70,7 +70,7 @@ TEST(CompareCli, RebuildsTheCommittedReproductions) {
                                     t.path);
     ASSERT_EQ(r.code, 0) << entry.path() << ": " << r.err;
     for (const char* f : {"compare.md", "compare.csv", "compare.tex", "findings.md", "findings.csv",
-                          "findings.tex"})
+                          "findings.tex", "report.html"})
       EXPECT_TRUE(testing::slurp(out / f) == testing::slurp(entry.path() / "compare" / f))
           << entry.path() / "compare" / f << " is not what its metrics give";
     ++checked;
