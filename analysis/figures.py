@@ -199,9 +199,11 @@ def sequence(out, kind):
 
 
 def save(fig, stem):
-    fig.savefig(stem + ".pdf", metadata={"CreationDate": None})
-    fig.savefig(stem + ".svg", metadata={"Date": None})
-    fig.savefig(stem + ".png", dpi=150, metadata={"Software": None})
+    # "tight": the figure grows to hold a legend wider than its panels (one panel, nine
+    # conditions) instead of cutting it off.
+    fig.savefig(stem + ".pdf", metadata={"CreationDate": None}, bbox_inches="tight")
+    fig.savefig(stem + ".svg", metadata={"Date": None}, bbox_inches="tight")
+    fig.savefig(stem + ".png", dpi=150, metadata={"Software": None}, bbox_inches="tight")
     plt.close(fig)
 
 

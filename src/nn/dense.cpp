@@ -153,11 +153,11 @@ void dense_input_gradient(const T* dY, int lddy, int S, int in, int out, const T
 // which the training step makes once per step: the rows i in the lanes of full vectors and
 // dY[s][o] broadcast, so a vector FMA does twice the work of the one above (eight rows s in
 // half a register), and each block of Kt streams contiguously. Every element is the same sum
-// in the same order, the one-packet kernel's rows included. dyt: dY^T of the R rows,
-// dyt[o * kRows + r].
+// in the same order, the one-packet kernel's rows included (those from split_from on).
+// dyt: dY^T of the R rows, dyt[o * kRows + r].
 template <class T, int R, int NV>
 void input_gradient_block(const T* dyt, int out, const T* Kt, int i0, bool grouped, bool split,
-                          T* dX, int lddx, bool accumulate) {
+                          int split_from, T* dX, int lddx, bool accumulate) {
   using V = typename Vec<T>::type;
   constexpr int VL = Vec<T>::lanes;
   const T* kt = Kt + static_cast<std::size_t>(i0) * out;  // block i0 / VL
@@ -189,8 +189,12 @@ void input_gradient_block(const T* dyt, int out, const T* Kt, int i0, bool group
         seq[r] += d1 * k1;
       }
     }
-    // split_from is a multiple of the lanes: every row of a split block is a one-packet row.
-    for (int r = 0; r < R; ++r) acc[r][0] = grouped ? acc[r][0] + odd[r] : seq[r];
+    // Eigen's packets may be narrower than these vectors (8 floats with AVX2): split_from
+    // can then fall inside the block, whose rows before it are summed in order.
+    V one_packet;
+    for (int l = 0; l < VL; ++l) one_packet[l] = i0 + l >= split_from ? T(1) : T(0);
+    for (int r = 0; r < R; ++r)
+      acc[r][0] = grouped ? (one_packet > T(0) ? acc[r][0] + odd[r] : seq[r]) : seq[r];
     for (int o = peeled; o < out; ++o) {
       const V k = loadu<V>(kt + static_cast<std::size_t>(o) * VL);
       for (int r = 0; r < R; ++r) acc[r][0] += dyt[o * kRows + r] * k;
@@ -216,7 +220,7 @@ void dense_input_gradient_t(const T* dY, int lddy, int S, int in, int out, const
   const int mc3 = Traits::mr >= 3 * P ? in / (3 * P) * (3 * P) : 0;
   const int split_from = Traits::mr >= 2 * P ? mc3 + (in - mc3) / (2 * P) * (2 * P) : 0;
   const int cols4 = S / 4 * 4, peeled = out & ~7;
-  assert(in % VL == 0 && split_from % VL == 0 && out <= kMaxInputGradientDepth);
+  assert(in % VL == 0 && out <= kMaxInputGradientDepth);
   alignas(64) T dyt[kMaxInputGradientDepth * kRows];
   // Rows s in runs that are all grouped or all not (at most kRows).
   for (int s0 = 0; s0 < S;) {
@@ -232,13 +236,13 @@ void dense_input_gradient_t(const T* dY, int lddy, int S, int in, int out, const
     // Two blocks of rows i while neither holds one-packet rows.
     for (; i0 + 2 * VL <= in && !split(2 * VL); i0 += 2 * VL)
       simd::with_count<kRows>(R, [&](auto r) {
-        input_gradient_block<T, decltype(r)::value, 2>(dyt, out, Kt, i0, grouped, false, dx, lddx,
-                                                       accumulate);
+        input_gradient_block<T, decltype(r)::value, 2>(dyt, out, Kt, i0, grouped, false, split_from,
+                                                       dx, lddx, accumulate);
       });
     for (; i0 < in; i0 += VL)
       simd::with_count<kRows>(R, [&](auto r) {
-        input_gradient_block<T, decltype(r)::value, 1>(dyt, out, Kt, i0, grouped, split(VL), dx,
-                                                       lddx, accumulate);
+        input_gradient_block<T, decltype(r)::value, 1>(dyt, out, Kt, i0, grouped, split(VL),
+                                                       split_from, dx, lddx, accumulate);
       });
     s0 = end;
   }

@@ -194,7 +194,8 @@ class Builder {
   std::vector<std::string> phased_;
 };
 
-// "exp10" after "exp9": compare runs of digits as numbers.
+}  // namespace
+
 bool natural_less(const std::string& a, const std::string& b) {
   std::size_t i = 0, j = 0;
   auto digit = [](char c) { return c >= '0' && c <= '9'; };
@@ -216,8 +217,6 @@ bool natural_less(const std::string& a, const std::string& b) {
   }
   return a.size() - i < b.size() - j;
 }
-
-}  // namespace
 
 SideBySide compare(const PaperNumbers& paper, const Analysis& ours,
                    const std::vector<std::string>& inputs) {

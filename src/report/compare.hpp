@@ -55,6 +55,9 @@ struct RowCounts {
 };
 RowCounts count_rows(const SideBySide& s);
 
+// Name order with runs of digits compared as numbers: "exp9" before "exp10".
+bool natural_less(const std::string& a, const std::string& b);
+
 // DIR/metrics.csv and DIR/*/metrics.csv (one level down, e.g. DIR/exp1/metrics.csv), in
 // name order with numbers as numbers (exp10 after exp9). InputError when there is none.
 std::vector<std::filesystem::path> find_metrics_files(const std::filesystem::path& dir);

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.hpp"
 #include "metrics/metrics.hpp"
+#include "report/compare.hpp"
 
 namespace efference::report {
 namespace {
@@ -64,8 +65,8 @@ std::string tally_section(const Findings& f) {
   return h + "</table>\n";
 }
 
-std::string findings_section(const Findings& f) {
-  std::string h = "<h2 id=\"findings\">Findings</h2>\n" + tally_section(f);
+std::string findings_table(const Findings& f) {
+  std::string h = "<h2 id=\"claims\">Findings by claim</h2>\n";
   h += "<table class=\"findings\">\n<thead>" +
        header_row(
            {"kind", "where", "test", "item", "paper", "ours", "direction", "verdict", "note"}) +
@@ -163,7 +164,8 @@ std::string head_section(const Findings& f) {
          html_escape(f.paper_name) + " (config hash " + html_escape(f.paper_hash) + ") from " +
          html_escape(inputs) +
          ". <a href=\"#findings\">Findings</a> &middot; <a href=\"#figures\">Figures</a> "
-         "&middot; <a href=\"#experiments\">Experiments</a></p>\n";
+         "&middot; <a href=\"#claims\">Findings by claim</a> &middot; <a "
+         "href=\"#experiments\">Experiments</a></p>\n<h2 id=\"findings\">Findings</h2>\n";
 }
 
 // Replaces every `from` in `s` by `to`.
@@ -243,7 +245,9 @@ std::vector<ReportFigure> read_figures(const std::vector<std::filesystem::path>&
     std::error_code ec;
     for (fs::directory_iterator it(d, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
       if (it->path().extension() == ".svg") svgs.push_back(it->path());
-    std::sort(svgs.begin(), svgs.end());
+    std::sort(svgs.begin(), svgs.end(), [](const fs::path& a, const fs::path& b) {
+      return natural_less(a.filename().string(), b.filename().string());
+    });
     for (const fs::path& p : svgs)
       out.push_back({(d.filename() / p.filename()).generic_string(), read_file(p)});
   }
@@ -255,8 +259,8 @@ std::string report_html(const ReportPage& page) {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
          "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
          "<title>efference: the paper beside the reproduction</title>\n<style>\n" +
-         std::string(kStyle) + "</style>\n</head>\n<body>\n" + head_section(f) +
-         findings_section(f) + figures_section(page) + experiments_section(page) +
+         std::string(kStyle) + "</style>\n</head>\n<body>\n" + head_section(f) + tally_section(f) +
+         figures_section(page) + findings_table(f) + experiments_section(page) +
          "</body>\n</html>\n";
 }
 

@@ -44,7 +44,8 @@ struct ReportPage {
 // The job folders of `metrics` (files under `dir`), each with its record and its runs.
 std::vector<ReportJob> report_jobs(const std::filesystem::path& dir,
                                    const std::vector<std::filesystem::path>& metrics);
-// Every *.svg of each of `dirs`, in name order (dirs in the order given); missing dirs skipped.
+// Every *.svg of each of `dirs`, in name order with numbers as numbers (fig3 before fig10;
+// dirs in the order given); missing dirs are skipped.
 std::vector<ReportFigure> read_figures(const std::vector<std::filesystem::path>& dirs);
 
 // `s` with &, <, >, " and ' as character references.

@@ -4,13 +4,21 @@
 //
 // The error of an output is measured against the size of what it sums: err = |f - d| / m,
 // with f the float kernel's value, d the double reference's and m the reference run on
-// |inputs| and |weights| (the sum of the magnitudes of its K terms). A sum of K float
-// products, each rounded once (FMA) or twice, is off by at most gamma_2K = 2Ku / (1 - 2Ku)
-// times m (Higham, "Accuracy and Stability of Numerical Algorithms", 3.1), u = 2^-24: that
-// bound is the tolerance, whatever the order or blocking of the sums, and the inputs here
-// are exact in float, so the double reference is the exact sum to 1e-16. A kernel that drops
-// or repeats a tap, a channel or a sample, or reads a border wrongly, errs by a whole term,
-// orders of magnitude above the bound. The test prints the measured maximum beside it.
+// |inputs| and |weights| (the sum of the magnitudes of its K terms). The inputs are exact in
+// float, so d is the exact sum to about 1e-16. A sum of K float products, each rounded once
+// (FMA) or twice, is off by at most gamma_2K = 2Ku / (1 - 2Ku) times m, u = 2^-24, whatever
+// the order of the sums (Higham, "Accuracy and Stability of Numerical Algorithms", 3.1), but
+// for K in the thousands (the weight gradient sums S n^2 terms) that bound is as large as one
+// term's share of m, 1/K, so it would let a dropped term through. Rounding errors of random
+// data behave as independent with mean zero, and then the error is below lambda sqrt(K) u m
+// with probability at least 1 - 2 exp(-lambda^2 / 2) per output (Higham and Mary, "A new
+// approach to probabilistic rounding error analysis", SISC 2019); lambda = 8 puts that at
+// 1e-14. The tolerance is the smaller of the two bounds. Measured (both builds, the seed
+// below): at most 2.0e-7 in the forward pass and the input gradient (about 3u, against
+// tolerances of 1.1e-6 to 8.1e-6) and 9.4e-8 in the weight and bias gradients (against
+// 2.7e-6 to 2.2e-5). A kernel that drops or repeats a tap, a channel or a sample, or reads a
+// border wrongly, errs by a whole term, about 1/K of m: 20 times the tolerance or more. The
+// test prints the measured maximum of every shape beside its tolerance.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,8 +38,9 @@ constexpr double kUnitRoundoff = 0x1p-24;
 
 // The tolerance for a sum of `terms` float products (see the file comment).
 double float_bound(int terms) {
+  constexpr double kLambda = 8;
   const double k = 2.0 * terms * kUnitRoundoff;
-  return k / (1 - k);
+  return std::min(k / (1 - k), kLambda * std::sqrt(double(terms)) * kUnitRoundoff);
 }
 
 std::vector<float> uniform(std::size_t n, const char* purpose, double lo, double hi) {
