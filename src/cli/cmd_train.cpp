@@ -57,7 +57,7 @@ int run_train(const Args& args) {
   const bool slice = p.has("runs") && !p.flag_set("merge");
   const OutputLock lock(opt.out, slice ? train::slice_runs(opt) : std::vector<int>{},
                         "efference train " + p.get("JOB.toml"));
-  const std::string record = experiment::provenance(job.config_hash, cfg.canonical());
+  const std::string record = experiment::provenance(job.config_hash, job.seed, cfg.canonical());
   const auto record_file = opt.out / "train_config.toml";
   if (p.flag_set("merge")) {
     const auto rows = train::collect_metrics(job, opt.out, opt.reps);

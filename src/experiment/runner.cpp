@@ -74,7 +74,8 @@ void add_train_times(const std::vector<train::RunResult>& results,
     eval += r.loop.eval_seconds;
     detect += r.loop.hook_seconds;
   }
-  const std::string runs = " (" + std::to_string(results.size()) + " runs)";
+  const std::string runs =
+      " (" + std::to_string(results.size()) + (results.size() == 1 ? " run)" : " runs)");
   times.push_back({"train", "training steps" + runs, steps});
   times.push_back({"train", "test-set evaluation" + runs, eval});
   times.push_back({"train", "detection" + runs, detect});
@@ -134,8 +135,9 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
     (ensure_dataset(d, o, times) ? s.generated : s.reused)++;
   if (o.stage == Stage::Generate) return s;
 
-  const std::vector<train::RunResult> results = train_stage(
-      job.train, job.detect, t, o.out / "job.toml", provenance(job.config_hash, job.canonical));
+  const std::vector<train::RunResult> results =
+      train_stage(job.train, job.detect, t, o.out / "job.toml",
+                  provenance(job.config_hash, job.train.seed, job.canonical));
   s.trained = static_cast<int>(results.size());
   add_train_times(results, times);
   // A slice leaves the merge and the statistics to --stage analyse.

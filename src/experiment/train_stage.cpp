@@ -15,8 +15,9 @@
 
 namespace efference::experiment {
 
-std::string provenance(const std::string& config_hash, const std::string& canonical) {
-  return report::job_record_text(config_hash, canonical);
+std::string provenance(const std::string& config_hash, std::uint64_t seed,
+                       const std::string& canonical) {
+  return report::job_record_text(config_hash, seed, canonical);
 }
 
 std::vector<train::RunResult> train_stage(const train::TrainJob& job,

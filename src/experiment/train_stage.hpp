@@ -1,6 +1,7 @@
 #pragma once
 // The training stage that `efference train` and `efference run` share: the checks before
 // any run starts, the provenance file, detection after every epoch, and how the runs ended.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -11,8 +12,10 @@
 namespace efference::experiment {
 
 // What OUT/job.toml and OUT/train_config.toml hold: the build, its libraries, the
-// configuration hash and the effective configuration (report::job_record_text).
-std::string provenance(const std::string& config_hash, const std::string& canonical);
+// configuration hash, the job's seed and the effective configuration
+// (report::job_record_text).
+std::string provenance(const std::string& config_hash, std::uint64_t seed,
+                       const std::string& canonical);
 
 // Checks the datasets and, with --resume, the checkpoints (train::preflight), and loads the
 // datasets with the reader's checks of their values; only then writes `provenance_text` to

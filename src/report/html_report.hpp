@@ -1,9 +1,9 @@
 #pragma once
 // OUT/report.html of `efference compare`: one self-contained page (inline CSS and SVG, no
-// script, nothing fetched) with the findings tally and table coloured by verdict, the paper's
-// figures as drawn into OUT/figures/ and OUT/sequence/, and for each job folder of the
-// reproduction what its run recorded: seed, config hash, revision, libraries, runs and the
-// time of its stages. The same inputs give the same bytes (no time or place in it).
+// script, nothing fetched) with the findings tally, the paper's figures as drawn into
+// OUT/figures/ and OUT/sequence/, the findings table coloured by verdict, and for each job
+// folder of the reproduction what its run recorded: seed, config hash, revision, libraries,
+// runs and the time of its stages. The same inputs give the same bytes (no time or place).
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -17,30 +17,29 @@ constexpr const char* kStagesHeader = "stage,what,seconds";
 constexpr std::string_view kVersionPrefix = "# efference ";
 constexpr std::string_view kLibrariesPrefix = "# libraries ";
 constexpr std::string_view kHashPrefix = "# config hash ";
+constexpr std::string_view kSeedPrefix = "# seed ";
 
 bool starts_with(std::string_view s, std::string_view prefix) {
   return s.substr(0, prefix.size()) == prefix;
 }
 
-// The header's fields and [train] seed; the rest of the configuration is not shown.
+// The header's fields; the configuration itself is not shown.
 void parse_job_text(const std::string& text, JobRecord& r) {
-  std::string_view table;
   for_each_line(text, [&](std::size_t, std::string_view line) {
     if (starts_with(line, kVersionPrefix)) r.version = line.substr(kVersionPrefix.size());
     if (starts_with(line, kLibrariesPrefix)) r.libraries = line.substr(kLibrariesPrefix.size());
     if (starts_with(line, kHashPrefix)) r.config_hash = line.substr(kHashPrefix.size());
-    if (line.front() == '[') table = line;
-    const std::size_t eq = line.find('=');
-    if (table == "[train]" && eq != std::string_view::npos && trim(line.substr(0, eq)) == "seed")
-      r.seed = trim(line.substr(eq + 1));
+    if (starts_with(line, kSeedPrefix)) r.seed = line.substr(kSeedPrefix.size());
   });
 }
 
 }  // namespace
 
-std::string job_record_text(const std::string& config_hash, const std::string& canonical) {
+std::string job_record_text(const std::string& config_hash, std::uint64_t seed,
+                            const std::string& canonical) {
   return std::string(kVersionPrefix) + efference_version() + "\n" + std::string(kLibrariesPrefix) +
-         library_versions() + "\n" + std::string(kHashPrefix) + config_hash + "\n" + canonical;
+         library_versions() + "\n" + std::string(kHashPrefix) + config_hash + "\n" +
+         std::string(kSeedPrefix) + std::to_string(seed) + "\n" + canonical;
 }
 
 std::string stages_csv(const std::vector<StageTime>& rows) {

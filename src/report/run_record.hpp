@@ -3,6 +3,7 @@
 // libraries linked in, the config hash, then the job's canonical configuration) and
 // stages.csv (the wall seconds of each stage, rows added by every call). The report of
 // `efference compare` reads both; a folder holding only metrics.csv has neither.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -20,8 +21,11 @@ struct StageTime {
   double seconds = 0;
 };
 
-// The text of job.toml: its comment header, then the canonical configuration.
-std::string job_record_text(const std::string& config_hash, const std::string& canonical);
+// The text of job.toml: its comment header (version, libraries, config hash, the job's seed,
+// which the canonical configuration leaves out when it is the default), then the canonical
+// configuration.
+std::string job_record_text(const std::string& config_hash, std::uint64_t seed,
+                            const std::string& canonical);
 
 std::string stages_csv(const std::vector<StageTime>& rows);
 // InputError naming the file and line when a row is not stage,what,seconds.

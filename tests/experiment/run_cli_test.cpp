@@ -57,6 +57,24 @@ TEST(Run, GeneratesTrainsDetectsAndAnalyses) {
   int files = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(data)) ++files;
   EXPECT_EQ(files, 1);  // one dataset, no temporary left
+  // What the run records beside its metrics, and the report of `efference compare` showing it.
+  EXPECT_NE(slurp(dir.path / "a" / "job.toml").find("\n# libraries "), std::string::npos);
+  const std::string stages = slurp(dir.path / "a" / "stages.csv");
+  EXPECT_EQ(stages.rfind("stage,what,seconds\ngenerate,ds1,", 0), 0u) << stages;
+  EXPECT_NE(stages.find("\ntrain,training steps (2 runs),"), std::string::npos) << stages;
+  EXPECT_NE(stages.find("\ntrain,detection (2 runs),"), std::string::npos) << stages;
+  EXPECT_NE(stages.find("\nanalyse,statistics,"), std::string::npos) << stages;
+  const std::string paper = std::string(EFFERENCE_SOURCE_DIR) + "/analysis/paper.toml";
+  const Result cmp = run_cli("compare " + (dir.path / "a").string() + " --paper " + paper +
+                                 " --out " + (dir.path / "cmp").string() + " --no-figures",
+                             dir.path);
+  ASSERT_EQ(cmp.code, 0) << cmp.err;
+  const std::string html = slurp(dir.path / "cmp" / "report.html");
+  EXPECT_NE(html.find("<dt>seed</dt><dd>"), std::string::npos);
+  EXPECT_NE(html.find("<dt>libraries</dt><dd>"), std::string::npos);
+  EXPECT_NE(html.find("<dd>exp 1: 2 runs (0-1), 1 phase of 2 epochs</dd>"), std::string::npos);
+  EXPECT_NE(html.find("<td>generate: ds1</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>analyse: statistics</td>"), std::string::npos);
 
   // One thread, the dataset reused: the same metrics. A resume of the finished runs: again.
   const Result b =
@@ -116,6 +134,14 @@ TEST(Run, StagesAndSlicesMergeToTheBytesOfOneRun) {
       0);
   ASSERT_EQ(run_cli(common + " --out " + sliced + " --stage analyse", dir.path).code, 0);
   EXPECT_EQ(slurp(fs::path(sliced) / "metrics.csv"), slurp(fs::path(whole) / "metrics.csv"));
+  // Each task records its stages' times in a file of its own.
+  EXPECT_NE(slurp(fs::path(sliced) / "stages-runs-0-1.csv").find("\ntrain,training steps (1 run),"),
+            std::string::npos);
+  EXPECT_NE(slurp(fs::path(sliced) / "stages-runs-1-2.csv").find("\ntrain,training steps (1 run),"),
+            std::string::npos);
+  EXPECT_EQ(slurp(fs::path(sliced) / "stages.csv").find("\ntrain,"), std::string::npos);
+  EXPECT_NE(slurp(fs::path(sliced) / "stages.csv").find("\nanalyse,statistics,"),
+            std::string::npos);
   EXPECT_EQ(slurp(fs::path(sliced) / "analysis" / "tables" / "summary.txt"),
             slurp(fs::path(whole) / "analysis" / "tables" / "summary.txt"));
   EXPECT_EQ(run_cli(common + " --out " + sliced + " --stage train --runs 1:3", dir.path).code, 2);

@@ -286,7 +286,7 @@ TEST(CompareReproduction, SameBytesOnRerunAndTheOutputReplacedWhole) {
   CompareOptions o;
   o.figures = false;
   const CompareOutcome r1 = compare_reproduction(t.path / "repro", t.path / "numbers.toml", out, o);
-  ASSERT_EQ(r1.written.size(), 6u);  // compare.* and findings.*
+  ASSERT_EQ(r1.written.size(), 7u);  // compare.*, findings.* and report.html
   EXPECT_FALSE(fs::exists(out / "stale.txt"));
   EXPECT_EQ(r1.table.inputs,
             (std::vector<std::string>{"exp1/metrics.csv", "exp2/metrics.csv", "exp3/metrics.csv",

@@ -31,7 +31,7 @@ TEST(HtmlReport, InlinesSvgWithPrefixedIds) {
 
 TEST(HtmlReport, RunRecordsRoundTrip) {
   efference::testing::TempDir t("efference-report", "record");
-  const std::string job = job_record_text("abc123", "[run]\nreps = 2\n\n[train]\nseed = 7\n");
+  const std::string job = job_record_text("abc123", 7, "[run]\nreps = 2\n");
   std::ofstream(t.path / kJobFile) << job;
   append_stage_times(t.path / kStagesFile, {{"generate", "ds1", 12.34}});
   append_stage_times(t.path / kStagesFile, {{"train", "training steps (2 runs)", 100}});
