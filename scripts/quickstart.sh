@@ -41,7 +41,7 @@ for exp in 1 2 3; do
 done
 
 # The three experiments together: the validation-loss test compares them.
-"$efference" analyse "$out"/exp{1,2,3}/metrics.csv --out "$out/analysis" 2> "$out/analyse.log" ||
+"$efference" analyse "$out"/exp{1,2,3}/metrics.csv --out "$out/analysis" > "$out/analyse.log" 2>&1 ||
   { cat "$out/analyse.log" >&2; exit 1; }
 # Beside the paper: the findings, the figures and the page to open (report.html).
 "$efference" compare "$out" --paper analysis/paper.toml --out "$out/compare" > "$out/compare.log" 2>&1 ||

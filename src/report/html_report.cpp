@@ -93,6 +93,11 @@ std::string figures_section(const ReportPage& page) {
   return h;
 }
 
+// "1 run", "2 runs".
+std::string count(std::size_t n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
 std::string runs_text(const ReportRuns& r) {
   std::string ids;
   for (std::size_t i = 0; i < r.runs.size(); ++i) {
@@ -103,9 +108,9 @@ std::string runs_text(const ReportRuns& r) {
            (j > i ? "-" + std::to_string(r.runs[j]) : "");
     i = j;
   }
-  return "exp " + r.experiment + ": " + std::to_string(r.runs.size()) + " runs (" + ids + "), " +
-         std::to_string(r.phases) + (r.phases == 1 ? " phase" : " phases") + " of " +
-         std::to_string(r.epochs) + " epochs";
+  return "exp " + r.experiment + ": " + count(r.runs.size(), "run") + " (" + ids + "), " +
+         count(static_cast<std::size_t>(r.phases), "phase") + " of " +
+         count(static_cast<std::size_t>(r.epochs), "epoch");
 }
 
 std::string field(const std::string& name, const std::string& value) {
