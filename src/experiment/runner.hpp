@@ -6,7 +6,10 @@
 //      has a [detect] table (train::run_job, checkpoints, --resume);
 //   3. statistics: OUT/metrics.csv analysed into OUT/analysis/tables/ (report::analyse).
 // Everything is written to temporary names and renamed; a killed job is continued with
-// --resume and ends with the same bytes as an uninterrupted one.
+// --resume and ends with the same bytes as an uninterrupted one. Beside the metrics,
+// OUT/job.toml records the build, its libraries, the config hash and the seed, and every call
+// but a generate-only one adds its stages' wall times to OUT/stages.csv (a slice of the runs:
+// OUT/stages-runs-A-B.csv), which `efference compare`'s report shows (report/run_record.hpp).
 #include <filesystem>
 #include <string>
 
