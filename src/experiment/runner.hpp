@@ -9,7 +9,8 @@
 // --resume and ends with the same bytes as an uninterrupted one. Beside the metrics,
 // OUT/job.toml records the build, its libraries, the config hash and the seed, and every call
 // but a generate-only one adds its stages' wall times to OUT/stages.csv (a slice of the runs:
-// OUT/stages-runs-A-B.csv), which `efference compare`'s report shows (report/run_record.hpp).
+// OUT/stages-runs-A-B.csv; times, so never the same bytes), which `efference compare`'s
+// report shows (report/run_record.hpp).
 #include <filesystem>
 #include <string>
 
