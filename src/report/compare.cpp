@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "core/stop.hpp"
+#include "report/html_report.hpp"
 #include "report/ours.hpp"
 #include "report/paper_check.hpp"
 #include "report/paper_figures.hpp"
@@ -195,7 +196,8 @@ class Builder {
   std::vector<std::string> phased_;
 };
 
-// "exp10" after "exp9": compare runs of digits as numbers.
+}  // namespace
+
 bool natural_less(const std::string& a, const std::string& b) {
   std::size_t i = 0, j = 0;
   auto digit = [](char c) { return c >= '0' && c <= '9'; };
@@ -217,8 +219,6 @@ bool natural_less(const std::string& a, const std::string& b) {
   }
   return a.size() - i < b.size() - j;
 }
-
-}  // namespace
 
 SideBySide compare(const PaperNumbers& paper, const Analysis& ours,
                    const std::vector<std::string>& inputs) {
@@ -373,7 +373,7 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   // Everything compare writes: the tables below, the paper's figures and Figs. 5 and 6.
   check_replaceable(out,
                     {"compare.md", "compare.csv", "compare.tex", "findings.md", "findings.csv",
-                     "findings.tex", "figures", "sequence"},
+                     "findings.tex", kReportFile, "figures", "sequence"},
                     "compare");
   std::vector<std::string> inputs;
   inputs.reserve(files.size());
@@ -409,6 +409,13 @@ CompareOutcome compare_reproduction(const std::filesystem::path& dir,
   } else {
     res.figures_note = "figures not drawn (--no-figures)";
   }
+  ReportPage page;
+  page.findings = &res.findings;
+  page.figures = read_figures({tmp.temp_path() / "figures", tmp.temp_path() / "sequence"});
+  page.figures_note = res.figures_note.empty() ? "the figure script drew none" : res.figures_note;
+  page.jobs = report_jobs(dir, files);
+  write_file_atomic(tmp.temp_path() / kReportFile, report_html(page));
+  names.emplace_back(kReportFile);
   throw_if_stop_requested("compare " + out.string(),
                           "its temporaries are removed and the earlier output kept");
   tmp.commit();
