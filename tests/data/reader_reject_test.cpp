@@ -221,6 +221,10 @@ TEST(DatasetReader, RejectsMissingAndForeignFiles) {
 // With no file descriptor left a valid file is not "not an HDF5 file": the message says
 // what ran out.
 TEST(DatasetReader, NoDescriptorLeftIsAResourceErrorNotAForeignFile) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the sanitizers' runtime needs descriptors of its own (the Release run "
+                  "checks this)";
+#endif
   TempDir dir("rej-emfile");
   const auto good = write_valid(dir.path, make_samples(0, 4, kW, kH));
   rlimit old{};

@@ -66,9 +66,11 @@ std::vector<std::string> temporaries(const fs::path& dir) {
 }
 
 // Runs `efference args` with the rename shim preloaded and `env` set; returns the exit
-// status (-signal if killed).
+// status (-signal if killed). Under AddressSanitizer the shim comes before the sanitizer's
+// runtime in the library list, which ASan refuses unless told that the order is intended.
 int run_with_shim(const std::string& args, const std::string& env, const fs::path& err) {
-  const std::string cmd = env + " LD_PRELOAD=" + std::string(EFFERENCE_RENAME_SHIM) + " " +
+  const std::string cmd = env + " ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=1" +
+                          " LD_PRELOAD=" + std::string(EFFERENCE_RENAME_SHIM) + " " +
                           EFFERENCE_BINARY + " " + args + " > /dev/null 2> " + err.string();
   const int rc = std::system(("sh -c '" + cmd + "'").c_str());
   if (!WIFEXITED(rc)) return -1;
