@@ -39,9 +39,10 @@ include(GoogleTest)
 include(cmake/Testing.cmake)
 
 # One library target per module, in dependency order; tests/<module>/ mirrors src/<module>/.
-# flow is no pipeline stage: `bench flow` compares its variational flow with Farneback.
+# flow is no pipeline stage: `bench flow` compares its variational flow with Farneback;
+# poisson holds the sparse solver under it and the Poisson blend of the soft attenuation.
 set(EFFERENCE_MODULES core config robot scene sim render markers vision data generate nn metrics
-    train attenuate experiment stats report flow floweval)
+    train attenuate experiment stats report poisson flow floweval)
 foreach(m IN LISTS EFFERENCE_MODULES)
   add_subdirectory(src/${m})
 endforeach()

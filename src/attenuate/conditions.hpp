@@ -4,7 +4,7 @@
 //   MIW   attenuated with the prediction made with the learned integration weights;
 //   WSk   attenuated with the prediction made with a fixed weight set (v, p, m), used as
 //         given (no renormalisation), as the authors' custom-fusion model did.
-// and the two soft attenuations the paper names as future work (issue 12; soft_blend.hpp),
+// and the two soft attenuations the paper names as future work (soft_blend.hpp),
 // both with MIW's prediction and mask, only with `[detect] soft = true`:
 //   soft_poisson   the background blended in over the mask in the gradient domain;
 //   soft_weighted  the background mixed in by a weight that grows with the prediction.

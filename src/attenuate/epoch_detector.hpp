@@ -53,7 +53,6 @@
 
 namespace efference::attenuate {
 
-inline constexpr float kReferenceThreshold = nn::kMaskThreshold;  // the reference's
 // Share of raw images whose crop count must equal the whole-image count (the bar).
 inline constexpr double kMinCropAgreement = 0.999;
 
@@ -77,7 +76,7 @@ class EpochDetector {
  public:
   // `images` must outlive the detector; it is shared by every run of a job.
   EpochDetector(const DetectionImages& images, std::vector<Condition> conditions,
-                float threshold = kReferenceThreshold,
+                float threshold = nn::kReferenceMaskThreshold,
                 DetectionPath path = DetectionPath::BoardCrops);
 
   // `test` is the run's scaled test set, sample i matching image i.

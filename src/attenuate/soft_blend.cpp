@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "flow/poisson_blend.hpp"
 #include "nn/model.hpp"
+#include "poisson/poisson_blend.hpp"
 #include "vision/attenuate.hpp"
 
 namespace efference::attenuate {
@@ -45,8 +45,8 @@ bool soft_attenuate(const Condition& c, const std::uint8_t* frame, const std::ui
   s.mask.resize(n);
   bool any = false;
   for (std::size_t i = 0; i < n; ++i) any |= (s.mask[i] = s.up[i] > threshold);
-  flow::BlendStats st;
-  flow::poisson_blend(frame, background, s.mask.data(), w, h, out, &st, wanted);
+  poisson::BlendStats st;
+  poisson::poisson_blend(frame, background, s.mask.data(), w, h, out, &st, wanted);
   if (stats) stats->add({st.regions, st.unknowns, st.relative_residual});
   return any;
 }

@@ -1,10 +1,10 @@
 #pragma once
-// The soft attenuations (issue 12; the paper's conclusions ask for partial attenuation).
+// The soft attenuations (the paper's conclusions ask for partial attenuation).
 // Both take the MIW prediction and binarise it as vision::attenuate does (the same bilinear
 // resize to the detection resolution, the same `> threshold`), so they edit where MIW's
 // paste would and nowhere else; only what goes into the masked pixels differs:
 //
-//   soft_poisson   flow::poisson_blend over the mask: the background's gradients inside,
+//   soft_poisson   poisson::poisson_blend over the mask: the background's gradients inside,
 //                  the frame's values on the mask's boundary (Dirichlet), one sparse
 //                  Laplacian system per 4-connected region of the mask, solved with CHOLMOD.
 //                  The arm is replaced by the background's structure at the brightness of

@@ -4,6 +4,7 @@
 
 #include <sched.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -139,6 +140,34 @@ double ArgParser::get_double(const std::string& name) const {
   if (v.empty() || ec != std::errc{} || end != v.data() + v.size() || !std::isfinite(x))
     throw UsageError("--" + name + ": expected a finite number, got '" + v + "'");
   return x;
+}
+
+std::string ArgParser::get_choice(const std::string& name,
+                                  const std::vector<std::string>& allowed) const {
+  std::string v = get(name);  // not const: returned by move
+  if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
+  std::string list;
+  for (std::size_t i = 0; i < allowed.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + allowed[i];
+  throw UsageError("--" + name + ": expected " + list + ", got '" + v + "'");
+}
+
+void ArgParser::format_option(const std::string& def) {
+  option("format", "FMT", "text or json", def);
+}
+
+void ArgParser::threshold_option() {
+  option("threshold", "T",
+         "mask threshold on the predicted flow, as a job's detect.threshold "
+         "(default the reference's 0.001)");
+}
+
+float ArgParser::threshold(float def) const {
+  if (!has("threshold")) return def;
+  const double t = get_double("threshold");
+  if (t < 0 || t > 1e6)
+    throw UsageError("--threshold: expected a number in [0, 1e6], got '" + get("threshold") + "'");
+  return static_cast<float>(t);
 }
 
 std::vector<int> apply_cpus(const ArgParser& p) {

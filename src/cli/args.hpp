@@ -29,6 +29,15 @@ class ArgParser {
   std::vector<std::string> all(const std::string& name) const;
   long long get_int(const std::string& name, long long lo, long long hi) const;
   double get_double(const std::string& name) const;
+  // The value if it is one of `allowed`, else UsageError "--NAME: expected a, b or c, got 'X'".
+  std::string get_choice(const std::string& name, const std::vector<std::string>& allowed) const;
+  // --format FMT, text or json (`def` when absent); read it with format().
+  void format_option(const std::string& def = "text");
+  std::string format() const { return get_choice("format", {"text", "json"}); }
+  // --threshold T, the mask threshold (a job's detect.threshold); read it with threshold().
+  void threshold_option();
+  // The value in [0, 1e6] as [detect] threshold allows, or `def` when absent.
+  float threshold(float def) const;
   bool flag_set(const std::string& name) const { return has(name); }
   std::string help() const;
 

@@ -22,11 +22,10 @@ int run_bench_generate(const Args& args) {
                "scenario file (default: datasets/ds1.toml, ds2, ds3 of the source tree)", false);
   p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
   p.option("samples", "N", "samples per scenario (episodes of 500: use >= 500 * threads)", "1000");
-  p.option("format", "FMT", "text or json", "text");
+  p.format_option();
   p.option("set", "KEY=VALUE", "override a scenario key", std::nullopt, true);
   if (!p.parse(args)) return 0;
-  const std::string format = p.get("format");
-  if (format != "text" && format != "json") throw UsageError("--format: expected text or json");
+  const std::string format = p.format();
   const int threads = apply_threads(p);
   const auto samples = p.get_int("samples", 1, 10'000'000);
 

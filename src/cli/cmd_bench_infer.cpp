@@ -1,14 +1,12 @@
 // `efference bench infer`: prediction throughput of the forward model (dropout off, learned
 // MIW), with the analytic FLOP count of torch_reference.py for comparison with the peer.
-#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <vector>
+#include <string>
 
 #include "cli/args.hpp"
 #include "core/error.hpp"
-#include "core/rng.hpp"
-#include "nn/model.hpp"
+#include "train/bench.hpp"
 
 namespace efference::cli {
 namespace {
@@ -20,42 +18,23 @@ int run(const Args& args) {
   p.option("samples", "N", "samples to time", "20000");
   p.option("batch", "B", "samples per predict() call", "1250");
   p.option("preset", "NAME", "paper or as-coded (decoder layout; same predict cost)", "paper");
-  p.option("format", "FMT", "text or json", "text");
+  p.format_option();
   if (!p.parse(args)) return 0;
   const int threads = apply_threads(p);
   const long long samples = p.get_int("samples", 1, 100000000);
   const int batch = static_cast<int>(p.get_int("batch", 1, 1000000));
-  const std::string preset = p.get("preset"), format = p.get("format");
-  if (preset != "paper" && preset != "as-coded")
-    throw UsageError("--preset: expected paper or as-coded, got '" + preset + "'");
-  if (format != "text" && format != "json")
-    throw UsageError("--format: expected text or json, got '" + format + "'");
+  const std::string preset = p.get_choice("preset", {"paper", "as-coded"}), format = p.format();
 
-  nn::Model model(nn::ModelOptions::variant(preset), 1);
-  Rng rng(1, "bench.infer");
-  std::vector<float> img(static_cast<std::size_t>(batch) * 1024), j(batch * 16), c(batch * 16),
-      out(static_cast<std::size_t>(batch) * 1024), miw(batch * 3);
-  for (auto& v : img) v = static_cast<float>(rng.uniform());
-  for (auto& v : j) v = static_cast<float>(rng.uniform());
-  for (auto& v : c) v = static_cast<float>(rng.uniform());
-  const nn::Batch b{batch, img.data(), j.data(), c.data(), nullptr};
-  model.predict(b, out.data(), miw.data());  // warm-up: workspaces, caches
-  using clock = std::chrono::steady_clock;
-  long long done = 0;
-  const auto t0 = clock::now();
-  while (done < samples) {
-    model.predict(b, out.data(), miw.data());
-    done += batch;
-  }
-  const double dt = std::chrono::duration<double>(clock::now() - t0).count();
-  const double sps = static_cast<double>(done) / dt, fps = model.predict_flops_per_sample();
+  const train::InferResult r = train::bench_infer(preset, samples, batch);
+  const double sps = r.samples_per_s, fps = r.flops_per_sample, dt = r.seconds;
+  const long long done = r.samples;
   if (format == "json") {
     const nlohmann::ordered_json j = {
         {"bench", "infer"},          {"preset", preset},
         {"threads", threads},        {"batch", batch},
         {"samples", done},           {"seconds", dt},
         {"samples_per_s", sps},      {"flops_per_sample", fps},
-        {"gflops", sps * fps / 1e9}, {"workspace_mb", model.workspace_bytes() / 1048576.0}};
+        {"gflops", sps * fps / 1e9}, {"workspace_mb", r.workspace_mb}};
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf(

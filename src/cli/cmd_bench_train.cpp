@@ -21,7 +21,7 @@ int run_bench_train(const Args& args) {
   p.option("variant", "V", "paper | as-coded", "paper");
   p.option("samples", "N", "timed training samples (held in memory like a run)", "23750");
   p.option("warmup", "K", "untimed warm-up steps", "10");
-  p.option("format", "F", "text | json", "text");
+  p.format_option();
   p.flag("peer", "also run the PyTorch peer");
   p.option("peer-script", "PATH", "the peer script", train::default_peer_script());
   p.option("cpus", "LIST",
@@ -34,9 +34,7 @@ int run_bench_train(const Args& args) {
   const std::string variant = p.get("variant");
   if (variant != "paper" && variant != "as-coded")
     throw UsageError("--variant: expected paper or as-coded, got " + variant);
-  const std::string format = p.get("format");
-  if (format != "text" && format != "json")
-    throw UsageError("--format: expected text or json, got " + format);
+  const std::string format = p.format();
   const long long samples = p.get_int("samples", 32, 100'000'000);
   const auto opts = nn::ModelOptions::variant(variant);
   const train::BenchResult r =

@@ -21,16 +21,16 @@ int run(const Args& args) {
       "efference evaluate DATA.h5 CHECKPOINT... [--scaling limits|as-coded] [--format json]",
       "Evaluates each checkpoint (a run's checkpoint.bin) on the test part of DATA.h5,\n"
       "dropout off, as the trainer does after an epoch: val_loss and val_main per sample\n"
-      "per pixel, and main_masked (share of cells predicted above 0.001). Prints one line\n"
+      "per pixel, and main_masked (share of cells predicted above --threshold). Prints one line\n"
       "per checkpoint and the mean over them.");
   p.positional("data", "dataset file (efference generate); its test part is used");
   p.positional("checkpoint", "checkpoint.bin of a run (several allowed)", true, true);
   p.option("scaling", "S", "limits or as-coded: how the runs scaled their inputs", "limits");
-  p.option("format", "FMT", "text or json", "text");
+  p.format_option();
+  p.threshold_option();
   if (!p.parse(args)) return 0;
-  const std::string format = p.get("format");
-  if (format != "text" && format != "json")
-    throw UsageError("--format: expected text or json, got '" + format + "'");
+  const std::string format = p.format();
+  const float threshold = p.threshold(nn::kReferenceMaskThreshold);
   if (p.get("scaling") != "limits" && p.get("scaling") != "as-coded")
     throw UsageError("--scaling: expected limits or as-coded, got '" + p.get("scaling") + "'");
   const train::Scaling scaling = train::parse_scaling(p.get("scaling"));
@@ -42,7 +42,7 @@ int run(const Args& args) {
   const std::vector<std::string> paths = p.all("checkpoint");
   for (const std::string& path : paths) {
     train::SavedModel m = train::load_saved_model(path);
-    const train::TestLosses t = train::evaluate_model(m.model, test);
+    const train::TestLosses t = train::evaluate_model(m.model, test, threshold);
     loss += t.val_loss, main += t.val_main, masked += t.main_masked;
     runs.push_back({{"checkpoint", path},
                     {"variant", m.variant},

@@ -20,19 +20,19 @@ int run(const Args& args) {
       "(Horn-Schunck on CHOLMOD) computed from the stored 32x32 images. Per source of the\n"
       "motion (/samples/source: static, arm, ball; and all), over valid cells only: end-point\n"
       "error (EPE) and magnitude error in pixels of the 32x32 image, and the IoU of the\n"
-      "binarised magnitude (magnitude / flow_scale > 0.001, the attenuation's threshold) with\n"
+      "binarised magnitude (magnitude / flow_scale > --threshold, the attenuation's) with\n"
       "the binarised truth. Also the border artifact: each frame against itself (true motion\n"
       "0), mean magnitude per edge row and column against the interior. One thread; the\n"
       "output is deterministic.");
   p.positional("FILE.h5", "dataset with /samples/flow_true");
-  p.option("format", "FMT", "text or json", "text");
+  p.format_option();
+  p.threshold_option();
   p.option("samples", "N", "only the first N samples of the test part");
   p.flag("quiet", "no timing line on stderr");
   if (!p.parse(args)) return 0;
-  const std::string format = p.get("format");
-  if (format != "text" && format != "json")
-    throw UsageError("--format: expected text or json, got '" + format + "'");
+  const std::string format = p.format();
   floweval::Options opt;
+  opt.threshold = p.threshold(opt.threshold);
   if (p.has("samples")) opt.max_samples = p.get_int("samples", 1, 100'000'000);
   const auto t0 = std::chrono::steady_clock::now();
   const floweval::Report r = floweval::evaluate(p.get("FILE.h5"), opt);

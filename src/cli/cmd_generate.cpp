@@ -30,6 +30,9 @@ int run_generate(const Args& args) {
   std::error_code ec;
   if (std::filesystem::equivalent(p.get("out"), p.get("SCENARIO.toml"), ec))
     throw UsageError("--out " + p.get("out") + " is the scenario file itself; name another file");
+  if (std::filesystem::is_directory(p.get("out"), ec))
+    throw UsageError("--out " + p.get("out") +
+                     " is a directory; name the dataset file to write (FILE.h5)");
   const int threads = apply_threads(p);
   std::vector<std::string> overrides = p.all("set");
   if (p.has("samples"))
@@ -38,7 +41,8 @@ int run_generate(const Args& args) {
     overrides.push_back("dataset.seed=" +
                         std::to_string(p.get_int("seed", 0, 9'223'372'036'854'775'807LL)));
   const config::Config cfg = config::Config::load(p.get("SCENARIO.toml"), overrides);
-  const generate::Job job = generate::load_job(cfg);  // unknown keys fail here, before work
+  const generate::Scenario job =
+      generate::load_scenario(cfg);  // unknown keys fail here, before work
 
   install_stop_handler();  // SIGTERM: the temporary is removed, exit 75
   generate::RunOptions opt;

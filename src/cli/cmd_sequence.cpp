@@ -31,6 +31,7 @@ int run_sequence(const Args& args) {
   p.option("frames", "N", "frames per sequence", "8");
   p.option("scaling", "S", "limits or as-coded: the inputs' scaling (the job's train.scaling)",
            "limits");
+  p.threshold_option();
   p.option("python", "PATH", "interpreter for the figure script (sees python3-matplotlib)",
            "/usr/bin/python3");
   p.flag("no-figures", "write the CSV files only");
@@ -48,6 +49,7 @@ int run_sequence(const Args& args) {
   o.scaling = p.get("scaling");
   if (o.scaling != "limits" && o.scaling != "as-coded")
     throw UsageError("--scaling: expected limits or as-coded, got '" + o.scaling + "'");
+  o.threshold = p.threshold(o.threshold);
   o.python = p.get("python");
   o.figures = !p.flag_set("no-figures");
   const report::SequenceOutcome r =

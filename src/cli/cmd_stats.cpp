@@ -23,7 +23,7 @@ void declare(ArgParser& p, bool adjust) {
   p.option("tr", "TR", "trimming level in [0, 0.5)", "0.2");
   p.option("alpha", "A", "1 - confidence level of the intervals", "0.05");
   if (adjust) p.option("adjust", "M", "p adjustment across all pairs: holm | hochberg", "holm");
-  p.option("format", "F", "json | text", "json");
+  p.format_option("json");
 }
 
 Common read(const ArgParser& p) {
@@ -33,10 +33,7 @@ Common read(const ArgParser& p) {
   c.alpha = p.get_double("alpha");
   if (!(c.alpha > 0 && c.alpha < 1))
     throw UsageError("--alpha must be in (0, 1), got " + p.get("alpha"));
-  const std::string f = p.get("format");
-  if (f != "json" && f != "text")
-    throw UsageError("--format must be json or text, got '" + f + "'");
-  c.json = f == "json";
+  c.json = p.format() == "json";
   c.groups = stats::read_groups_csv(p.get("FILE.csv"));
   return c;
 }

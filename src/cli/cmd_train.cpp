@@ -1,7 +1,7 @@
 #include <cstdio>
 #include <tuple>
 
-#include "attenuate/detect_job.hpp"
+#include "attenuate/detection_stage.hpp"
 #include "cli/args.hpp"
 #include "config/config.hpp"
 #include "core/atomic_file.hpp"
@@ -23,7 +23,7 @@ int run_train(const Args& args) {
               "DIR/exp<E>/run<RR>/{checkpoint.bin,metrics.csv} after every epoch, and\n"
               "DIR/metrics.csv (tidy rows of every run) at the end. --resume continues killed\n"
               "runs from their checkpoints and ends with the same bytes as an uninterrupted run.\n"
-              "With a [detect] table (src/attenuate/detect_job.hpp) every run attenuates\n"
+              "With a [detect] table (src/attenuate/detection_stage.hpp) every run attenuates\n"
               "frame t+1 with its prediction and counts the markers on its test set after\n"
               "every epoch (raw, MIW, WS0..WS5), as `markers` rows in the metrics.");
   p.positional("JOB.toml", "job file with a [train] table");
@@ -50,7 +50,7 @@ int run_train(const Args& args) {
   opt.quiet = p.flag_set("quiet");
   const config::Config cfg = config::Config::load(p.get("JOB.toml"), p.all("set"));
   const train::TrainJob job = train::read_train_job(cfg);
-  const attenuate::DetectJob detect = attenuate::read_detect_job(cfg);
+  const attenuate::DetectSettings detect = attenuate::read_detect_settings(cfg);
   cfg.finish();
 
   install_stop_handler();

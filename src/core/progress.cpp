@@ -20,6 +20,18 @@ std::string format_duration(double s) {
   return buf;
 }
 
+double progress_rate(std::uint64_t done, std::uint64_t skipped, double elapsed_s) {
+  const std::uint64_t ran = done > skipped ? done - skipped : 0;
+  return elapsed_s > 0 ? static_cast<double>(ran) / elapsed_s : 0.0;
+}
+
+double progress_eta(std::uint64_t done, std::uint64_t skipped, std::uint64_t total,
+                    double elapsed_s) {
+  const double rate = progress_rate(done, skipped, elapsed_s);
+  if (done >= total) return 0.0;
+  return rate > 0 ? static_cast<double>(total - done) / rate : -1.0;
+}
+
 Progress::Progress(std::string label, std::uint64_t total, std::string unit, bool quiet)
     : label_(std::move(label)),
       unit_(std::move(unit)),
@@ -40,6 +52,13 @@ double Progress::elapsed_s() const {
 void Progress::add(std::uint64_t n) {
   std::lock_guard lock(mu_);
   done_ += n;
+  print(done_, false);
+}
+
+void Progress::skip(std::uint64_t n) {
+  std::lock_guard lock(mu_);
+  done_ += n;
+  skipped_ += n;
   print(done_, false);
 }
 
@@ -71,8 +90,8 @@ void Progress::print(std::uint64_t done, bool final_line) {
   last_draw_ = now;
   last_percent_ = percent;
   const double el = std::chrono::duration<double>(now - start_).count();
-  const double rate = el > 0 ? static_cast<double>(done) / el : 0.0;
-  const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : -1.0;
+  const double rate = progress_rate(done, skipped_, el);
+  const double eta = progress_eta(done, skipped_, total_, el);
   std::fprintf(stderr, "%s%s: %llu/%llu %s (%d%%), %.1f %s/s, elapsed %s, ETA %s%s",
                tty_ ? "\r" : "", label_.c_str(), static_cast<unsigned long long>(done),
                static_cast<unsigned long long>(total_), unit_.c_str(), percent, rate, unit_.c_str(),

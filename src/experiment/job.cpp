@@ -44,7 +44,7 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
     // Only its test part is ever read: the episodes before it are not simulated. The test
     // samples are the ones the whole collection would hold (episodes are seeded by index).
     if (tested_only) overrides.push_back("dataset.test_only=true");
-    spec.job = generate::load_job(config::Config::load(scenario, overrides));
+    spec.job = generate::load_scenario(config::Config::load(scenario, overrides));
     spec.file = data_dir / (spec.name + "-" + spec.job.hash + ".h5");
     files[spec.name] = spec.file;
     job.datasets.push_back(std::move(spec));
@@ -64,7 +64,7 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
     for (auto& f : phase) resolve(f, "train.phases");
   resolve(job.train.test, "train.test");
   for (auto& a : job.train.also_tests) resolve(a.test, "train.also_test");
-  job.detect = attenuate::read_detect_job(cfg);
+  job.detect = attenuate::read_detect_settings(cfg);
   cfg.finish();
   job.canonical = cfg.canonical();
   // --samples changes the data without changing the job file: the hash that checkpoints are

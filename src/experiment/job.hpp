@@ -15,7 +15,7 @@
 //   phases = ["ds1"]                 # dataset names (or file paths), "ds1,ds3" = both
 //   test = "ds1"
 //
-//   [detect]                         # src/attenuate/detect_job.hpp (optional)
+//   [detect]                         # src/attenuate/detection_stage.hpp (optional)
 //
 // A dataset is stored as DATA_DIR/<name>-<config hash>.h5: the hash covers the scenario's
 // effective configuration, so a file is reused only by a job that asks for the same data,
@@ -26,9 +26,9 @@
 #include <string>
 #include <vector>
 
-#include "attenuate/detect_job.hpp"
+#include "attenuate/detection_stage.hpp"
 #include "config/config.hpp"
-#include "generate/job.hpp"
+#include "generate/scenario.hpp"
 #include "train/job.hpp"
 
 namespace efference::experiment {
@@ -36,14 +36,14 @@ namespace efference::experiment {
 struct DatasetSpec {
   std::string name;
   std::filesystem::path file;  // DATA_DIR/<name>-<hash>.h5
-  generate::Job job;           // what generating it runs
+  generate::Scenario job;      // what generating it runs
 };
 
 struct ExperimentJob {
   int reps = 10;
   std::vector<DatasetSpec> datasets;
   train::TrainJob train;  // phases and test resolved to the datasets' files
-  attenuate::DetectJob detect;
+  attenuate::DetectSettings detect;
   std::string canonical, config_hash;  // of the job file with its overrides
 };
 

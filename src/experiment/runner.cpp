@@ -141,7 +141,7 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   }
   {
     // The space every dataset still to be generated needs, before the first one starts.
-    std::vector<const generate::Job*> missing;
+    std::vector<const generate::Scenario*> missing;
     std::vector<std::filesystem::path> files;
     for (const DatasetSpec& d : job.datasets)
       if (!std::filesystem::exists(d.file)) {

@@ -21,20 +21,21 @@ std::string provenance(const std::string& config_hash, std::uint64_t seed,
 }
 
 std::vector<train::RunResult> train_stage(const train::TrainJob& job,
-                                          const attenuate::DetectJob& detect,
+                                          const attenuate::DetectSettings& detect,
                                           train::JobOptions opts,
                                           const std::filesystem::path& provenance_file,
                                           const std::string& provenance_text) {
   train::preflight(job, opts);
+  opts.mask_threshold = detect.threshold;
   // One detection per test set, each holding its images, keyed by the experiment the set
   // reports as: the hook runs the one of the set the loop is at.
-  std::vector<std::unique_ptr<attenuate::JobDetection>> detections;
+  std::vector<std::unique_ptr<attenuate::DetectionStage>> detections;
   std::map<int, std::function<void(int, train::EpochEnd&)>> hooks;
   if (detect.enabled) {
     std::vector<std::pair<int, std::filesystem::path>> sets{{job.experiment, job.test}};
     for (const train::AlsoTest& a : job.also_tests) sets.emplace_back(a.experiment, a.test);
     for (const auto& [experiment, test] : sets) {
-      const auto& d = detections.emplace_back(attenuate::make_job_detection(detect, test));
+      const auto& d = detections.emplace_back(attenuate::make_detection_stage(detect, test));
       if (!opts.quiet) std::fprintf(stderr, "detect: %s\n", d->describe().c_str());
       opts.hook_progress += d->progress_units(job.model);
       hooks[experiment] = d->hook();
@@ -73,7 +74,7 @@ void print_run_summary(const std::vector<train::RunResult>& results, const train
   if (dead > 0)
     std::fprintf(stderr,
                  "note: %zu of %zu runs end with a dead output (predicts no flow anywhere; "
-                 "src/nn/VARIANTS.md, \"Learning on DS1\")\n",
+                 "docs/model.md, \"Learning on DS1\")\n",
                  dead, results.size());
 }
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "attenuate/detect_job.hpp"
+#include "attenuate/detection_stage.hpp"
 #include "train/job.hpp"
 
 namespace efference::experiment {
@@ -22,7 +22,7 @@ std::string provenance(const std::string& config_hash, std::uint64_t seed,
 // `provenance_file`, so a refused command leaves the earlier one's record. Then trains the runs of
 // `opts`, counting markers after every epoch when `detect` asks for it.
 std::vector<train::RunResult> train_stage(const train::TrainJob& job,
-                                          const attenuate::DetectJob& detect,
+                                          const attenuate::DetectSettings& detect,
                                           train::JobOptions opts,
                                           const std::filesystem::path& provenance_file,
                                           const std::string& provenance_text);

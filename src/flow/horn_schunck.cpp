@@ -16,7 +16,7 @@ LinearSystem horn_schunck_system(const GrayImage& prev, const GrayImage& next,
   const GrayImage nx = derivative_x(next), ny = derivative_y(next);
   const double a2 = weights.alpha * weights.alpha;
 
-  SymmetricBuilder builder(static_cast<std::int64_t>(2 * n));
+  poisson::SymmetricBuilder builder(static_cast<std::int64_t>(2 * n));
   builder.reserve(7 * n);
   LinearSystem sys;
   sys.b.assign(2 * n, 0.0);

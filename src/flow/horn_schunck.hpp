@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "flow/gray_image.hpp"
-#include "flow/sparse_matrix.hpp"
+#include "poisson/sparse_matrix.hpp"
 
 namespace efference::flow {
 
@@ -27,7 +27,7 @@ struct HornSchunckWeights {
 };
 
 struct LinearSystem {
-  SparseSymmetric a;
+  poisson::SparseSymmetric a;
   std::vector<double> b;
 };
 

@@ -74,11 +74,11 @@ FlowField VariationalFlow::estimate(const std::uint8_t* prev, const std::uint8_t
     }
     for (int k = 0; k < params_.warps; ++k) {
       const LinearSystem sys = horn_schunck_system(p0[l], p1[l], u, v, weights);
-      CholmodSolver& solver = solvers_[l];
+      poisson::CholmodSolver& solver = solvers_[l];
       solver.factorize(sys.a);
       const std::vector<double> x = solver.solve(sys.b);
       stats_.max_relative_residual =
-          std::max(stats_.max_relative_residual, relative_residual(sys.a, x, sys.b));
+          std::max(stats_.max_relative_residual, poisson::relative_residual(sys.a, x, sys.b));
       ++stats_.solves;
       for (std::size_t p = 0; p < u.size(); ++p) {
         u[p] += x[2 * p];

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "flow/cholmod_solver.hpp"
 #include "flow/flow_field.hpp"
+#include "poisson/cholmod_solver.hpp"
 
 namespace efference::flow {
 
@@ -41,7 +41,7 @@ class VariationalFlow {
 
  private:
   VariationalParams params_;
-  std::vector<CholmodSolver> solvers_;
+  std::vector<poisson::CholmodSolver> solvers_;
   VariationalStats stats_;
 };
 

@@ -10,10 +10,10 @@
 #include "data/split.hpp"
 #include "flow/flow_field.hpp"
 #include "flow/variational_flow.hpp"
-#include "generate/job.hpp"
+#include "generate/scenario.hpp"
 #include "nn/model.hpp"
 #include "render/renderer.hpp"
-#include "vision/flow.hpp"
+#include "vision/farneback.hpp"
 
 namespace efference::floweval {
 namespace {
@@ -28,7 +28,7 @@ bool is_moving(double magnitude_px, float flow_scale, float threshold) {
 
 double ratio(double num, std::int64_t den) { return den ? num / static_cast<double>(den) : 0.0; }
 
-// |(u, v)| / scale in float, the expression vision::flow_magnitude and flow::magnitude
+// |(u, v)| / scale in float, the expression vision::farneback_magnitude and flow::magnitude
 // evaluate, so the recomputed target can be compared with the stored one bit for bit.
 void target_of(const std::vector<float>& u, const std::vector<float>& v, float scale,
                std::vector<float>& out) {
@@ -147,8 +147,8 @@ Report evaluate(const std::filesystem::path& path, const Options& options) {
     throw InputError(file + ": no test samples to evaluate (" + std::to_string(info.samples) +
                      " samples in the file)");
   // The file's own [flow] settings: the ones its target was computed with.
-  const generate::Job job =
-      generate::load_job(config::Config::parse(info.config, file + " (attribute config)"));
+  const generate::Scenario job =
+      generate::load_scenario(config::Config::parse(info.config, file + " (attribute config)"));
   if (info.hi_width != job.world.image_width || info.hi_height != job.world.image_height)
     throw InputError(file + ": attribute config: camera " + std::to_string(job.world.image_width) +
                      "x" + std::to_string(job.world.image_height) +
@@ -165,7 +165,7 @@ Report evaluate(const std::filesystem::path& path, const Options& options) {
   r.samples = end - begin;
   r.file_samples = info.samples;
   r.flow_scale = info.flow_scale;
-  r.threshold = nn::kMaskThreshold;
+  r.threshold = options.threshold;
   r.estimators.resize(3);
   r.estimators[0].name = "stored:" + r.stored_method;
   r.estimators[0].has_vectors = false;

@@ -11,9 +11,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
+#include "nn/model.hpp"
 
 namespace efference::floweval {
 
@@ -99,7 +101,8 @@ struct BorderStats {
 void accumulate_border(const float* target, float flow_scale, float threshold, BorderStats& out);
 
 struct Options {
-  std::int64_t max_samples = -1;  // the first N of the test part; < 0: all of it
+  std::int64_t max_samples = -1;                  // the first N of the test part; < 0: all of it
+  float threshold = nn::kReferenceMaskThreshold;  // the masks' (a job's detect.threshold)
 };
 
 struct Report {

@@ -1,4 +1,4 @@
-add_library(efference_generate job.cpp episode.cpp pipeline.cpp preview.cpp bench.cpp)
+add_library(efference_generate scenario.cpp episode.cpp pipeline.cpp preview.cpp bench.cpp)
 target_link_libraries(efference_generate
   PUBLIC efference_core efference_config efference_data efference_vision efference_sim
          efference_render efference_scene efference_flow

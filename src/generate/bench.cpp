@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
-#include "generate/job.hpp"
 #include "generate/pipeline.hpp"
+#include "generate/scenario.hpp"
 
 namespace efference::generate {
 
@@ -17,7 +17,7 @@ BenchResult bench_generate(const std::vector<config::Config>& scenarios, int thr
                    ("efference-bench-generate-" + std::to_string(::getpid()) + ".h5");
   BenchResult b;
   for (const config::Config& cfg : scenarios) {
-    const Job job = load_job(cfg);
+    const Scenario job = load_scenario(cfg);
     RunOptions opt;
     opt.threads = threads;
     opt.quiet = true;

@@ -7,7 +7,7 @@
 
 #include "core/rng.hpp"
 #include "sim/world.hpp"
-#include "vision/flow.hpp"
+#include "vision/farneback.hpp"
 
 namespace efference::generate {
 namespace {
@@ -30,7 +30,7 @@ void StageTimes::add(const StageTimes& o) {
   samples += o.samples;
 }
 
-BackgroundRender render_background(const Job& job) {
+BackgroundRender render_background(const Scenario& job) {
   const int w = job.world.image_width, h = job.world.image_height;
   render::Renderer r(w, h);
   render::Frame f;
@@ -84,20 +84,20 @@ void marker_visibility(const std::vector<std::uint16_t>& ids,
                  : 0.0f;
 }
 
-EpisodeGenerator::EpisodeGenerator(const Job& job, const BackgroundRender& background)
+EpisodeGenerator::EpisodeGenerator(const Scenario& job, const BackgroundRender& background)
     : job_(job),
       background_(background),
       renderer_(job.world.image_width, job.world.image_height),
       camera_(sim::World::camera(job.world)),
       variational_(job.variational) {}
 
-void flow_target(const Job& job, flow::VariationalFlow& variational, const std::uint8_t* prev,
+void flow_target(const Scenario& job, flow::VariationalFlow& variational, const std::uint8_t* prev,
                  const std::uint8_t* next, std::vector<float>& u, std::vector<float>& v, float* mag,
                  float* dir) {
   constexpr std::size_t px = kS * kS;
   if (job.flow_method == FlowMethod::Farneback && !dir) {
     // The default path, unchanged: the files of the shipped scenarios keep their bytes.
-    vision::flow_magnitude(prev, next, kS, kS, job.farneback, job.flow_scale, mag);
+    vision::farneback_magnitude(prev, next, kS, kS, job.farneback, job.flow_scale, mag);
     return;
   }
   flow::FlowField f;

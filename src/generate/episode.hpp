@@ -9,7 +9,7 @@
 
 #include "data/dataset.hpp"
 #include "flow/variational_flow.hpp"
-#include "generate/job.hpp"
+#include "generate/scenario.hpp"
 #include "render/renderer.hpp"
 #include "render/true_motion.hpp"
 
@@ -28,7 +28,7 @@ struct BackgroundRender {
   data::Background images;
   std::array<std::int64_t, data::kMarkers> board_pixels{};
 };
-BackgroundRender render_background(const Job& job);
+BackgroundRender render_background(const Scenario& job);
 
 // Ground truth for the pair (a, b) of id buffers at the detection resolution:
 // source (32,32): per cell, the class of the moving objects whose pixels overlap the cell in
@@ -42,12 +42,12 @@ void marker_visibility(const std::vector<std::uint16_t>& ids,
 
 class EpisodeGenerator {
  public:
-  EpisodeGenerator(const Job& job, const BackgroundRender& background);
+  EpisodeGenerator(const Scenario& job, const BackgroundRender& background);
   // Fills `out` with the episode's samples (resized; buffers reused).
   void run(const Episode& ep, data::Samples& out, StageTimes& times);
 
  private:
-  const Job& job_;
+  const Scenario& job_;
   const BackgroundRender& background_;
   render::Renderer renderer_;
   scene::Camera camera_;
@@ -63,8 +63,8 @@ class EpisodeGenerator {
 // The training target of the pair (prev, next) of 32x32 frames by the job's method:
 // |flow| / flow_scale into mag (32x32), and with dir atan2(v, u) (flow::direction) into it,
 // 0 where mag is 0.
-// Farneback's magnitude is vision::flow_magnitude's, bit for bit.
-void flow_target(const Job& job, flow::VariationalFlow& variational, const std::uint8_t* prev,
+// Farneback's magnitude is vision::farneback_magnitude's, bit for bit.
+void flow_target(const Scenario& job, flow::VariationalFlow& variational, const std::uint8_t* prev,
                  const std::uint8_t* next, std::vector<float>& u, std::vector<float>& v, float* mag,
                  float* dir);
 

@@ -16,20 +16,20 @@
 #include "core/stop.hpp"
 #include "core/version.hpp"
 #include "data/dataset.hpp"
-#include "flow/cholmod_solver.hpp"
+#include "poisson/cholmod_solver.hpp"
 #include "sim/world.hpp"
-#include "vision/flow.hpp"
+#include "vision/farneback.hpp"
 
 namespace efference::generate {
 
-std::string scenario_name(const Job& job) { return sim::to_string(job.world.scenario); }
+std::string scenario_name(const Scenario& job) { return sim::to_string(job.world.scenario); }
 
-void check_disk_space(const std::vector<const Job*>& jobs,
+void check_disk_space(const std::vector<const Scenario*>& jobs,
                       const std::vector<std::filesystem::path>& outs) {
   std::uint64_t need = 0;
   std::int64_t samples = 0;
   for (std::size_t i = 0; i < jobs.size() && i < outs.size(); ++i) {
-    const Job& job = *jobs[i];
+    const Scenario& job = *jobs[i];
     data::DatasetInfo shape;
     shape.hi_width = job.world.image_width;
     shape.hi_height = job.world.image_height;
@@ -58,7 +58,7 @@ void check_disk_space(const std::vector<const Job*>& jobs,
                 msg + " (disk full: free some space or use fewer --samples)");
 }
 
-RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
+RunResult generate_dataset(const Scenario& job, const std::filesystem::path& out,
                            const RunOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
@@ -70,7 +70,7 @@ RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
   data::register_hdf5_version();
   // Always, not only when the variational method first builds a solver: library_versions is
   // captured below, and the bytes of a file must not depend on what ran before in the process.
-  register_library_version("cholmod", flow::cholmod_version());
+  register_library_version("cholmod", poisson::cholmod_version());
   sim::ensure_ode_thread();
   const BackgroundRender background = render_background(job);
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "generate/episode.hpp"
-#include "generate/job.hpp"
+#include "generate/scenario.hpp"
 
 namespace efference::generate {
 
@@ -33,13 +33,13 @@ struct RunResult {
 // Refuses (IoError naming the folder, before any work) to write the files `jobs[i]` into
 // `outs[i]` when their least size together (data::min_file_bytes) exceeds the free space of
 // the folder they go to (all in one folder, as --data keeps them).
-void check_disk_space(const std::vector<const Job*>& jobs,
+void check_disk_space(const std::vector<const Scenario*>& jobs,
                       const std::vector<std::filesystem::path>& outs);
 
-RunResult generate_dataset(const Job& job, const std::filesystem::path& out,
+RunResult generate_dataset(const Scenario& job, const std::filesystem::path& out,
                            const RunOptions& options);
 
 // The scenario name recorded in the file ("DS1", ...).
-std::string scenario_name(const Job& job);
+std::string scenario_name(const Scenario& job);
 
 }  // namespace efference::generate

@@ -36,7 +36,7 @@ inline constexpr int kWeightSets = 6;
 const std::vector<std::string>& condition_names();
 const std::vector<std::string>& attenuated_conditions();  // condition_names() without raw
 inline constexpr const char* kNoCondition = "-";
-// The soft attenuations of issue 12 (`[detect] soft = true`), beside the paper's conditions:
+// The soft attenuations (`[detect] soft = true`), beside the paper's conditions:
 // read and plotted, but not in the paper's tests, which stay over MIW and WS0..WS5.
 inline constexpr const char* kSoftPoisson = "soft_poisson";
 inline constexpr const char* kSoftWeighted = "soft_weighted";
@@ -61,7 +61,7 @@ std::vector<MetricRow> read_csvs(const std::vector<std::filesystem::path>& paths
 
 // A run whose main output predicted no flow anywhere on the test set at the end of a phase
 // (`main_active` 0 in its last epoch): its output ReLU is dead, its losses are the zero
-// predictor's and its attenuation masks nothing (src/nn/VARIANTS.md, "Learning on DS1").
+// predictor's and its attenuation masks nothing (docs/model.md, "Learning on DS1").
 struct DeadRun {
   std::string experiment;
   int phase = 0, run = 0;

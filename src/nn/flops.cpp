@@ -1,6 +1,6 @@
 // FLOPs per sample, 2 x the multiply-accumulates bench/torch_peer.py counts (its
 // flops_per_sample), so `bench train --peer` compares the same work.
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 
 namespace efference::nn {
 namespace {

@@ -1,7 +1,7 @@
 // The flat parameter buffer: tensor names and offsets in the order Keras builds the layers.
 #include <string>
 
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 
 namespace efference::nn {
 

@@ -7,7 +7,7 @@
 #include "core/error.hpp"
 #include "core/huge_pages.hpp"
 #include "core/rng.hpp"
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 
 namespace efference::nn {
 
@@ -39,9 +39,9 @@ struct Model::Impl {
   ModelOptions opts;
   ParamLayout layout;
   HugeVector<float> params;
-  Engine<float> engine;
+  Passes<float> passes;
   Impl(const ModelOptions& o)
-      : opts(o), layout(o.aux_decoder), params(layout.total, 0.0f), engine(o, layout) {}
+      : opts(o), layout(o.aux_decoder), params(layout.total, 0.0f), passes(o, layout) {}
 };
 
 namespace {
@@ -94,12 +94,12 @@ const std::vector<Model::Tensor>& Model::tensors() const { return impl_->layout.
 
 LossTerms Model::train_step(const Batch& batch, std::uint64_t dropout_seed,
                             std::span<float> grads) {
-  return impl_->engine.train_step(impl_->params.data(), to_batch(batch), dropout_seed,
+  return impl_->passes.train_step(impl_->params.data(), to_batch(batch), dropout_seed,
                                   grads.data());
 }
 
-LossTerms Model::evaluate(const Batch& batch) {
-  return impl_->engine.evaluate(impl_->params.data(), to_batch(batch));
+LossTerms Model::evaluate(const Batch& batch, float mask_threshold) {
+  return impl_->passes.evaluate(impl_->params.data(), to_batch(batch), mask_threshold);
 }
 
 void Model::predict(const Batch& batch, float* flow_out, float* miw_out,
@@ -112,11 +112,11 @@ void Model::predict_each(const Batch& batch, std::span<const std::array<float, 3
   if (weights.size() != flow_out.size())
     throw std::invalid_argument("Model::predict_each: " + std::to_string(weights.size()) +
                                 " weightings but " + std::to_string(flow_out.size()) + " outputs");
-  impl_->engine.predict(impl_->params.data(), to_batch(batch), weights, flow_out, miw_out);
+  impl_->passes.predict(impl_->params.data(), to_batch(batch), weights, flow_out, miw_out);
 }
 
 double Model::train_flops_per_sample() const { return train_flops(impl_->opts); }
 double Model::predict_flops_per_sample() const { return predict_flops(); }
-std::size_t Model::workspace_bytes() const { return impl_->engine.workspace_bytes(); }
+std::size_t Model::workspace_bytes() const { return impl_->passes.workspace_bytes(); }
 
 }  // namespace efference::nn

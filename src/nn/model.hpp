@@ -17,9 +17,9 @@ using robot::kImage;
 using robot::kJoints;
 inline constexpr int kFeature = 256;  // width of each modality's features
 // The reference's binarisation of a flow magnitude: attenuation masks pixels above it.
-inline constexpr float kMaskThreshold = 0.001f;
+inline constexpr float kReferenceMaskThreshold = 0.001f;
 
-// Variants (src/nn/VARIANTS.md has the full account; tests/nn checks each):
+// Variants (docs/model.md has the full account; tests/nn checks each):
 //  aux_decoder   Shared: the aux heads reuse the main decoder's layers (paper);
 //                Separate: each aux head has its own decoder (authors' code; 504,255 params).
 //  regulariser   Paper: eq. (2) per sample in training, w' = w - beta (w - sigmoid(exp(-L^2)))
@@ -40,7 +40,7 @@ inline constexpr float kMaskThreshold = 0.001f;
 enum class AuxDecoder { Shared, Separate };
 enum class Regulariser { Paper, AsCoded, None };
 // The decoders' last activation in training. Relu is the paper's and the code's: it dies in
-// the first steps of most runs (src/nn/VARIANTS.md, "Learning on DS1"). Leaky keeps a
+// the first steps of most runs (docs/model.md, "Learning on DS1"). Leaky keeps a
 // gradient of output_slope below zero in training; evaluation, prediction and attenuation
 // always see relu's output, max(0, conv), so a static pixel predicted below zero is 0.
 enum class OutputActivation { Relu, Leaky };
@@ -53,7 +53,7 @@ struct ModelOptions {
   OutputActivation output = OutputActivation::Relu;
   double output_slope = 0.01;  // Leaky: the slope below zero, in training only
   // Gain on the Glorot limit of the decoders' last kernel at initialisation. 1 is Keras'.
-  // Smaller starts the output near 0, the scale of the targets (src/nn/VARIANTS.md).
+  // Smaller starts the output near 0, the scale of the targets (docs/model.md).
   double output_init = 1.0;
   double alpha = 0.5;
   double beta = 0.05;
@@ -90,13 +90,13 @@ struct LossTerms {
   // training pass's gate output otherwise (evaluate: the dropout-off gate's).
   double custom_se = 0;
   // evaluate only: main-output pixels above zero, summed over the batch. A run whose final
-  // ReLU has died (src/nn/VARIANTS.md, "Learning on DS1") has none.
+  // ReLU has died (docs/model.md, "Learning on DS1") has none.
   std::int64_t main_active = 0;
-  // evaluate only: pixels above kMaskThreshold in the main output, in the target, in both.
+  // evaluate only: pixels above the mask threshold in the main output, in the target, in both.
   std::int64_t main_masked = 0, flow_masked = 0, both_masked = 0;
   // evaluate with a source only: the main output's squared error summed over the arm's
   // moving pixels (source 1) and over the balls' (source 2), those pixels' counts, and the
-  // arm pixels whose output is above kMaskThreshold.
+  // arm pixels whose output is above the mask threshold.
   double self_se = 0, other_se = 0;
   std::int64_t self_pixels = 0, other_pixels = 0, self_masked = 0;
 };
@@ -126,7 +126,7 @@ class Model {
   LossTerms train_step(const Batch& batch, std::uint64_t dropout_seed, std::span<float> grads);
 
   // Evaluation: dropout off. Loss terms as the validation loss uses them.
-  LossTerms evaluate(const Batch& batch);
+  LossTerms evaluate(const Batch& batch, float mask_threshold);
 
   // Prediction, dropout off. `flow_out` (B,32,32); `miw_out` (B,3) learned weights or null.
   // With `weights` given, the decoder runs on sum_k weights[k] * feature_k instead of the

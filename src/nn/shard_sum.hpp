@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 #include "nn/workspace.hpp"
 
 namespace efference::nn {

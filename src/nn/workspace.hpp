@@ -10,7 +10,7 @@
 
 #include "core/huge_pages.hpp"
 #include "nn/kernels.hpp"
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 
 namespace efference::nn {
 

@@ -106,7 +106,8 @@ constexpr const char* kWindowHeader =
 
 // The window's frames at the detection resolution, attenuated, as CSV and .npy arrays.
 std::vector<fs::path> write_window(const TestPart& t, const fs::path& data, const Window& w,
-                                   Crossing kind, const fs::path& out, const fs::path& arrays) {
+                                   Crossing kind, const fs::path& out, const fs::path& arrays,
+                                   float threshold) {
   const data::Samples hi = data::read_samples(data, t.begin + w.first, w.frames, true);
   const data::Background bg = data::read_background(data);
   const int wd = hi.hi_width, ht = hi.hi_height;
@@ -120,11 +121,10 @@ std::vector<fs::path> write_window(const TestPart& t, const fs::path& data, cons
   for (int k = 0; k < w.frames; ++k) {
     const std::size_t i = static_cast<std::size_t>(w.first + k);
     const float* pred = t.predicted.data() + i * kPixels;
-    vision::attenuate(hi.image_hi.data() + k * px, bg.image_hi.data(), wd, ht, pred,
-                      nn::kMaskThreshold, att.data() + k * px);
+    vision::attenuate(hi.image_hi.data() + k * px, bg.image_hi.data(), wd, ht, pred, threshold,
+                      att.data() + k * px);
     vision::resize_bilinear(pred, nn::kImage, nn::kImage, up.data(), wd, ht);
-    const auto masked =
-        std::count_if(up.begin(), up.end(), [](float v) { return v > nn::kMaskThreshold; });
+    const auto masked = std::count_if(up.begin(), up.end(), [&](float v) { return v > threshold; });
     char b[320];
     std::snprintf(b, sizeof b, "%d,%lld,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", k,
                   static_cast<long long>(t.begin) + static_cast<long long>(i), t.episode[i],
@@ -231,7 +231,8 @@ SequenceOutcome write_sequences(const fs::path& checkpoint, const fs::path& data
                        " the view (the input against /background/image)");
     res.windows.emplace_back(kind, w);
     const fs::path arrays = out / (std::string(to_string(kind)) + "-arrays");
-    for (const fs::path& p : write_window(t, data, w, kind, out, arrays)) res.written.push_back(p);
+    for (const fs::path& p : write_window(t, data, w, kind, out, arrays, opt.threshold))
+      res.written.push_back(p);
     if (opt.figures) {
       const FigureRun f =
           run_figure_script({"--sequence", to_string(kind)}, out, opt.python, opt.figures_script);

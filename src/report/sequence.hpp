@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "nn/model.hpp"
+
 #include "report/sequence_frames.hpp"
 
 namespace efference::report {
@@ -37,6 +39,7 @@ struct SequenceOptions {
   int frames = 8;
   std::vector<Crossing> kinds = {Crossing::Enter, Crossing::Leave};
   std::string scaling = "limits";  // the inputs' scaling, as the job trained (train.scaling)
+  float threshold = nn::kReferenceMaskThreshold;  // the mask's, as the job's detect.threshold
   bool figures = true;
   std::string python = "/usr/bin/python3";
   std::filesystem::path figures_script;  // empty: analysis/figures.py of this source tree

@@ -102,4 +102,28 @@ BenchResult bench_train(const nn::ModelOptions& opts, std::int64_t samples, int 
   return r;
 }
 
+InferResult bench_infer(const std::string& preset, long long samples, int batch) {
+  nn::Model model(nn::ModelOptions::variant(preset), 1);
+  Rng rng(1, "bench.infer");
+  const auto n = static_cast<std::size_t>(batch);
+  std::vector<float> img(n * 1024), j(n * 16), c(n * 16), out(n * 1024), miw(n * 3);
+  for (auto& v : img) v = static_cast<float>(rng.uniform());
+  for (auto& v : j) v = static_cast<float>(rng.uniform());
+  for (auto& v : c) v = static_cast<float>(rng.uniform());
+  const nn::Batch b{batch, img.data(), j.data(), c.data(), nullptr};
+  model.predict(b, out.data(), miw.data());  // warm-up: workspaces, caches
+  using clock = std::chrono::steady_clock;
+  InferResult r;
+  const auto t0 = clock::now();
+  while (r.samples < samples) {
+    model.predict(b, out.data(), miw.data());
+    r.samples += batch;
+  }
+  r.seconds = std::chrono::duration<double>(clock::now() - t0).count();
+  r.samples_per_s = static_cast<double>(r.samples) / r.seconds;
+  r.flops_per_sample = model.predict_flops_per_sample();
+  r.workspace_mb = static_cast<double>(model.workspace_bytes()) / 1048576.0;
+  return r;
+}
+
 }  // namespace efference::train

@@ -20,6 +20,14 @@ struct BenchResult {
 BenchResult bench_train(const nn::ModelOptions& opts, std::int64_t samples, int batch = 32,
                         int warmup = 10);
 
+// Prediction (dropout off, learned MIW) on random inputs of the paper's shapes, `batch`
+// samples per predict() call after one untimed call: the benchmark behind `bench infer`.
+struct InferResult {
+  long long samples = 0;
+  double seconds = 0, samples_per_s = 0, flops_per_sample = 0, workspace_mb = 0;
+};
+InferResult bench_infer(const std::string& preset, long long samples, int batch);
+
 double peak_rss_mb();
 // bench/torch_peer.py of the source tree this binary was built from.
 std::string default_peer_script();

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "core/error.hpp"
 #include "train/checkpoint.hpp"
 #include "train/trainer.hpp"
 
@@ -10,24 +9,19 @@ namespace efference::train {
 
 SavedModel load_saved_model(const std::filesystem::path& checkpoint) {
   const Checkpoint c = read_checkpoint(checkpoint);
-  for (const char* v : nn::kVariants) {
-    nn::Model m(nn::ModelOptions::variant(v), 1);
-    if (layout_hash(m) != c.layout_hash || m.num_params() != c.params.size()) continue;
-    std::copy(c.params.begin(), c.params.end(), m.params().begin());
-    return SavedModel{std::move(m), v, c.experiment, c.run, c.phase, c.epoch};
-  }
-  throw InputError(checkpoint.string() +
-                   ": holds neither the paper's nor the as-coded model layout");
+  std::string variant;
+  nn::Model m = model_from_checkpoint(c, checkpoint, &variant);
+  return SavedModel{std::move(m), variant, c.experiment, c.run, c.phase, c.epoch};
 }
 
-TestLosses evaluate_model(nn::Model& model, const SampleSet& test) {
+TestLosses evaluate_model(nn::Model& model, const SampleSet& test, float mask_threshold) {
   constexpr int kChunk = 256;
   BatchBuffer buf(kChunk);
   double total = 0, main = 0;
   std::int64_t masked = 0, count = 0;
   for (std::int64_t first = 0; first < test.count; first += kChunk) {
     const int k = static_cast<int>(std::min<std::int64_t>(kChunk, test.count - first));
-    const nn::LossTerms t = model.evaluate(buf.range(test, first, k));
+    const nn::LossTerms t = model.evaluate(buf.range(test, first, k), mask_threshold);
     total += t.total, main += t.main_se, masked += t.main_masked, count += t.count;
   }
   const double cells = static_cast<double>(count) * kPixels;

@@ -25,6 +25,7 @@ struct TestLosses {
 };
 
 // `test` scaled as the run's was; the sums in fixed chunks in sample order (deterministic).
-TestLosses evaluate_model(nn::Model& model, const SampleSet& test);
+// main_masked: the share of output pixels above `mask_threshold` (the job's detect.threshold).
+TestLosses evaluate_model(nn::Model& model, const SampleSet& test, float mask_threshold);
 
 }  // namespace efference::train

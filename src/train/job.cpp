@@ -85,7 +85,7 @@ TrainJob read_train_job(const config::Config& cfg) {
     job.model.aux_weight_gradient = t.get_bool("aux_weight_gradient", true);
   if (t.has("custom_fusion_pass"))
     job.model.custom_fusion_pass = t.get_bool("custom_fusion_pass", false);
-  // The remedy for the dying output (src/nn/VARIANTS.md, "The dying output and its remedy").
+  // The remedy for the dying output (docs/model.md, "The dying output and its remedy").
   job.model.output = t.get_string("output", "relu", {"relu", "leaky"}) == "leaky"
                          ? nn::OutputActivation::Leaky
                          : nn::OutputActivation::Relu;
@@ -154,6 +154,7 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
       spec.resume = opts.resume;
       spec.quiet = opts.quiet;
       spec.hook_progress = hook_units;
+      spec.mask_threshold = opts.mask_threshold;
       std::function<void(EpochEnd&)> hook;
       if (on_epoch) hook = [&](EpochEnd& e) { on_epoch(rep, e); };
       results[static_cast<std::size_t>(rep - first)] = train_run(spec, data, hook, &progress);

@@ -76,8 +76,10 @@ struct JobOptions {
   std::filesystem::path out;
   bool resume = false, quiet = false;
   // What `on_epoch` (detection) is worth on the progress line, in training samples per epoch
-  // of a run: a first guess, each run measures the real split (LoopSpec::hook_progress).
+  // of a run: a first guess, each run measures the real split (RunSpec::hook_progress).
   std::uint64_t hook_progress = 0;
+  // The [detect] threshold, for every run's main_masked, flow_iou and arm_iou rows.
+  float mask_threshold = nn::kReferenceMaskThreshold;
   // Called once the datasets are loaded and their values checked, before any run writes into
   // `out`: where the caller records the job's configuration (a refused dataset leaves the
   // record of the earlier job).

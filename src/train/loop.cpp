@@ -20,7 +20,7 @@ struct Position {
 };
 
 // Restores model and optimizer; returns where to continue.
-Position restore(const LoopSpec& spec, const DataView& data, LoopModel& model, Adam& adam,
+Position restore(const RunSpec& spec, const DataView& data, LoopModel& model, Adam& adam,
                  std::vector<MetricRow>& rows) {
   const auto path = spec.out_dir / kCheckpointFile;
   const Checkpoint c = read_checkpoint(path);
@@ -28,7 +28,7 @@ Position restore(const LoopSpec& spec, const DataView& data, LoopModel& model, A
   if (c.config_hash != spec.config_hash)
     throw InputError(where + "written for another configuration (config hash " + c.config_hash +
                      ", this job " + spec.config_hash + "); use another --out or drop --resume");
-  if (c.run_seed != spec.run_seed || c.experiment != spec.experiment || c.run != spec.run)
+  if (c.run_seed != spec.seed || c.experiment != spec.experiment || c.run != spec.run)
     throw InputError(where + "belongs to experiment " + std::to_string(c.experiment) + " run " +
                      std::to_string(c.run) + " with another seed");
   auto params = model.params();
@@ -55,11 +55,11 @@ Position restore(const LoopSpec& spec, const DataView& data, LoopModel& model, A
   return next;
 }
 
-std::string run_name(const LoopSpec& spec) {
+std::string run_name(const RunSpec& spec) {
   return "exp " + std::to_string(spec.experiment) + " run " + std::to_string(spec.run);
 }
 
-std::string kept(const LoopSpec& spec, bool files) {
+std::string kept(const RunSpec& spec, bool files) {
   const auto path = spec.out_dir / kCheckpointFile;
   std::error_code ec;
   if (!files) return "nothing was written";
@@ -70,11 +70,11 @@ std::string kept(const LoopSpec& spec, bool files) {
 // Checkpoint first, then metrics.csv: a failure in between (disk full) leaves a metrics
 // file one epoch behind, which restore() rewrites from the checkpoint, never one ahead of
 // the checkpoint that a resume continues from.
-void save(const LoopSpec& spec, LoopModel& model, const Adam& adam, Position done,
+void save(const RunSpec& spec, LoopModel& model, const Adam& adam, Position done,
           const std::vector<MetricRow>& rows) {
   Checkpoint c;
   c.config_hash = spec.config_hash;
-  c.run_seed = spec.run_seed;
+  c.run_seed = spec.seed;
   c.layout_hash = model.layout_hash();
   c.experiment = spec.experiment;
   c.run = spec.run;
@@ -94,7 +94,7 @@ void save(const LoopSpec& spec, LoopModel& model, const Adam& adam, Position don
   metrics::write_csv(spec.out_dir / kMetricsFile, rows);
 }
 
-EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopModel& model,
+EpochMetrics evaluate_test(const RunSpec& spec, const SampleSet& test, LoopModel& model,
                            BatchBuffer& buf, double train_sum, std::int64_t train_count) {
   double total = 0, main = 0;
   std::array<double, 3> aux{}, miw{};
@@ -104,7 +104,7 @@ EpochMetrics evaluate_test(const LoopSpec& spec, const SampleSet& test, LoopMode
   // Fixed chunks in a fixed order: the double sums are the same every time.
   for (std::int64_t first = 0; first < test.count; first += spec.batch) {
     const int k = static_cast<int>(std::min<std::int64_t>(spec.batch, test.count - first));
-    const nn::LossTerms t = model.evaluate(buf.range(test, first, k));
+    const nn::LossTerms t = model.evaluate(buf.range(test, first, k), spec.mask_threshold);
     total += t.total;
     main += t.main_se;
     active += t.main_active;
@@ -159,8 +159,9 @@ std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
   return rows;
 }
 
-LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model,
-                    const std::function<void(LoopEpoch&)>& on_epoch, Progress* progress) {
+namespace {
+
+void check_inputs(const RunSpec& spec, const DataView& data) {
   if (spec.batch < 1 || spec.epochs < 1 || data.phases.empty() || !data.test ||
       data.test->count < 1)
     throw std::invalid_argument("run_loop: needs batch >= 1, epochs >= 1, phases and a test set");
@@ -170,127 +171,205 @@ LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model
     if (!s || s->count < 1) throw std::invalid_argument("run_loop: empty test set");
   if (data.also_tests.size() != spec.also_experiments.size())
     throw std::invalid_argument("run_loop: one experiment per further test set");
-  const int tests = 1 + static_cast<int>(data.also_tests.size());
-  auto params = model.params();
-  Adam adam(params.size(), spec.adam);
-  const std::uint64_t hook_units = on_epoch ? spec.hook_progress : 0;
-  const auto epoch_units = [&](const SampleSet& s) {
-    return static_cast<std::uint64_t>(s.count) + hook_units;
-  };
-  LoopResult result;
-  Position start;
-  const bool files = !spec.out_dir.empty();
-  if (files) create_output_dir(spec.out_dir, 2);  // OUT/expN/runRR: the last two are ours
-  if (files && spec.resume && std::filesystem::exists(spec.out_dir / kCheckpointFile)) {
-    start = restore(spec, data, model, adam, result.metrics);
-    // Count the epochs already done, so the ETA is for what remains.
-    if (progress) {
-      std::uint64_t done = 0;
-      for (int p = 0; p < start.phase && p < static_cast<int>(data.phases.size()); ++p)
-        done += epoch_units(*data.phases[p]) * static_cast<std::uint64_t>(spec.epochs);
-      if (start.phase < static_cast<int>(data.phases.size()))
-        done += epoch_units(*data.phases[start.phase]) * static_cast<std::uint64_t>(start.epoch);
-      progress->add(done);
-    }
-  }
-  // The hook's share of an epoch's time, as last measured (before that, of its units).
-  double hook_share = -1;
+}
 
-  HugeVector<float> grads(params.size());
-  BatchBuffer buf(spec.batch);
-  const int phases = static_cast<int>(data.phases.size());
-  for (int phase = start.phase; phase < phases; ++phase) {
-    const SampleSet& train = *data.phases[phase];
-    const std::uint64_t units = epoch_units(train);
-    if (hook_share < 0) hook_share = static_cast<double>(hook_units) / static_cast<double>(units);
-    for (int epoch = phase == start.phase ? start.epoch : 0; epoch < spec.epochs; ++epoch) {
-      using clock = std::chrono::steady_clock;
-      const auto t_start = clock::now();
-      const auto seconds = [](auto d) { return std::chrono::duration<double>(d).count(); };
-      std::vector<MetricRow> epoch_metrics;
-      EpochMetrics shown;          // the first test set's, for the log line
-      std::uint64_t advanced = 0;  // of this epoch's units
-      const auto advance_to = [&](std::uint64_t to) {
-        if (progress && to > advanced) progress->add(to - advanced);
-        advanced = std::max(advanced, to);
-      };
-      const auto perm = epoch_permutation(train.count, spec.run_seed, phase, epoch);
-      double train_sum = 0;
-      std::uint64_t b = 0;
-      for (std::int64_t first = 0; first < train.count; first += spec.batch, ++b) {
-        const auto k = std::min<std::int64_t>(spec.batch, train.count - first);
-        const nn::Batch batch = buf.gather(
-            train,
-            std::span(perm).subspan(static_cast<std::size_t>(first), static_cast<std::size_t>(k)));
-        const std::uint64_t seed =
-            derive_seed(spec.run_seed, "dropout",
-                        {static_cast<std::uint64_t>(phase), static_cast<std::uint64_t>(epoch), b});
-        const nn::LossTerms t = model.train_step(batch, seed, grads);
-        // A diverged run would train on and write nan metrics: stop it here, before the step
-        // reaches the weights. Its checkpoint stays at the last complete epoch.
-        if (!std::isfinite(t.total))
-          throw InputError(run_name(spec) + ": training diverged at phase " +
-                           std::to_string(phase) + " epoch " + std::to_string(epoch + 1) +
-                           " step " + std::to_string(b + 1) + " (loss " + std::to_string(t.total) +
-                           "); " + kept(spec, files));
-        adam.step(params, grads);
-        train_sum += t.total;
-        const auto trained = static_cast<double>(first + k) / static_cast<double>(train.count);
-        advance_to(hook_units == 0 ? static_cast<std::uint64_t>(first + k)
-                                   : static_cast<std::uint64_t>(std::floor(
-                                         static_cast<double>(units) * (1 - hook_share) * trained)));
-        throw_if_stop_requested(run_name(spec) + " phase " + std::to_string(phase) + " epoch " +
-                                std::to_string(epoch + 1));
-      }
-      // Each test set in turn: evaluation, its rows, the hook. The sets after the first are
-      // other experiments' (LoopSpec::also_experiments): their training is this one.
-      const auto t_tests = clock::now();
-      double eval_s = 0, hook_s = 0;
-      for (int i = 0; i < tests; ++i) {
-        const SampleSet& test = i == 0 ? *data.test : *data.also_tests[i - 1];
-        const int experiment = i == 0 ? spec.experiment : spec.also_experiments[i - 1];
-        const auto t_eval = clock::now();
-        const EpochMetrics m = evaluate_test(spec, test, model, buf, train_sum, train.count);
-        for (double v : {m.train_loss, m.val_loss, m.miw[0], m.miw[1], m.miw[2]})
-          if (!std::isfinite(v))
-            throw InputError(run_name(spec) + ": training diverged in phase " +
-                             std::to_string(phase) + " epoch " + std::to_string(epoch + 1) +
-                             " (non-finite metric on the test set); " + kept(spec, files));
-        auto rows = epoch_rows(experiment, phase, spec.run, epoch, m);
-        const auto t_hook = clock::now();
-        if (on_epoch) {
-          LoopEpoch end{phase, epoch, i, experiment, m, rows};
-          on_epoch(end);
-        }
-        eval_s += seconds(t_hook - t_eval);
-        hook_s += seconds(clock::now() - t_hook);
-        epoch_metrics.insert(epoch_metrics.end(), rows.begin(), rows.end());
-        if (i == 0) shown = m;
-      }
-      advance_to(units);
-      const auto t_end = clock::now();
-      result.train_seconds += seconds(t_tests - t_start);
-      result.eval_seconds += eval_s;
-      result.hook_seconds += hook_s;
-      if (hook_units > 0) {
-        const double all_s = seconds(t_end - t_start);
-        if (all_s > 0) hook_share = hook_s / all_s;
-      }
-      result.metrics.insert(result.metrics.end(), epoch_metrics.begin(), epoch_metrics.end());
-      ++result.epochs_trained;
-      if (files) save(spec, model, adam, {phase, epoch}, result.metrics);
-      if (!spec.quiet)
-        std::fprintf(stderr,
-                     "exp %d run %d phase %d epoch %d/%d: loss %.6g val_loss %.6g "
-                     "miw (%.3f %.3f %.3f) output active %.1f%%%s\n",
-                     spec.experiment, spec.run, phase, epoch + 1, spec.epochs, shown.train_loss,
-                     shown.val_loss, shown.miw[0], shown.miw[1], shown.miw[2],
-                     100 * shown.main_active,
-                     shown.main_active > 0 ? "" : " (dead: predicts no flow)");
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// One run's state across its epochs: the optimizer, the buffers, the progress line's split
+// and the rows so far. Each member is one step of run_loop.
+class Run {
+ public:
+  Run(const RunSpec& spec, const DataView& data, LoopModel& model,
+      const std::function<void(LoopEpoch&)>& on_epoch, Progress* progress)
+      : spec_(spec),
+        data_(data),
+        model_(model),
+        on_epoch_(on_epoch),
+        progress_(progress),
+        params_(model.params()),
+        adam_(params_.size(), spec.adam),
+        hook_units_(on_epoch ? spec.hook_progress : 0),
+        files_(!spec.out_dir.empty()),
+        grads_(params_.size()),
+        buf_(spec.batch) {}
+
+  // Creates the run's directory, resumes from its checkpoint when asked, and counts the
+  // epochs already done on the progress line. Returns where to continue.
+  Position open() {
+    if (!files_) return {};
+    create_output_dir(spec_.out_dir, 2);  // OUT/expN/runRR: the last two are ours
+    if (!spec_.resume || !std::filesystem::exists(spec_.out_dir / kCheckpointFile)) return {};
+    const Position start = restore(spec_, data_, model_, adam_, result_.metrics);
+    if (progress_) {
+      std::uint64_t done = 0;
+      for (int p = 0; p < start.phase && p < phases(); ++p)
+        done += units(p) * static_cast<std::uint64_t>(spec_.epochs);
+      if (start.phase < phases()) done += units(start.phase) * std::uint64_t(start.epoch);
+      progress_->skip(done);
     }
+    return start;
   }
-  result.adam_steps = adam.steps();
-  return result;
+
+  int phases() const { return static_cast<int>(data_.phases.size()); }
+
+  void begin_epoch() {
+    t_start_ = Clock::now();
+    advanced_ = 0;
+  }
+
+  // Every batch of the phase's set in the epoch's order: one train step and one Adam step
+  // each. Returns the summed training loss.
+  double train_epoch(int phase, int epoch) {
+    const SampleSet& train = *data_.phases[phase];
+    if (hook_share_ < 0) hook_share_ = double(hook_units_) / double(units(phase));
+    const auto perm = epoch_permutation(train.count, spec_.seed, phase, epoch);
+    double sum = 0;
+    std::uint64_t b = 0;
+    for (std::int64_t first = 0; first < train.count; first += spec_.batch, ++b) {
+      const auto k = std::min<std::int64_t>(spec_.batch, train.count - first);
+      const nn::Batch batch =
+          buf_.gather(train, std::span(perm).subspan(std::size_t(first), std::size_t(k)));
+      const std::uint64_t seed =
+          derive_seed(spec_.seed, "dropout", {std::uint64_t(phase), std::uint64_t(epoch), b});
+      const nn::LossTerms t = model_.train_step(batch, seed, grads_);
+      check_step(t.total, phase, epoch, b);
+      adam_.step(params_, grads_);
+      sum += t.total;
+      advance_training(phase, first + k);
+      throw_if_stop_requested(run_name(spec_) + " phase " + std::to_string(phase) + " epoch " +
+                              std::to_string(epoch + 1));
+    }
+    t_tests_ = Clock::now();
+    return sum;
+  }
+
+  // Each test set in turn: evaluation, its rows, the hook. The sets after the first are
+  // other experiments' (RunSpec::also_experiments): their training is this one.
+  std::vector<MetricRow> test_epoch(int phase, int epoch, double train_sum) {
+    std::vector<MetricRow> all;
+    eval_s_ = hook_s_ = 0;
+    const std::int64_t trained = data_.phases[phase]->count;
+    for (int i = 0; i < 1 + static_cast<int>(data_.also_tests.size()); ++i) {
+      const SampleSet& test = i == 0 ? *data_.test : *data_.also_tests[i - 1];
+      const int experiment = i == 0 ? spec_.experiment : spec_.also_experiments[i - 1];
+      const auto t_eval = Clock::now();
+      const EpochMetrics m = evaluate_test(spec_, test, model_, buf_, train_sum, trained);
+      check_metrics(m, phase, epoch);
+      auto rows = epoch_rows(experiment, phase, spec_.run, epoch, m);
+      const auto t_hook = Clock::now();
+      if (on_epoch_) {
+        LoopEpoch end{phase, epoch, i, experiment, m, rows};
+        on_epoch_(end);
+      }
+      eval_s_ += seconds(t_hook - t_eval);
+      hook_s_ += seconds(Clock::now() - t_hook);
+      all.insert(all.end(), rows.begin(), rows.end());
+      if (i == 0) shown_ = m;
+    }
+    return all;
+  }
+
+  // The epoch's progress and timing, its rows kept, its checkpoint and metrics written.
+  void finish_epoch(int phase, int epoch, const std::vector<MetricRow>& rows) {
+    advance_to(units(phase));
+    const auto t_end = Clock::now();
+    result_.train_seconds += seconds(t_tests_ - t_start_);
+    result_.eval_seconds += eval_s_;
+    result_.hook_seconds += hook_s_;
+    const double all_s = seconds(t_end - t_start_);
+    if (hook_units_ > 0 && all_s > 0) hook_share_ = hook_s_ / all_s;
+    result_.metrics.insert(result_.metrics.end(), rows.begin(), rows.end());
+    ++result_.epochs_trained;
+    if (files_) save(spec_, model_, adam_, {phase, epoch}, result_.metrics);
+  }
+
+  void log_epoch(int phase, int epoch) const {
+    if (spec_.quiet) return;
+    std::fprintf(stderr,
+                 "exp %d run %d phase %d epoch %d/%d: loss %.6g val_loss %.6g "
+                 "miw (%.3f %.3f %.3f) output active %.1f%%%s\n",
+                 spec_.experiment, spec_.run, phase, epoch + 1, spec_.epochs, shown_.train_loss,
+                 shown_.val_loss, shown_.miw[0], shown_.miw[1], shown_.miw[2],
+                 100 * shown_.main_active,
+                 shown_.main_active > 0 ? "" : " (dead: predicts no flow)");
+  }
+
+  LoopResult result() {
+    result_.adam_steps = adam_.steps();
+    return std::move(result_);
+  }
+
+ private:
+  std::uint64_t units(int phase) const {
+    return static_cast<std::uint64_t>(data_.phases[phase]->count) + hook_units_;
+  }
+
+  void advance_to(std::uint64_t to) {
+    if (progress_ && to > advanced_) progress_->add(to - advanced_);
+    advanced_ = std::max(advanced_, to);
+  }
+
+  // The training's share of the epoch's units, in proportion to the samples trained.
+  void advance_training(int phase, std::int64_t trained) {
+    if (hook_units_ == 0) return advance_to(static_cast<std::uint64_t>(trained));
+    const double share = double(trained) / double(data_.phases[phase]->count);
+    advance_to(static_cast<std::uint64_t>(
+        std::floor(static_cast<double>(units(phase)) * (1 - hook_share_) * share)));
+  }
+
+  // A diverged run would train on and write nan metrics: stop it here, before the step
+  // reaches the weights. Its checkpoint stays at the last complete epoch.
+  void check_step(double loss, int phase, int epoch, std::uint64_t step) const {
+    if (std::isfinite(loss)) return;
+    throw InputError(run_name(spec_) + ": training diverged at phase " + std::to_string(phase) +
+                     " epoch " + std::to_string(epoch + 1) + " step " + std::to_string(step + 1) +
+                     " (loss " + std::to_string(loss) + "); " + kept(spec_, files_));
+  }
+
+  void check_metrics(const EpochMetrics& m, int phase, int epoch) const {
+    for (double v : {m.train_loss, m.val_loss, m.miw[0], m.miw[1], m.miw[2]})
+      if (!std::isfinite(v))
+        throw InputError(run_name(spec_) + ": training diverged in phase " + std::to_string(phase) +
+                         " epoch " + std::to_string(epoch + 1) +
+                         " (non-finite metric on the test set); " + kept(spec_, files_));
+  }
+
+  const RunSpec& spec_;
+  const DataView& data_;
+  LoopModel& model_;
+  const std::function<void(LoopEpoch&)>& on_epoch_;
+  Progress* progress_;
+  std::span<float> params_;
+  Adam adam_;
+  const std::uint64_t hook_units_;
+  const bool files_;
+  HugeVector<float> grads_;
+  BatchBuffer buf_;
+  LoopResult result_;
+  double hook_share_ = -1;      // the hook's share of an epoch's time, as last measured
+  std::uint64_t advanced_ = 0;  // of this epoch's units
+  Clock::time_point t_start_, t_tests_;
+  double eval_s_ = 0, hook_s_ = 0;
+  EpochMetrics shown_;  // the first test set's, for the log line
+};
+
+}  // namespace
+
+LoopResult run_loop(const RunSpec& spec, const DataView& data, LoopModel& model,
+                    const std::function<void(LoopEpoch&)>& on_epoch, Progress* progress) {
+  check_inputs(spec, data);
+  Run run(spec, data, model, on_epoch, progress);
+  const Position start = run.open();
+  for (int phase = start.phase; phase < run.phases(); ++phase)
+    for (int epoch = phase == start.phase ? start.epoch : 0; epoch < spec.epochs; ++epoch) {
+      run.begin_epoch();
+      const double train_sum = run.train_epoch(phase, epoch);
+      const std::vector<MetricRow> rows = run.test_epoch(phase, epoch, train_sum);
+      run.finish_epoch(phase, epoch, rows);
+      run.log_epoch(phase, epoch);
+    }
+  return run.result();
 }
 
 }  // namespace efference::train

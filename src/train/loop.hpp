@@ -34,17 +34,22 @@ class LoopModel {
   virtual std::uint64_t layout_hash() const = 0;
   virtual nn::LossTerms train_step(const nn::Batch& b, std::uint64_t dropout_seed,
                                    std::span<float> grads) = 0;
-  virtual nn::LossTerms evaluate(const nn::Batch& b) = 0;
+  virtual nn::LossTerms evaluate(const nn::Batch& b, float mask_threshold) = 0;
 };
 
-struct LoopSpec {
+// One run: what train_run builds and run_loop trains.
+struct RunSpec {
   int experiment = 0, run = 0;
   // One per DataView::also_tests: the experiment its rows report as.
   std::vector<int> also_experiments;
-  std::uint64_t run_seed = 0;
-  int epochs = 10;  // per phase
+  std::uint64_t seed = 0;  // the run seed (init from derive_seed(seed, "init"))
+  nn::ModelOptions model;  // train_run's model; run_loop takes the model it is given
+  int epochs = 10;         // per phase
   int batch = 32;
   AdamOptions adam;
+  // Binarises the test set's output and target for main_masked, flow_iou and arm_iou: the
+  // job's [detect] threshold, the one that binarises the attenuation masks.
+  float mask_threshold = nn::kReferenceMaskThreshold;
   std::filesystem::path out_dir;  // checkpoint.bin and metrics.csv; empty: write nothing
   std::string config_hash;        // stored in, and checked against, the checkpoint
   bool resume = false;            // continue from out_dir/checkpoint.bin if present
@@ -82,7 +87,7 @@ struct EpochMetrics {
 struct LoopEpoch {
   int phase, epoch;
   int test;        // 0: DataView::test; i > 0: also_tests[i - 1]
-  int experiment;  // the rows' experiment: LoopSpec::experiment or also_experiments[i - 1]
+  int experiment;  // the rows' experiment: RunSpec::experiment or also_experiments[i - 1]
   const EpochMetrics& metrics;
   // Rows the hook adds here (e.g. detection counts) are stored with the trainer's rows, in
   // metrics.csv and in the checkpoint, so they survive a resume.
@@ -107,7 +112,7 @@ inline constexpr const char* kMetricsFile = "metrics.csv";
 // split), so the ETA counts the hook at its real cost, whatever hook_progress guessed.
 // The hook runs before the epoch's checkpoint is written: a run killed in between repeats
 // the epoch on resume, so the hook sees every epoch at least once, with identical results.
-LoopResult run_loop(const LoopSpec& spec, const DataView& data, LoopModel& model,
+LoopResult run_loop(const RunSpec& spec, const DataView& data, LoopModel& model,
                     const std::function<void(LoopEpoch&)>& on_epoch = {},
                     Progress* progress = nullptr);
 

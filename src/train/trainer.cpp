@@ -37,7 +37,9 @@ class ModelAdapter final : public LoopModel {
                            std::span<float> grads) override {
     return m_.train_step(b, seed, grads);
   }
-  nn::LossTerms evaluate(const nn::Batch& b) override { return m_.evaluate(b); }
+  nn::LossTerms evaluate(const nn::Batch& b, float mask_threshold) override {
+    return m_.evaluate(b, mask_threshold);
+  }
 
  private:
   nn::Model& m_;
@@ -50,19 +52,6 @@ RunResult train_run(const RunSpec& spec, const TrainData& data,
                     const std::function<void(EpochEnd&)>& on_epoch, Progress* progress) {
   nn::Model model(spec.model, derive_seed(spec.seed, "init"));
   ModelAdapter adapter(model);
-  LoopSpec ls;
-  ls.experiment = spec.experiment;
-  ls.also_experiments = spec.also_experiments;
-  ls.run = spec.run;
-  ls.run_seed = spec.seed;
-  ls.epochs = spec.epochs;
-  ls.batch = spec.batch;
-  ls.adam = spec.adam;
-  ls.out_dir = spec.out_dir;
-  ls.config_hash = spec.config_hash;
-  ls.resume = spec.resume;
-  ls.quiet = spec.quiet;
-  ls.hook_progress = spec.hook_progress;
   std::function<void(LoopEpoch&)> hook;
   if (on_epoch)
     hook = [&](LoopEpoch& e) {
@@ -71,7 +60,7 @@ RunResult train_run(const RunSpec& spec, const TrainData& data,
       on_epoch(end);
     };
   RunResult r;
-  r.loop = run_loop(ls, data.view(), adapter, hook, progress);
+  r.loop = run_loop(spec, data.view(), adapter, hook, progress);
   const auto p = model.params();
   r.params.assign(p.begin(), p.end());
   return r;

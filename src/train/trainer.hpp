@@ -20,19 +20,6 @@
 
 namespace efference::train {
 
-struct RunSpec {
-  int experiment = 0, run = 0;
-  std::vector<int> also_experiments;  // LoopSpec::also_experiments
-  std::uint64_t seed = 0;             // the run seed (init from derive_seed(seed, "init"))
-  nn::ModelOptions model;
-  int epochs = 10, batch = 32;
-  AdamOptions adam;
-  std::filesystem::path out_dir;  // checkpoint.bin, metrics.csv; empty: no files
-  std::string config_hash;
-  bool resume = false, quiet = false;
-  std::uint64_t hook_progress = 0;  // LoopSpec::hook_progress
-};
-
 struct EpochEnd {
   int phase, epoch;
   int experiment;  // the test set's: spec.experiment or one of spec.also_experiments

@@ -153,7 +153,7 @@ TEST(BoardCrops, CountsAreEveryCropsAndTheWholeImages) {
   // A fresh model's output spans about 0..0.03: the thresholds give masks from nearly whole
   // frames to patches, so crops are changed, partly changed and left alone.
   std::int64_t changed = 0, reused = 0;
-  for (float thr : {kReferenceThreshold, 0.01f, 0.02f}) {
+  for (float thr : {nn::kReferenceMaskThreshold, 0.01f, 0.02f}) {
     SCOPED_TRACE(thr);
     expect_crop_counts_exact(thr, changed, reused);
   }

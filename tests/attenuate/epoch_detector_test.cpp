@@ -47,7 +47,8 @@ TEST(EpochDetector, SkippingUneditedImagesChangesNoCount) {
   const DetectionImages d = load_detection_images(ds1().file);
   const train::SampleSet test = scaled_test();
   nn::Model model(nn::ModelOptions::paper(), 7);  // a fresh output is alive on some pixels
-  const EpochDetector det(d, paper_conditions(), kReferenceThreshold, DetectionPath::WholeImage);
+  const EpochDetector det(d, paper_conditions(), nn::kReferenceMaskThreshold,
+                          DetectionPath::WholeImage);
   ASSERT_EQ(det.path(), DetectionPath::WholeImage);
   markers::MarkerDetector ref;
   // Raw counts are the detector's.
@@ -74,7 +75,7 @@ TEST(EpochDetector, SkippingUneditedImagesChangesNoCount) {
     long sum = 0;
     for (std::int64_t i = 0; i < d.count; ++i) {
       vision::attenuate(d.frame(i), d.background.data(), d.width, d.height, pred.data() + i * 1024,
-                        kReferenceThreshold, img.data());
+                        nn::kReferenceMaskThreshold, img.data());
       sum += ref.count(img.data(), d.width, d.height, d.width);
     }
     EXPECT_DOUBLE_EQ(got.mean_markers[c], static_cast<double>(sum) / d.count) << cond.name;
@@ -125,7 +126,7 @@ TEST_P(BothPaths, SameCountsForOneAndTwoThreads) {
   const DetectionImages d = load_detection_images(ds1().file);
   const train::SampleSet test = scaled_test();
   nn::Model model(nn::ModelOptions::paper(), 11);
-  const EpochDetector det(d, paper_conditions(), kReferenceThreshold, GetParam());
+  const EpochDetector det(d, paper_conditions(), nn::kReferenceMaskThreshold, GetParam());
   ASSERT_EQ(det.path(), GetParam()) << det.fallback_reason();
   const int before = omp_get_max_threads();
   omp_set_num_threads(1);

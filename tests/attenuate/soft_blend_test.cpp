@@ -61,7 +61,7 @@ std::vector<std::uint8_t> texture(std::uint64_t seed) {
 TEST(SoftPoisson, AConstantBackgroundIntoAConstantFrameIsThatConstantInsideTheMask) {
   const std::uint8_t c = 97;
   const auto pred = block_prediction(10, 18, 8, 16);
-  const auto mask = mask_of(pred, kReferenceThreshold);
+  const auto mask = mask_of(pred, nn::kReferenceMaskThreshold);
   // The frame shows an object inside the mask over the constant c; the background is c.
   std::vector<std::uint8_t> frame(kN, c), background(kN, c), out(kN);
   const auto tex = texture(1);
@@ -79,7 +79,7 @@ TEST(SoftPoisson, AConstantBackgroundIntoAConstantFrameIsThatConstantInsideTheMa
   SoftScratch s;
   SoftStats st;
   EXPECT_TRUE(soft_attenuate(poisson(), frame.data(), background.data(), kW, kH, pred.data(),
-                             kReferenceThreshold, out.data(), s, &st));
+                             nn::kReferenceMaskThreshold, out.data(), s, &st));
   EXPECT_EQ(st.regions, 1);
   EXPECT_EQ(st.unknowns, inside);
   EXPECT_LT(st.max_residual, 1e-8);
@@ -96,13 +96,13 @@ TEST(SoftPoisson, TheSolveOfATexturedFrameHasAResidualBelow1e8) {
   SoftScratch s;
   SoftStats st;
   soft_attenuate(poisson(), frame.data(), background.data(), kW, kH, pred.data(),
-                 kReferenceThreshold, out.data(), s, &st);
+                 nn::kReferenceMaskThreshold, out.data(), s, &st);
   EXPECT_EQ(st.regions, 2);
   EXPECT_GT(st.unknowns, 10000);
   EXPECT_GT(st.max_residual, 0);
   EXPECT_LT(st.max_residual, 1e-8);
   // Outside the mask the frame is kept; inside, something else than a paste.
-  const auto mask = mask_of(pred, kReferenceThreshold);
+  const auto mask = mask_of(pred, nn::kReferenceMaskThreshold);
   std::int64_t pasted = 0, inside = 0;
   for (std::size_t p = 0; p < kN; ++p) {
     if (!mask[p]) {
@@ -117,13 +117,13 @@ TEST(SoftPoisson, TheSolveOfATexturedFrameHasAResidualBelow1e8) {
 TEST(SoftAttenuation, AnEmptyMaskLeavesTheImage) {
   const auto frame = texture(4), background = texture(5);
   std::vector<float> pred(1024, 0.0f);
-  pred[500] = kReferenceThreshold;  // at the threshold: not above it
+  pred[500] = nn::kReferenceMaskThreshold;  // at the threshold: not above it
   for (const Condition* c : {&poisson(), &weighted()}) {
     std::vector<std::uint8_t> out(kN, 0);
     SoftScratch s;
     SoftStats st;
     EXPECT_FALSE(soft_attenuate(*c, frame.data(), background.data(), kW, kH, pred.data(),
-                                kReferenceThreshold, out.data(), s, &st))
+                                nn::kReferenceMaskThreshold, out.data(), s, &st))
         << c->name;
     EXPECT_EQ(out, frame) << c->name;
     EXPECT_EQ(st.unknowns, 0);
@@ -144,9 +144,9 @@ TEST(SoftPoisson, SolvingOnlyTheWantedRegionsIsExactThere) {
   SoftScratch s;
   SoftStats all, some;
   soft_attenuate(poisson(), frame.data(), background.data(), kW, kH, pred.data(),
-                 kReferenceThreshold, whole.data(), s, &all);
+                 nn::kReferenceMaskThreshold, whole.data(), s, &all);
   soft_attenuate(poisson(), frame.data(), background.data(), kW, kH, pred.data(),
-                 kReferenceThreshold, part.data(), s, &some, wanted.data());
+                 nn::kReferenceMaskThreshold, part.data(), s, &some, wanted.data());
   EXPECT_EQ(all.regions, 2);
   EXPECT_EQ(some.regions, 1);
   std::int64_t solved = 0;
@@ -163,7 +163,7 @@ TEST(SoftPoisson, SolvingOnlyTheWantedRegionsIsExactThere) {
 
 TEST(SoftWeighted, WeightZeroIsTheFrameAndOneTheBackground) {
   const auto frame = texture(8), background = texture(9);
-  const float t = kReferenceThreshold, s = kSoftScale;
+  const float t = nn::kReferenceMaskThreshold, s = kSoftScale;
   std::vector<std::uint8_t> out(kN);
   // Weight 0: at or below the threshold (outside the mask) and negative predictions.
   for (float v : {-1.0f, 0.0f, t}) {

@@ -144,7 +144,7 @@ TEST(TrainDetect, BenchDetectAgreesWithWholeImages) {
   EXPECT_NE(given.find("\"images\":20,"), std::string::npos) << given;
   EXPECT_NE(given.find("\"source\":\"" + ckpt + "\",\"variant\":\"paper\""), std::string::npos)
       << given;
-  EXPECT_NE(given.find("\"path\":\"board-crops\""), std::string::npos) << given;
+  EXPECT_NE(given.find("\"board_crops\":{\"path\":\"board-crops\""), std::string::npos) << given;
   EXPECT_NE(given.find("\"agreement\":1.000000,"), std::string::npos) << given;
   // Its own model: one epoch, as-coded, whatever its output.
   const std::string own =
@@ -160,6 +160,7 @@ TEST(TrainDetect, BenchDetectAgreesWithWholeImages) {
   EXPECT_NE(soft.find("\"soft_poisson\",\"soft_weighted\"]"), std::string::npos) << soft;
   EXPECT_NE(soft.find("\"agreement\":1.000000,"), std::string::npos) << soft;
   EXPECT_NE(soft.find("\"soft\":{\"regions_whole\":"), std::string::npos) << soft;
+  EXPECT_NE(soft.find("\"regions_board_crops\":"), std::string::npos) << soft;
   EXPECT_EQ(given.find("\"soft\":"), std::string::npos) << given;
 }
 

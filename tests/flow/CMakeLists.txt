@@ -1,5 +1,5 @@
 efference_add_test(NAME test_flow
-                   SOURCES sparse_solver_test.cpp variational_flow_test.cpp poisson_blend_test.cpp
+                   SOURCES variational_flow_test.cpp
                    LIBS efference_flow OpenMP::OpenMP_CXX LABELS unit)
 
 # `efference bench flow`: a bad --format is a usage error (exit 2) naming the option; the

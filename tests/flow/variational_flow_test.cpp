@@ -7,11 +7,11 @@
 #include <numbers>
 #include <vector>
 
-#include "flow/cholmod_solver.hpp"
 #include "flow/gray_image.hpp"
 #include "flow/horn_schunck.hpp"
 #include "flow/synthetic.hpp"
 #include "flow/variational_flow.hpp"
+#include "poisson/cholmod_solver.hpp"
 
 namespace efference::flow {
 namespace {
@@ -101,10 +101,10 @@ TEST(VariationalFlow, SparseSystemSolvedToRelativeResidualBelow1e8) {
   EXPECT_EQ(sys.a.n, 2 * w * h);
   // Diagonal, u-v coupling, right and lower neighbours of both unknowns.
   EXPECT_EQ(sys.a.stored(), 3 * w * h + 2 * ((w - 1) * h + w * (h - 1)));
-  CholmodSolver s;
+  poisson::CholmodSolver s;
   s.factorize(sys.a);
   const std::vector<double> x = s.solve(sys.b);
-  const double r = relative_residual(sys.a, x, sys.b);
+  const double r = poisson::relative_residual(sys.a, x, sys.b);
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", r);
   RecordProperty("relative_residual", text);

@@ -126,8 +126,8 @@ void generate_file(const fs::path& out, const std::vector<std::string>& override
   generate::RunOptions o;
   o.threads = 2;
   o.quiet = true;
-  generate::generate_dataset(generate::load_job(config::Config::parse(text, "fe.toml", overrides)),
-                             out, o);
+  generate::generate_dataset(
+      generate::load_scenario(config::Config::parse(text, "fe.toml", overrides)), out, o);
 }
 
 TEST(FlowEval, EvaluatesAGeneratedFileAndReproducesItsTarget) {

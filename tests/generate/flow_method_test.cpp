@@ -13,7 +13,7 @@
 #include "flow/variational_flow.hpp"
 #include "generate/pipeline.hpp"
 #include "render/renderer.hpp"
-#include "vision/flow.hpp"
+#include "vision/farneback.hpp"
 
 namespace efference::generate {
 namespace {
@@ -25,14 +25,14 @@ struct TempDir : efference::testing::TempDir {
 };
 using efference::testing::slurp;
 
-Job job_with(std::vector<std::string> overrides) {
+Scenario job_with(std::vector<std::string> overrides) {
   const std::string text =
       "[dataset]\nsamples = 40\nepisode_samples = 20\nseed = 5\nwarmup_s = 3.0\n[world]\n"
       "scenario = \"DS3\"\n";
-  return load_job(config::Config::parse(text, "fm.toml", overrides));
+  return load_scenario(config::Config::parse(text, "fm.toml", overrides));
 }
 
-void run(const Job& job, const fs::path& out, int threads) {
+void run(const Scenario& job, const fs::path& out, int threads) {
   RunOptions o;
   o.threads = threads;
   o.quiet = true;
@@ -42,11 +42,11 @@ void run(const Job& job, const fs::path& out, int threads) {
 constexpr std::size_t kPx = data::kImage * data::kImage;
 
 TEST(FlowMethod, KeysDefaultsAndErrors) {
-  const Job d = job_with({});
+  const Scenario d = job_with({});
   EXPECT_EQ(d.flow_method, FlowMethod::Farneback);
   EXPECT_FALSE(d.flow_direction);
   EXPECT_EQ(d.variational.alpha, flow::VariationalParams{}.alpha);
-  const Job v = job_with(
+  const Scenario v = job_with(
       {"flow.method=variational", "flow.direction=true", "flow.alpha=0.05", "flow.warps=2"});
   EXPECT_EQ(v.flow_method, FlowMethod::Variational);
   EXPECT_STREQ(flow_method_name(v.flow_method), "variational");
@@ -69,7 +69,7 @@ TEST(FlowMethod, KeysDefaultsAndErrors) {
 // the Farneback file's; the target is the variational magnitude of the stored frames.
 TEST(FlowMethod, VariationalTargetDeterministicAndOnlyTheTargetChanges) {
   TempDir dir("var");
-  const Job var = job_with({"flow.method=variational"});
+  const Scenario var = job_with({"flow.method=variational"});
   run(var, dir.path / "v1.h5", 1);
   run(var, dir.path / "v2.h5", 2);
   const std::string a = slurp(dir.path / "v1.h5");

@@ -21,14 +21,14 @@ struct TempDir : efference::testing::TempDir {
 };
 using efference::testing::slurp;
 
-Job job_with(const std::string& scenario, std::vector<std::string> overrides) {
+Scenario job_with(const std::string& scenario, std::vector<std::string> overrides) {
   const std::string text =
       "[dataset]\nsamples = 40\nepisode_samples = 20\nseed = 5\n[world]\nscenario = \"" + scenario +
       "\"\n";
-  return load_job(config::Config::parse(text, "ft-" + scenario + ".toml", overrides));
+  return load_scenario(config::Config::parse(text, "ft-" + scenario + ".toml", overrides));
 }
 
-void run(const Job& job, const fs::path& out, int threads) {
+void run(const Scenario& job, const fs::path& out, int threads) {
   RunOptions o;
   o.threads = threads;
   o.quiet = true;
@@ -43,7 +43,7 @@ TEST(TrueMotionDataset, OffByDefaultAndABooleanKey) {
 
 TEST(TrueMotionDataset, SameBytesForOneAndTwoThreads) {
   TempDir dir("det");
-  const Job job = job_with("DS3", {"dataset.flow_true=true", "dataset.warmup_s=3.0"});
+  const Scenario job = job_with("DS3", {"dataset.flow_true=true", "dataset.warmup_s=3.0"});
   run(job, dir.path / "t1.h5", 1);
   run(job, dir.path / "t2.h5", 2);
   const std::string a = slurp(dir.path / "t1.h5");

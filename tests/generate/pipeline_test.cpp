@@ -24,15 +24,15 @@ struct TempDir : efference::testing::TempDir {
 };
 using efference::testing::slurp;
 
-Job small_job(const std::string& scenario, std::vector<std::string> overrides = {},
-              std::int64_t samples = 60) {
+Scenario small_job(const std::string& scenario, std::vector<std::string> overrides = {},
+                   std::int64_t samples = 60) {
   const std::string text = "[dataset]\nsamples = " + std::to_string(samples) +
                            "\nepisode_samples = 20\nseed = 5\n[world]\nscenario = \"" + scenario +
                            "\"\n";
-  return load_job(config::Config::parse(text, "small-" + scenario + ".toml", overrides));
+  return load_scenario(config::Config::parse(text, "small-" + scenario + ".toml", overrides));
 }
 
-RunResult run(const Job& job, const fs::path& out, int threads, int capacity = 0) {
+RunResult run(const Scenario& job, const fs::path& out, int threads, int capacity = 0) {
   RunOptions o;
   o.threads = threads;
   o.quiet = true;
@@ -42,7 +42,7 @@ RunResult run(const Job& job, const fs::path& out, int threads, int capacity = 0
 
 TEST(Pipeline, ByteIdenticalForOneAndTwoThreadsAndAcrossRuns) {
   TempDir dir("det");
-  const Job job = small_job("DS3", {"dataset.warmup_s=3.0"});
+  const Scenario job = small_job("DS3", {"dataset.warmup_s=3.0"});
   run(job, dir.path / "t1.h5", 1);
   run(job, dir.path / "t2.h5", 2);
   run(job, dir.path / "t2c1.h5", 2, 1);  // reorder buffer of one episode
@@ -60,7 +60,7 @@ TEST(Pipeline, ByteIdenticalForOneAndTwoThreadsAndAcrossRuns) {
 
 TEST(Pipeline, SchemaReadBackByReaderAndH5py) {
   TempDir dir("schema");
-  const Job job = small_job("DS2");
+  const Scenario job = small_job("DS2");
   const RunResult r = run(job, dir.path / "d.h5", 2);
   EXPECT_EQ(r.samples, 60);
   const data::DatasetInfo info = data::read_info(dir.path / "d.h5");
@@ -192,8 +192,8 @@ TEST(Pipeline, TestOnlyFileIsTheWholeCollectionsTestPart) {
   TempDir dir("tonly");
   // 110 samples in episodes of 20: 5% is 6 samples, so the cut (104) lies inside the last
   // episode (100..109), which must be simulated from its start.
-  const Job whole = small_job("DS2", {"dataset.warmup_s=19.0"}, 110);
-  const Job tail = small_job("DS2", {"dataset.warmup_s=19.0", "dataset.test_only=true"}, 110);
+  const Scenario whole = small_job("DS2", {"dataset.warmup_s=19.0"}, 110);
+  const Scenario tail = small_job("DS2", {"dataset.warmup_s=19.0", "dataset.test_only=true"}, 110);
   EXPECT_NE(whole.hash, tail.hash);
   run(whole, dir.path / "whole.h5", 2);
   const RunResult r = run(tail, dir.path / "tail.h5", 2);

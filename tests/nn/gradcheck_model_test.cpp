@@ -9,7 +9,7 @@
 #include "core/rng.hpp"
 #include "gradcheck.hpp"
 #include "nn/model.hpp"
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 
 namespace efference::nn {
 namespace {
@@ -51,7 +51,7 @@ void check_model(const ModelOptions& o, int B) {
   ParamLayout L(o.aux_decoder);
   std::vector<double> p = make_params(o, L, kSeed);
   Inputs in = make_inputs(B, kSeed);
-  Engine<double> e(o, L);
+  Passes<double> e(o, L);
   std::vector<double> g(L.total), g2(L.total);
   const std::uint64_t drop_seed = 99;
   const LossTerms l0 = e.train_step(p.data(), in.batch(B), drop_seed, g.data());

@@ -204,7 +204,7 @@ TEST(Model, EvaluateAndPredict) {
     }
     EXPECT_GT(diff, 0);
     // evaluate == the loss recomputed from predict (dropout off, learned MIW).
-    const LossTerms e = m.evaluate(d.batch(B));
+    const LossTerms e = m.evaluate(d.batch(B), kReferenceMaskThreshold);
     double se = 0, msum = 0;
     for (int i = 0; i < B * 1024; ++i) se += double(flow[i] - d.y[i]) * (flow[i] - d.y[i]);
     for (int b = 0; b < B; ++b) msum += miw[3 * b];
@@ -215,9 +215,9 @@ TEST(Model, EvaluateAndPredict) {
     EXPECT_GT(above, 0);  // a fresh model's output is alive somewhere
     std::int64_t masked = 0, target = 0, both = 0;
     for (int i = 0; i < B * 1024; ++i) {
-      masked += flow[i] > kMaskThreshold;
-      target += d.y[i] > kMaskThreshold;
-      both += flow[i] > kMaskThreshold && d.y[i] > kMaskThreshold;
+      masked += flow[i] > kReferenceMaskThreshold;
+      target += d.y[i] > kReferenceMaskThreshold;
+      both += flow[i] > kReferenceMaskThreshold && d.y[i] > kReferenceMaskThreshold;
     }
     EXPECT_EQ(e.main_masked, masked);
     EXPECT_EQ(e.flow_masked, target);
@@ -274,13 +274,13 @@ TEST(Model, TrainingReducesLossWithSgd) {
   for (const ModelOptions& o : {ModelOptions::paper(), ModelOptions::as_coded()}) {
     Model m(o, 3);
     std::vector<float> g(m.num_params());
-    const double l0 = m.evaluate(d.batch(B)).main_se;
+    const double l0 = m.evaluate(d.batch(B), kReferenceMaskThreshold).main_se;
     for (int k = 0; k < 20; ++k) {
       m.train_step(d.batch(B), k, g);
       auto p = m.params();
       for (std::size_t i = 0; i < p.size(); ++i) p[i] -= 2e-5f * g[i];
     }
-    const double l1 = m.evaluate(d.batch(B)).main_se;
+    const double l1 = m.evaluate(d.batch(B), kReferenceMaskThreshold).main_se;
     EXPECT_LT(l1, 0.9 * l0);
   }
 }

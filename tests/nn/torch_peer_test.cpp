@@ -19,7 +19,7 @@
 
 #include "core/rng.hpp"
 #include "nn/model.hpp"
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 
 namespace efference::nn {
 namespace {
@@ -76,7 +76,7 @@ void compare_with_peer(ModelOptions o, const char* mode) {
     results.push_back(torch_step(impl, script, dir, mode, B, 1 + L.total));
   std::filesystem::remove_all(dir);
 
-  Engine<double> e(o, L);
+  Passes<double> e(o, L);
   std::vector<double> g(L.total);
   BatchT<double> bt{B, batch.data(), batch.data() + B * 1024, batch.data() + B * 1040,
                     batch.data() + B * 1056};

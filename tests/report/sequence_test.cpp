@@ -89,8 +89,8 @@ struct SmallDs1 {
     generate::RunOptions o;
     o.threads = 2;
     o.quiet = true;
-    generate::generate_dataset(generate::load_job(config::Config::parse(text, "small.toml")), file,
-                               o);
+    generate::generate_dataset(generate::load_scenario(config::Config::parse(text, "small.toml")),
+                               file, o);
   }
 };
 

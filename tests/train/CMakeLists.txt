@@ -4,6 +4,6 @@ efference_add_test(NAME test_train SOURCES adam_test.cpp checkpoint_test.cpp sam
 efference_add_test(NAME test_train_slow SOURCES ds1_learning_test.cpp LIBS efference_train
                    LABELS slow)
 add_dependencies(test_train_slow efference)
-# Not a test: prints the main output's pre-activation while training (VARIANTS.md).
+# Not a test: prints the main output's pre-activation while training (docs/model.md).
 add_executable(output_probe output_probe.cpp)
 target_link_libraries(output_probe PRIVATE efference_train efference_hdf5)

@@ -6,7 +6,7 @@
 // The criterion is asserted for every one of four independently seeded runs of the jobs'
 // default model: the authors' training step (variant "as-coded") with a leaky output in
 // training, clipped at 0 for prediction, and the last kernel initialised at a tenth of
-// Keras' scale (src/nn/VARIANTS.md, "The dying output and its remedy"). Each run must also stay
+// Keras' scale (docs/model.md, "The dying output and its remedy"). Each run must also stay
 // alive and must not mask the whole image: its share of test pixels predicted above the attenuation
 // threshold stays below half. The strict variants' numbers are printed beside it, not asserted:
 // their output ReLU dies in most runs.

@@ -28,7 +28,7 @@ class LinearFlowModel final : public LoopModel {
     std::fill(grads.begin(), grads.end(), 0.0f);
     return pass(b, &seed, grads.data());
   }
-  nn::LossTerms evaluate(const nn::Batch& b) override { return pass(b, nullptr, nullptr); }
+  nn::LossTerms evaluate(const nn::Batch& b, float) override { return pass(b, nullptr, nullptr); }
 
  private:
   nn::LossTerms pass(const nn::Batch& b, const std::uint64_t* seed, float* grads) {

@@ -36,8 +36,8 @@ TEST(Loop, LearnsALearnableFlowFarBelowTheMeanPredictor) {
   const TrainData data =
       TrainData::from_sets({learnable_set(570, 1)}, learnable_set(100, 2), Scaling::Limits);
   LinearFlowModel model(3);
-  LoopSpec spec;
-  spec.run_seed = 11;
+  RunSpec spec;
+  spec.seed = 11;
   spec.epochs = 6;
   spec.quiet = true;
   spec.adam.lr = 1e-2;  // the stand-in is linear and small; 108 steps at 1e-3 stay short
@@ -62,8 +62,8 @@ TEST(Loop, KillAndResumeEndsBitwiseIdentical) {
   const TrainData data = TrainData::from_sets({learnable_set(100, 1), learnable_set(90, 5)},
                                               learnable_set(40, 2), Scaling::Limits);
   const auto dir = temp_dir("resume");
-  LoopSpec spec;
-  spec.run_seed = 5;
+  RunSpec spec;
+  spec.seed = 5;
   spec.epochs = 2;
   spec.quiet = true;
   spec.config_hash = "cafe";
@@ -108,8 +108,8 @@ TEST(Loop, ResumeRefusesForeignOrDamagedCheckpoints) {
   const TrainData data =
       TrainData::from_sets({learnable_set(64, 1)}, learnable_set(20, 2), Scaling::Limits);
   const auto dir = temp_dir("refuse");
-  LoopSpec spec;
-  spec.run_seed = 5;
+  RunSpec spec;
+  spec.seed = 5;
   spec.epochs = 3;
   spec.quiet = true;
   spec.config_hash = "aaaa";
@@ -128,7 +128,7 @@ TEST(Loop, ResumeRefusesForeignOrDamagedCheckpoints) {
                  KillAt);
   }
   ASSERT_TRUE(fs::exists(dir / kCheckpointFile));
-  auto resume_error = [&](LoopSpec s) {
+  auto resume_error = [&](RunSpec s) {
     s.resume = true;
     LinearFlowModel m(3);
     try {
@@ -138,12 +138,12 @@ TEST(Loop, ResumeRefusesForeignOrDamagedCheckpoints) {
     }
     return std::string("no error");
   };
-  LoopSpec other = spec;
+  RunSpec other = spec;
   other.config_hash = "bbbb";
   EXPECT_NE(resume_error(other).find("another configuration"), std::string::npos)
       << resume_error(other);
   other = spec;
-  other.run_seed = 6;
+  other.seed = 6;
   EXPECT_NE(resume_error(other).find("another seed"), std::string::npos);
   other = spec;
   other.epochs = 1;  // the checkpoint is after epoch 1 (0-based) of 3
@@ -171,7 +171,7 @@ class DivergingModel final : public LoopModel {
     if (left_-- <= 0) t.total = std::numeric_limits<double>::quiet_NaN();
     return t;
   }
-  nn::LossTerms evaluate(const nn::Batch& b) override { return inner_.evaluate(b); }
+  nn::LossTerms evaluate(const nn::Batch& b, float t) override { return inner_.evaluate(b, t); }
 
  private:
   LinearFlowModel inner_;
@@ -182,10 +182,10 @@ TEST(Loop, NonFiniteLossStopsTheRunNamingItAndKeepsTheLastCheckpoint) {
   const TrainData data =
       TrainData::from_sets({learnable_set(100, 1)}, learnable_set(40, 2), Scaling::Limits);
   const auto dir = temp_dir("diverge");
-  LoopSpec spec;
+  RunSpec spec;
   spec.experiment = 4;
   spec.run = 7;
-  spec.run_seed = 5;
+  spec.seed = 5;
   spec.epochs = 3;
   spec.batch = 32;  // 4 steps per epoch: the 7th step is epoch 2's third
   spec.quiet = true;

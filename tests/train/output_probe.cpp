@@ -1,4 +1,4 @@
-// Not a test: a tool for the open learning problem (src/nn/VARIANTS.md, "Learning on DS1").
+// Not a test: a tool for the open learning problem (docs/model.md, "Learning on DS1").
 // Trains one run on a dataset with the trainer's pieces and prints, at steps 0, 5, 10, 20,
 // 50 and every EVERY steps, the main output's pre-activation on the test set (share of
 // pixels above zero, mean, range, the last layer's bias) and the validation loss.
@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     double main_se = 0, total = 0;
     for (std::int64_t f = 0; f < te.count; f += 256) {
       const int k = static_cast<int>(std::min<std::int64_t>(256, te.count - f));
-      const nn::LossTerms l = m.evaluate(eval_batch.range(te, f, k));
+      const nn::LossTerms l = m.evaluate(eval_batch.range(te, f, k), nn::kReferenceMaskThreshold);
       main_se += l.main_se;
       total += l.total;
     }

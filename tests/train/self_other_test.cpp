@@ -39,7 +39,7 @@ TEST(SelfOther, EvaluateSplitsTheErrorBySource) {
   BatchBuffer buf(20);
   const nn::Batch batch = buf.range(test, 0, 20);
   ASSERT_NE(batch.source, nullptr);
-  const nn::LossTerms t = model.evaluate(batch);
+  const nn::LossTerms t = model.evaluate(batch, nn::kReferenceMaskThreshold);
   std::vector<float> pred(20 * kPixels);
   model.predict(batch, pred.data(), nullptr);
   double self = 0, other = 0, rest = 0;
@@ -48,7 +48,7 @@ TEST(SelfOther, EvaluateSplitsTheErrorBySource) {
     const double r = static_cast<double>(pred[k]) - test.flow[k];
     if (test.source[k] == 1) {
       self += r * r, ++self_px;
-      self_masked += pred[k] > nn::kMaskThreshold;
+      self_masked += pred[k] > nn::kReferenceMaskThreshold;
     } else if (test.source[k] == 2) {
       other += r * r, ++other_px;
     } else {
@@ -65,7 +65,7 @@ TEST(SelfOther, EvaluateSplitsTheErrorBySource) {
   // Without a source map nothing is split.
   SampleSet plain = test;
   plain.source.clear();
-  const nn::LossTerms u = model.evaluate(buf.range(plain, 0, 20));
+  const nn::LossTerms u = model.evaluate(buf.range(plain, 0, 20), nn::kReferenceMaskThreshold);
   EXPECT_EQ(u.self_pixels + u.other_pixels, 0);
   EXPECT_EQ(u.main_se, t.main_se);
 }

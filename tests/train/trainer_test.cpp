@@ -263,5 +263,20 @@ TEST(TrainJob, ReadsTheTrainTableWithPresetsAndOverrides) {
             std::string::npos);
 }
 
+// The mask rows binarise at the spec's threshold (the job's [detect] threshold): a higher one
+// masks fewer pixels, the training itself is the same.
+TEST(Trainer, MaskRowsUseTheRunsThreshold) {
+  const TrainData data =
+      TrainData::from_sets({learnable_set(64, 1)}, learnable_set(20, 2), Scaling::Limits);
+  RunSpec spec = small_spec(nn::ModelOptions::paper(), 1);
+  const RunResult low = train_run(spec, data);
+  spec.mask_threshold = 1e6f;
+  const RunResult high = train_run(spec, data);
+  EXPECT_GT(value(low.loop.metrics, 0, 0, "main_masked"), 0.0);
+  EXPECT_EQ(value(high.loop.metrics, 0, 0, "main_masked"), 0.0);
+  EXPECT_EQ(value(low.loop.metrics, 0, 0, "val_loss"), value(high.loop.metrics, 0, 0, "val_loss"));
+  EXPECT_EQ(low.params, high.params);
+}
+
 }  // namespace
 }  // namespace efference::train

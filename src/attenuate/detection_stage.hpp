@@ -21,16 +21,16 @@
 
 namespace efference::attenuate {
 
-struct DetectJob {
+struct DetectSettings {
   bool enabled = false;  // the job has a [detect] table
   std::vector<Condition> conditions;
-  float threshold = kReferenceThreshold;
+  float threshold = nn::kReferenceMaskThreshold;
   bool soft = false;
   float soft_scale = kSoftScale;
 };
 
 // Marks the table's keys on `cfg` (the caller runs cfg.finish()). Errors name file and line.
-DetectJob read_detect_job(const config::Config& cfg);
+DetectSettings read_detect_settings(const config::Config& cfg);
 
 // The end-of-epoch hook for train::run_job: one `markers` row per condition, and each
 // attenuated condition's main_masked, flow_iou, arm_iou and val_main (condition_masks.hpp).
@@ -41,11 +41,11 @@ std::function<void(int rep, train::EpochEnd&)> detection_hook(const EpochDetecto
 // run, and the detector holding their raw counts. Made before training, so a dataset
 // without detection images fails before any epoch. Not movable (the detector refers to the
 // images).
-class JobDetection {
+class DetectionStage {
  public:
-  JobDetection(const DetectJob& job, const std::filesystem::path& test);
-  JobDetection(const JobDetection&) = delete;
-  JobDetection& operator=(const JobDetection&) = delete;
+  DetectionStage(const DetectSettings& job, const std::filesystem::path& test);
+  DetectionStage(const DetectionStage&) = delete;
+  DetectionStage& operator=(const DetectionStage&) = delete;
   std::function<void(int rep, train::EpochEnd&)> hook() const { return detection_hook(detector_); }
   // "8 conditions after every epoch on N test images of FILE (WxH); raw: X markers per image;
   // counted in 9 board crops (...)" or why whole images are detected instead
@@ -63,7 +63,7 @@ class JobDetection {
 };
 
 // Null when the job has no [detect] table: train::run_job then gets an empty hook.
-std::unique_ptr<JobDetection> make_job_detection(const DetectJob& job,
-                                                 const std::filesystem::path& test);
+std::unique_ptr<DetectionStage> make_detection_stage(const DetectSettings& job,
+                                                     const std::filesystem::path& test);
 
 }  // namespace efference::attenuate

@@ -1,4 +1,4 @@
-#include "flow/cholmod_solver.hpp"
+#include "poisson/cholmod_solver.hpp"
 
 #include <cholmod.h>
 
@@ -9,7 +9,7 @@
 
 #include "core/version.hpp"
 
-namespace efference::flow {
+namespace efference::poisson {
 namespace {
 
 // Our index arrays are handed to CHOLMOD without a copy.
@@ -151,4 +151,4 @@ std::string cholmod_version() {
   return std::to_string(v[0]) + "." + std::to_string(v[1]) + "." + std::to_string(v[2]);
 }
 
-}  // namespace efference::flow
+}  // namespace efference::poisson

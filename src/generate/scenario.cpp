@@ -1,4 +1,4 @@
-#include "generate/job.hpp"
+#include "generate/scenario.hpp"
 
 #include <limits>
 
@@ -7,8 +7,8 @@
 
 namespace efference::generate {
 
-Job load_job(const config::Config& cfg) {
-  Job job;
+Scenario load_scenario(const config::Config& cfg) {
+  Scenario job;
   job.world = sim::load_world_config(cfg);
   DatasetParams& d = job.dataset;
   d.samples = cfg.get_int("dataset.samples", d.samples, 1, 100'000'000);

@@ -1,4 +1,4 @@
-#include "vision/flow.hpp"
+#include "vision/farneback.hpp"
 
 #include <cassert>
 #include <cmath>
@@ -16,8 +16,8 @@ void pin_opencv_threads() {
   register_library_version("opencv", CV_VERSION);
 }
 
-void flow_magnitude(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
-                    const FarnebackParams& p, float scale, float* out) {
+void farneback_magnitude(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
+                         const FarnebackParams& p, float scale, float* out) {
   assert(w > 0 && h > 0 && scale > 0);
   // Views onto the caller's buffers; OpenCV does not write them.
   const cv::Mat a(h, w, CV_8UC1, const_cast<std::uint8_t*>(prev));

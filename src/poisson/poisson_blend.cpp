@@ -1,4 +1,4 @@
-#include "flow/poisson_blend.hpp"
+#include "poisson/poisson_blend.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "flow/cholmod_solver.hpp"
-#include "flow/sparse_matrix.hpp"
+#include "poisson/cholmod_solver.hpp"
+#include "poisson/sparse_matrix.hpp"
 
-namespace efference::flow {
+namespace efference::poisson {
 
 namespace {
 
@@ -131,4 +131,4 @@ void poisson_blend(const std::uint8_t* frame, const std::uint8_t* background,
                      : frame[p];
 }
 
-}  // namespace efference::flow
+}  // namespace efference::poisson

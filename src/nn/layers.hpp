@@ -1,11 +1,11 @@
 #pragma once
-// The blocks of the forward model (Fig. 1), one forward/backward pair each, on S samples of
+// The layers of the forward model (Fig. 1), one forward/backward pair each, on S samples of
 // one shard or chunk. P is the flat parameter buffer, G its gradient (accumulated into);
 // backward passes take the gradient at the block's output and use the shard's scratch.
 #include <array>
 #include <cstdint>
 
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 #include "nn/workspace.hpp"
 
 namespace efference::nn {
@@ -74,19 +74,19 @@ void decoder_backward(const ParamLayout::Decoder& D, const T* P, T* G, int S, co
 // o (S, 1 plane full) against flow (S, kImage, kImage) -> se (S) sums of squared errors.
 template <class T>
 void squared_error(const T* o, const T* flow, int S, T* se);
-// Of sample s: output pixels above zero; above kMaskThreshold in the output, the target, both.
+// Of sample s: output pixels above zero; above thr in the output, the target, both.
 template <class T>
 int pixels_above_zero(const T* o, int s);
 template <class T>
-std::array<int, 3> pixels_masked(const T* o, const T* flow, int s);
+std::array<int, 3> pixels_masked(const T* o, const T* flow, int s, T thr);
 // Of sample s, by its source map (0 static, 1 arm, 2 ball): the squared error summed over the
 // arm's and over the balls' pixels (in double: these sums are over few pixels, reported
-// alone), the pixel counts, and the arm pixels above kMaskThreshold in the output.
+// alone), the pixel counts, and the arm pixels above thr in the output.
 struct SourceTerms {
   double self_se = 0, other_se = 0;
   int self_pixels = 0, other_pixels = 0, self_masked = 0;
 };
 template <class T>
-SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, int s);
+SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, int s, T thr);
 
 }  // namespace efference::nn

@@ -1,4 +1,4 @@
-#include "attenuate/detect_job.hpp"
+#include "attenuate/detection_stage.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -9,8 +9,8 @@
 
 namespace efference::attenuate {
 
-DetectJob read_detect_job(const config::Config& cfg) {
-  DetectJob job;
+DetectSettings read_detect_settings(const config::Config& cfg) {
+  DetectSettings job;
   if (!cfg.has("detect")) return job;
   const config::Config t = cfg.table("detect");
   job.enabled = true;
@@ -21,7 +21,8 @@ DetectJob read_detect_job(const config::Config& cfg) {
     throw ConfigError(t.where("conditions") +
                       ": detect.conditions is empty; expected names "
                       "from raw, MIW, WS0..WS5");
-  job.threshold = static_cast<float>(t.get_double("threshold", kReferenceThreshold, 0.0, 1e6));
+  job.threshold =
+      static_cast<float>(t.get_double("threshold", nn::kReferenceMaskThreshold, 0.0, 1e6));
   job.soft = t.get_bool("soft", false);
   if (t.has("soft_scale")) {
     if (!job.soft)
@@ -70,12 +71,12 @@ std::function<void(int, train::EpochEnd&)> detection_hook(const EpochDetector& d
   };
 }
 
-JobDetection::JobDetection(const DetectJob& job, const std::filesystem::path& test)
+DetectionStage::DetectionStage(const DetectSettings& job, const std::filesystem::path& test)
     : test_(test),
       images_(load_detection_images(test)),
       detector_(images_, job.conditions, job.threshold) {}
 
-std::string JobDetection::describe() const {
+std::string DetectionStage::describe() const {
   long raw = 0;
   for (int c : detector_.raw_counts()) raw += c;
   char b[512];
@@ -100,7 +101,7 @@ std::string JobDetection::describe() const {
   return s;
 }
 
-std::uint64_t JobDetection::progress_units(const nn::ModelOptions& model) const {
+std::uint64_t DetectionStage::progress_units(const nn::ModelOptions& model) const {
   const nn::Model m(model, 0);
   // Each attenuated condition is predicted twice: by the detection's paths and by
   // condition_masks (the soft ones there share MIW's prediction).
@@ -112,9 +113,9 @@ std::uint64_t JobDetection::progress_units(const nn::ModelOptions& model) const 
       std::ceil(predicted * m.predict_flops_per_sample() / m.train_flops_per_sample()));
 }
 
-std::unique_ptr<JobDetection> make_job_detection(const DetectJob& job,
-                                                 const std::filesystem::path& test) {
-  return job.enabled ? std::make_unique<JobDetection>(job, test) : nullptr;
+std::unique_ptr<DetectionStage> make_detection_stage(const DetectSettings& job,
+                                                     const std::filesystem::path& test) {
+  return job.enabled ? std::make_unique<DetectionStage>(job, test) : nullptr;
 }
 
 }  // namespace efference::attenuate

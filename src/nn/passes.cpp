@@ -1,7 +1,7 @@
-// The engine: workspaces, the three-phase training step, evaluate and predict. The layers
-// are blocks.hpp's; the regularisers kernels.hpp's whole-batch forms, which the gradient
+// Model's passes: workspaces, the three-phase training step, evaluate and predict. The layers
+// are layers.hpp's; the regularisers kernels.hpp's whole-batch forms, which the gradient
 // checks test.
-#include "nn/net.hpp"
+#include "nn/passes.hpp"
 
 #include <omp.h>
 
@@ -9,8 +9,8 @@
 #include <cassert>
 
 #include "core/huge_pages.hpp"
-#include "nn/blocks.hpp"
 #include "nn/kernels.hpp"
+#include "nn/layers.hpp"
 #include "nn/shard_sum.hpp"
 #include "nn/workspace.hpp"
 
@@ -32,7 +32,7 @@ Range shard_range(int B, int shard) {
 }  // namespace
 
 template <class T>
-struct Engine<T>::State {
+struct Passes<T>::State {
   ModelOptions opts;
   ParamLayout L;
   std::vector<std::unique_ptr<ShardWork<T>>> work;
@@ -44,7 +44,7 @@ struct Engine<T>::State {
   // forms; laux the per-pixel aux losses (the Paper regulariser's target); dwr the gradient
   // at wr, dwA at wA.
   std::vector<T> wA, wc, wr, wr_c, laux, se_aux, dwr, dwA, se_main, se_custom;
-  // evaluate, per sample: main-output pixels above zero; above kMaskThreshold; target pixels
+  // evaluate, per sample: main-output pixels above zero; above the mask threshold; target pixels
   // above it; both.
   std::vector<int> active_main, masked_main, masked_flow, masked_both;
   std::vector<SourceTerms> source;  // evaluate with a source map, per sample
@@ -142,7 +142,7 @@ struct Engine<T>::State {
 
 // Phase 1: the encoder passes, the gates, the aux heads forward and backward.
 template <class T>
-void Engine<T>::State::encode_and_aux_heads(const T* P, const BatchT<T>& batch, std::uint64_t seed,
+void Passes<T>::State::encode_and_aux_heads(const T* P, const BatchT<T>& batch, std::uint64_t seed,
                                             Range r, bool frz, ShardWork<T>& w) {
   const int S = r.size, f = r.first;
   const bool custom = opts.custom_fusion_pass;
@@ -187,7 +187,7 @@ void Engine<T>::State::encode_and_aux_heads(const T* P, const BatchT<T>& batch, 
 // Between phases 1 and 2: wr = regul(wA) over the whole batch (the as-coded form couples
 // the samples), and the custom pass's constant regul(wc).
 template <class T>
-void Engine<T>::State::regularise_forward(int B, bool frz) {
+void Passes<T>::State::regularise_forward(int B, bool frz) {
   const T beta = T(opts.beta);
   const bool custom = opts.custom_fusion_pass && !frz;
   const int n = kModalities * B;
@@ -212,7 +212,7 @@ void Engine<T>::State::regularise_forward(int B, bool frz) {
 
 // Phase 2: the main decoder on the regularised fusion, and the custom-fusion term.
 template <class T>
-void Engine<T>::State::main_and_custom_heads(const T* P, const BatchT<T>& batch, Range r,
+void Passes<T>::State::main_and_custom_heads(const T* P, const BatchT<T>& batch, Range r,
                                              ShardWork<T>& w) {
   const int S = r.size, f = r.first, m = kModalities * f;
   const T* Y = batch.flow + f * kPixels;
@@ -238,7 +238,7 @@ void Engine<T>::State::main_and_custom_heads(const T* P, const BatchT<T>& batch,
 
 // Between phases 2 and 3: dwA = d regul / dwA applied to dwr, over the whole batch.
 template <class T>
-void Engine<T>::State::regularise_backward(int B) {
+void Passes<T>::State::regularise_backward(int B) {
   const T beta = T(opts.beta);
   switch (opts.regulariser) {
     case Regulariser::AsCoded:
@@ -256,7 +256,7 @@ void Engine<T>::State::regularise_backward(int B) {
 // Phase 3: the gates backward (pass A's, and the dropout-off one's when its w takes the aux
 // term's gradient), then every encoder pass backward.
 template <class T>
-void Engine<T>::State::gates_and_encoders_backward(const T* P, const BatchT<T>& batch, Range r,
+void Passes<T>::State::gates_and_encoders_backward(const T* P, const BatchT<T>& batch, Range r,
                                                    ShardWork<T>& w) {
   const int S = r.size, f = r.first;
   const bool custom = opts.custom_fusion_pass;
@@ -283,7 +283,7 @@ void Engine<T>::State::gates_and_encoders_backward(const T* P, const BatchT<T>& 
 }
 
 template <class T>
-void Engine<T>::State::snapshot_detached(int B, const T* waux) {
+void Passes<T>::State::snapshot_detached(int B, const T* waux) {
   const int n = kModalities * B;
   snap_waux.assign(waux, waux + n);
   snap_wr.assign(wr_c.begin(), wr_c.begin() + n);
@@ -293,7 +293,7 @@ void Engine<T>::State::snapshot_detached(int B, const T* waux) {
 
 // The loss of eq. (1) as optimised, from the per-sample sums (in double, in sample order).
 template <class T>
-LossTerms Engine<T>::State::sum_losses(int B, const T* waux, bool custom) const {
+LossTerms Passes<T>::State::sum_losses(int B, const T* waux, bool custom) const {
   LossTerms lt;
   lt.count = B;
   for (int b = 0; b < B; ++b) {
@@ -312,22 +312,22 @@ LossTerms Engine<T>::State::sum_losses(int B, const T* waux, bool custom) const 
 }
 
 template <class T>
-Engine<T>::Engine(const ModelOptions& opts, const ParamLayout& layout)
+Passes<T>::Passes(const ModelOptions& opts, const ParamLayout& layout)
     : st_(std::make_unique<State>(opts, layout)) {}
 template <class T>
-Engine<T>::~Engine() = default;
+Passes<T>::~Passes() = default;
 template <class T>
-Engine<T>::Engine(Engine&&) noexcept = default;
+Passes<T>::Passes(Passes&&) noexcept = default;
 template <class T>
-Engine<T>& Engine<T>::operator=(Engine&&) noexcept = default;
+Passes<T>& Passes<T>::operator=(Passes&&) noexcept = default;
 
 template <class T>
-void Engine<T>::freeze_detached(bool on) {
+void Passes<T>::freeze_detached(bool on) {
   st_->frozen = on;
 }
 
 template <class T>
-std::size_t Engine<T>::workspace_bytes() const {
+std::size_t Passes<T>::workspace_bytes() const {
   std::size_t b = 0;
   for (const auto& w : st_->work) b += w->A.buf.size() * sizeof(T);
   return b;
@@ -336,7 +336,7 @@ std::size_t Engine<T>::workspace_bytes() const {
 // Three parallel phases over fixed shards, with batch-level steps in sample order between
 // them where the regulariser couples the samples.
 template <class T>
-LossTerms Engine<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_t seed, T* grads) {
+LossTerms Passes<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_t seed, T* grads) {
   State& st = *st_;
   const int B = batch.size;
   assert(B > 0 && batch.flow);
@@ -368,7 +368,7 @@ LossTerms Engine<T>::train_step(const T* P, const BatchT<T>& batch, std::uint64_
 
 // Evaluation and prediction: dropout off, chunks of kChunk samples, one workspace a thread.
 template <class T>
-LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
+LossTerms Passes<T>::evaluate(const T* P, const BatchT<T>& batch, float mask_threshold) {
   State& st = *st_;
   const int B = batch.size;
   assert(batch.flow);
@@ -391,11 +391,12 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
     for (int s = 0; s < r.size; ++s) {
       const int b = r.first + s;
       st.active_main[b] = pixels_above_zero(d.o, s);
-      const auto m = pixels_masked(d.o, Y, s);
+      const auto m = pixels_masked(d.o, Y, s, T(mask_threshold));
       st.masked_main[b] = m[0];
       st.masked_flow[b] = m[1];
       st.masked_both[b] = m[2];
-      if (batch.source) st.source[b] = source_terms(d.o, Y, batch.source + r.first * kPixels, s);
+      if (batch.source)
+        st.source[b] = source_terms(d.o, Y, batch.source + r.first * kPixels, s, T(mask_threshold));
       for (int k = 0; k < kModalities; ++k)
         st.wA[kModalities * b + k] = w.gate[1].w[kModalities * s + k];
     }
@@ -419,7 +420,7 @@ LossTerms Engine<T>::evaluate(const T* P, const BatchT<T>& batch) {
 }
 
 template <class T>
-void Engine<T>::predict(const T* P, const BatchT<T>& batch,
+void Passes<T>::predict(const T* P, const BatchT<T>& batch,
                         std::span<const std::array<T, 3>* const> weights,
                         std::span<T* const> flow_out, T* miw_out) {
   assert(weights.size() == flow_out.size());
@@ -448,7 +449,7 @@ void Engine<T>::predict(const T* P, const BatchT<T>& batch,
   }
 }
 
-template class Engine<float>;
-template class Engine<double>;
+template class Passes<float>;
+template class Passes<double>;
 
 }  // namespace efference::nn

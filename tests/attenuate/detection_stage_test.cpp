@@ -5,15 +5,15 @@
 
 #include <string>
 
-#include "attenuate/detect_job.hpp"
+#include "attenuate/detection_stage.hpp"
 #include "core/error.hpp"
 
 namespace efference::attenuate {
 namespace {
 
-DetectJob parse(const std::string& detect, const std::vector<std::string>& set = {}) {
+DetectSettings parse(const std::string& detect, const std::vector<std::string>& set = {}) {
   const config::Config cfg = config::Config::parse("[detect]\n" + detect, "job.toml", set);
-  DetectJob job = read_detect_job(cfg);
+  DetectSettings job = read_detect_settings(cfg);
   cfg.finish();
   return job;
 }
@@ -27,22 +27,22 @@ std::string error_of(const std::string& detect, const std::vector<std::string>& 
   return "no error";
 }
 
-std::vector<std::string> names(const DetectJob& j) {
+std::vector<std::string> names(const DetectSettings& j) {
   std::vector<std::string> n;
   for (const Condition& c : j.conditions) n.push_back(c.name);
   return n;
 }
 
-TEST(DetectJob, SoftIsOffByDefault) {
-  const DetectJob j = parse("");
+TEST(DetectSettings, SoftIsOffByDefault) {
+  const DetectSettings j = parse("");
   EXPECT_FALSE(j.soft);
   EXPECT_EQ(names(j),
             (std::vector<std::string>{"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4", "WS5"}));
   for (const Condition& c : j.conditions) EXPECT_FALSE(c.soft());
 }
 
-TEST(DetectJob, SoftAddsBothSoftConditions) {
-  DetectJob j = parse("", {"detect.soft=true"});
+TEST(DetectSettings, SoftAddsBothSoftConditions) {
+  DetectSettings j = parse("", {"detect.soft=true"});
   EXPECT_TRUE(j.soft);
   ASSERT_EQ(j.conditions.size(), 10u);
   EXPECT_EQ(j.conditions[8].name, "soft_poisson");
@@ -56,7 +56,7 @@ TEST(DetectJob, SoftAddsBothSoftConditions) {
   EXPECT_FLOAT_EQ(j.conditions[1].soft_scale, 0.05f);
 }
 
-TEST(DetectJob, BadSoftValuesAreConfigErrors) {
+TEST(DetectSettings, BadSoftValuesAreConfigErrors) {
   std::string e = error_of("soft = \"yes\"\n");
   EXPECT_NE(e.find("job.toml:2"), std::string::npos) << e;
   EXPECT_NE(e.find("'detect.soft'"), std::string::npos) << e;

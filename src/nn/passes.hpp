@@ -1,6 +1,6 @@
 #pragma once
-// The engine behind Model, templated on the scalar so the same training step runs in float
-// (training) and double (gradient checks of the whole model, tests/nn).
+// Model's passes (training step, evaluate, predict), templated on the scalar so the same training
+// step runs in float (training) and double (gradient checks of the whole model, tests/nn).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -71,17 +71,18 @@ inline constexpr int kShards = 4;
 inline constexpr int kChunk = 8;
 
 template <class T>
-class Engine {
+class Passes {
  public:
-  Engine(const ModelOptions& opts, const ParamLayout& layout);
-  ~Engine();
-  Engine(Engine&&) noexcept;
-  Engine& operator=(Engine&&) noexcept;
+  Passes(const ModelOptions& opts, const ParamLayout& layout);
+  ~Passes();
+  Passes(Passes&&) noexcept;
+  Passes& operator=(Passes&&) noexcept;
 
   // grads: layout.total scalars, overwritten.
   LossTerms train_step(const T* params, const BatchT<T>& batch, std::uint64_t dropout_seed,
                        T* grads);
-  LossTerms evaluate(const T* params, const BatchT<T>& batch);
+  // mask_threshold binarises the output and the target for main_masked and the IoUs.
+  LossTerms evaluate(const T* params, const BatchT<T>& batch, float mask_threshold);
   // One prediction per weighting (null: the learned MIW) into flow_out[c] (null: none).
   void predict(const T* params, const BatchT<T>& batch,
                std::span<const std::array<T, 3>* const> weights, std::span<T* const> flow_out,
@@ -99,8 +100,8 @@ class Engine {
   std::unique_ptr<State> st_;
 };
 
-extern template class Engine<float>;
-extern template class Engine<double>;
+extern template class Passes<float>;
+extern template class Passes<double>;
 
 // Per-sample FLOPs (2 x multiply-accumulates, as bench/torch_peer.py counts them).
 double train_flops(const ModelOptions& opts);

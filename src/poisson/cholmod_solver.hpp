@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "flow/sparse_matrix.hpp"
+#include "poisson/sparse_matrix.hpp"
 
-namespace efference::flow {
+namespace efference::poisson {
 
 struct SolverCounts {
   std::int64_t analyses = 0;        // orderings + symbolic factorizations
@@ -46,4 +46,4 @@ class CholmodSolver {
 // "3.0.14": the CHOLMOD the program runs with (recorded in library_versions()).
 std::string cholmod_version();
 
-}  // namespace efference::flow
+}  // namespace efference::poisson

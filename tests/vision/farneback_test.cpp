@@ -6,7 +6,7 @@
 #include <opencv2/video/tracking.hpp>
 #include <vector>
 
-#include "vision/flow.hpp"
+#include "vision/farneback.hpp"
 
 namespace efference::vision {
 namespace {
@@ -42,7 +42,7 @@ TEST(Flow, MovingSquareHighAtSquareZeroElsewhere) {
   pin_opencv_threads();
   const auto a = square_image(8, 9), b = square_image(10, 10);  // moves (2, 1) px
   std::vector<float> mag(kN * kN);
-  flow_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 52.0f, mag.data());
+  farneback_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 52.0f, mag.data());
   double inside = 0;
   int n_inside = 0;
   float far_max = 0;
@@ -68,7 +68,7 @@ TEST(Flow, MovingSquareHighAtSquareZeroElsewhere) {
 TEST(Flow, IdenticalFramesGiveZero) {
   const auto a = square_image(8, 9);
   std::vector<float> mag(kN * kN, 1.0f);
-  flow_magnitude(a.data(), a.data(), kN, kN, FarnebackParams{}, 52.0f, mag.data());
+  farneback_magnitude(a.data(), a.data(), kN, kN, FarnebackParams{}, 52.0f, mag.data());
   for (float m : mag) ASSERT_LT(m, 1e-6f);
 }
 
@@ -77,7 +77,7 @@ TEST(Flow, IdenticalFramesGiveZero) {
 TEST(Flow, MatchesDirectOpenCvCall) {
   const auto a = square_image(5.5, 12), b = square_image(7, 11);
   std::vector<float> mag(kN * kN);
-  flow_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 52.0f, mag.data());
+  farneback_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 52.0f, mag.data());
   cv::Mat fa(kN, kN, CV_8UC1, const_cast<std::uint8_t*>(a.data()));
   cv::Mat fb(kN, kN, CV_8UC1, const_cast<std::uint8_t*>(b.data()));
   cv::Mat flow, parts[2], m, ang;
@@ -92,8 +92,8 @@ TEST(Flow, MatchesDirectOpenCvCall) {
 TEST(Flow, ScaleDividesTheMagnitude) {
   const auto a = square_image(8, 9), b = square_image(10, 10);
   std::vector<float> m52(kN * kN), m13(kN * kN);
-  flow_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 52.0f, m52.data());
-  flow_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 13.0f, m13.data());
+  farneback_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 52.0f, m52.data());
+  farneback_magnitude(a.data(), b.data(), kN, kN, FarnebackParams{}, 13.0f, m13.data());
   for (int i = 0; i < kN * kN; ++i) ASSERT_NEAR(m13[i], 4.0f * m52[i], 1e-6f * (1 + m13[i]));
 }
 
@@ -104,12 +104,12 @@ TEST(Flow, SameBytesOnEveryThread) {
   for (int k = 0; k <= kPairs; ++k) frames.push_back(square_image(4 + 0.7 * k, 6 + 0.4 * k));
   std::vector<float> serial(kPairs * kN * kN), parallel(kPairs * kN * kN);
   for (int k = 0; k < kPairs; ++k)
-    flow_magnitude(frames[k].data(), frames[k + 1].data(), kN, kN, FarnebackParams{}, 52.0f,
-                   &serial[k * kN * kN]);
+    farneback_magnitude(frames[k].data(), frames[k + 1].data(), kN, kN, FarnebackParams{}, 52.0f,
+                        &serial[k * kN * kN]);
 #pragma omp parallel for num_threads(2) schedule(dynamic, 1)
   for (int k = 0; k < kPairs; ++k)
-    flow_magnitude(frames[k].data(), frames[k + 1].data(), kN, kN, FarnebackParams{}, 52.0f,
-                   &parallel[k * kN * kN]);
+    farneback_magnitude(frames[k].data(), frames[k + 1].data(), kN, kN, FarnebackParams{}, 52.0f,
+                        &parallel[k * kN * kN]);
   EXPECT_EQ(serial, parallel);
 }
 

@@ -19,10 +19,10 @@ struct FarnebackParams {
 // prev, next (h,w) uint8 row-major -> out (h,w) = |flow(prev -> next)| / scale.
 // Thread-safe (no shared state); call pin_opencv_threads() once so OpenCV does not start
 // its own pool inside our OpenMP threads.
-void flow_magnitude(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
-                    const FarnebackParams& params, float scale, float* out);
+void farneback_magnitude(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
+                         const FarnebackParams& params, float scale, float* out);
 
-// The flow field itself: u, v (h,w) in pixels, x right and y down. flow_magnitude's output
+// The flow field itself: u, v (h,w) in pixels, x right and y down. farneback_magnitude's output
 // is sqrt(u^2 + v^2) * (1 / scale) of these, in float.
 void farneback_flow(const std::uint8_t* prev, const std::uint8_t* next, int w, int h,
                     const FarnebackParams& params, float* u, float* v);

@@ -1,4 +1,4 @@
-#include "nn/blocks.hpp"
+#include "nn/layers.hpp"
 
 #include <algorithm>
 
@@ -98,7 +98,7 @@ void visual_backward(const ParamLayout& L, const T* P, T* G, const T* x0, int S,
   // A pool's input is a ReLU (and dropout) output: its mask is applied in the pool's backward
   // pass, from the window codes of the forward pass. (Applying the conv inputs' masks in the
   // convolution's stores measured slower: the activations are out of cache and the loads stall the
-  // blocks.)
+  // register blocks.)
   maxpool2_code_backward(w.gB, e.k3, S, ch[5], kSideQuarter, w.gA, sc);
   // Each layer's input gradient first, fetching the layer's input x (written in phase 1, out
   // of cache by now) while it computes; the ReLU mask and the weight gradient then read x from
@@ -321,10 +321,9 @@ int pixels_above_zero(const T* o, int s) {
 }
 
 template <class T>
-std::array<int, 3> pixels_masked(const T* o, const T* flow, int s) {
+std::array<int, 3> pixels_masked(const T* o, const T* flow, int s, T thr) {
   std::array<int, 3> n{};
   const T* os = o + s * kPlaneFull;
-  const T thr = T(kMaskThreshold);
   for (int y = 0; y < kImage; ++y)
     for (int x = 0; x < kImage; ++x) {
       const bool a = os[interior(y, x)] > thr, b = flow[s * kPixels + y * kImage + x] > thr;
@@ -336,10 +335,9 @@ std::array<int, 3> pixels_masked(const T* o, const T* flow, int s) {
 }
 
 template <class T>
-SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, int s) {
+SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, int s, T thr) {
   SourceTerms t;
   const T* os = o + s * kPlaneFull;
-  const T thr = T(kMaskThreshold);
   for (int y = 0; y < kImage; ++y)
     for (int x = 0; x < kImage; ++x) {
       const int at = s * kPixels + y * kImage + x;
@@ -381,8 +379,8 @@ SourceTerms source_terms(const T* o, const T* flow, const std::uint8_t* source, 
                                     T*, ShardWork<T>&);                                          \
   template void squared_error<T>(const T*, const T*, int, T*);                                   \
   template int pixels_above_zero<T>(const T*, int);                                              \
-  template std::array<int, 3> pixels_masked<T>(const T*, const T*, int);                         \
-  template SourceTerms source_terms<T>(const T*, const T*, const std::uint8_t*, int);
+  template std::array<int, 3> pixels_masked<T>(const T*, const T*, int, T);                      \
+  template SourceTerms source_terms<T>(const T*, const T*, const std::uint8_t*, int, T);
 
 EFFERENCE_NN_BLOCKS(float)
 EFFERENCE_NN_BLOCKS(double)

@@ -1,5 +1,5 @@
 #pragma once
-// A dataset job: the scenario file's [dataset] and [flow] tables (this module's keys) plus
+// A dataset's recipe: the scenario file's [dataset] and [flow] tables (this module's keys) plus
 // the [world]/[camera] tables read by the simulator. Keys are documented in
 // datasets/SCHEMA.md.
 #include <cstdint>
@@ -8,7 +8,7 @@
 #include "config/config.hpp"
 #include "flow/variational_flow.hpp"
 #include "sim/world.hpp"
-#include "vision/flow.hpp"
+#include "vision/farneback.hpp"
 
 namespace efference::generate {
 
@@ -27,11 +27,11 @@ struct DatasetParams {
 // Which estimator's magnitude /samples/flow holds ([flow] method).
 enum class FlowMethod {
   Farneback,    // "farneback", the default: OpenCV with the reference's parameters
-  Variational,  // "variational": Horn-Schunck coarse to fine on CHOLMOD (src/flow)
+  Variational,  // "variational": Horn-Schunck coarse to fine on CHOLMOD (src/flow, src/poisson)
 };
 const char* flow_method_name(FlowMethod m);
 
-struct Job {
+struct Scenario {
   sim::WorldConfig world;
   DatasetParams dataset;
   FlowMethod flow_method = FlowMethod::Farneback;  // [flow] method
@@ -46,7 +46,7 @@ struct Job {
 
 // Reads every key this job uses, then cfg.finish(): an unknown key, a wrong type or an
 // out-of-range value is a ConfigError naming the file, line and key, before any work.
-Job load_job(const config::Config& cfg);
+Scenario load_scenario(const config::Config& cfg);
 
 // Episode e covers samples [e * episode_samples, ...); the last may be shorter.
 struct Episode {

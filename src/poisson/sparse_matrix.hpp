@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace efference::flow {
+namespace efference::poisson {
 
 struct SparseSymmetric {
   std::int64_t n = 0;
@@ -46,4 +46,4 @@ void multiply(const SparseSymmetric& a, const double* x, double* y);
 double relative_residual(const SparseSymmetric& a, const std::vector<double>& x,
                          const std::vector<double>& b);
 
-}  // namespace efference::flow
+}  // namespace efference::poisson

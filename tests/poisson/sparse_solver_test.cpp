@@ -6,10 +6,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "flow/cholmod_solver.hpp"
-#include "flow/sparse_matrix.hpp"
+#include "poisson/cholmod_solver.hpp"
+#include "poisson/sparse_matrix.hpp"
 
-namespace efference::flow {
+namespace efference::poisson {
 namespace {
 
 // The n x n matrix of a path graph's Laplacian plus shift * I (positive definite for
@@ -112,4 +112,4 @@ TEST(CholmodSolver, ReportsItsVersion) {
 }
 
 }  // namespace
-}  // namespace efference::flow
+}  // namespace efference::poisson

@@ -17,7 +17,7 @@
 // solve only the regions a board crop can see and still get the whole image's bytes there.
 #include <cstdint>
 
-namespace efference::flow {
+namespace efference::poisson {
 
 struct BlendStats {
   std::int64_t unknowns = 0;     // mask pixels solved for
@@ -39,4 +39,4 @@ void poisson_blend(const std::uint8_t* frame, const std::uint8_t* background,
                    const std::uint8_t* mask, int w, int h, std::uint8_t* out,
                    BlendStats* stats = nullptr, const std::uint8_t* wanted = nullptr);
 
-}  // namespace efference::flow
+}  // namespace efference::poisson

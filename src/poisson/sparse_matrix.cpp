@@ -1,4 +1,4 @@
-#include "flow/sparse_matrix.hpp"
+#include "poisson/sparse_matrix.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace efference::flow {
+namespace efference::poisson {
 
 void SymmetricBuilder::reserve(std::size_t entries) {
   row_.reserve(entries);
@@ -82,4 +82,4 @@ double relative_residual(const SparseSymmetric& a, const std::vector<double>& x,
   return bb > 0 ? std::sqrt(rr / bb) : std::sqrt(rr);
 }
 
-}  // namespace efference::flow
+}  // namespace efference::poisson

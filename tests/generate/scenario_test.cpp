@@ -2,13 +2,13 @@
 
 #include "config/config.hpp"
 #include "core/error.hpp"
-#include "generate/job.hpp"
+#include "generate/scenario.hpp"
 
 namespace efference::generate {
 namespace {
 
-Job job_from(const std::string& text, const std::vector<std::string>& overrides = {}) {
-  return load_job(config::Config::parse(text, "job.toml", overrides));
+Scenario job_from(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  return load_scenario(config::Config::parse(text, "job.toml", overrides));
 }
 
 void expect_config_error(const std::string& text, const std::vector<std::string>& overrides,
@@ -22,11 +22,11 @@ void expect_config_error(const std::string& text, const std::vector<std::string>
   }
 }
 
-TEST(Job, ShippedScenarioFilesLoad) {
+TEST(Scenario, ShippedScenarioFilesLoad) {
   for (int s = 1; s <= 3; ++s) {
     const auto path =
         std::string(EFFERENCE_SOURCE_DIR) + "/datasets/ds" + std::to_string(s) + ".toml";
-    const Job j = load_job(config::Config::load(path));
+    const Scenario j = load_scenario(config::Config::load(path));
     EXPECT_EQ(sim::to_string(j.world.scenario), "DS" + std::to_string(s));
     EXPECT_EQ(j.dataset.samples, 25000);
     EXPECT_EQ(j.flow_scale, 52.0f);
@@ -36,10 +36,10 @@ TEST(Job, ShippedScenarioFilesLoad) {
   }
 }
 
-TEST(Job, OverridesApplyAndChangeTheHash) {
+TEST(Scenario, OverridesApplyAndChangeTheHash) {
   const std::string text = "[dataset]\nsamples = 100\n[world]\nscenario = \"DS2\"\n";
-  const Job a = job_from(text);
-  const Job b = job_from(text, {"dataset.samples=60", "flow.scale=26"});
+  const Scenario a = job_from(text);
+  const Scenario b = job_from(text, {"dataset.samples=60", "flow.scale=26"});
   EXPECT_EQ(a.dataset.samples, 100);
   EXPECT_EQ(b.dataset.samples, 60);
   EXPECT_EQ(b.flow_scale, 26.0f);
@@ -47,7 +47,7 @@ TEST(Job, OverridesApplyAndChangeTheHash) {
   EXPECT_NE(b.canonical.find("60"), std::string::npos);
 }
 
-TEST(Job, BadInputNamesFileAndKey) {
+TEST(Scenario, BadInputNamesFileAndKey) {
   expect_config_error("[dataset]\nsampels = 10\n", {}, {"job.toml", "dataset.sampels"});
   expect_config_error("[dataset]\nsamples = \"many\"\n", {}, {"job.toml", "dataset.samples"});
   expect_config_error("[dataset]\nsamples = 0\n", {}, {"job.toml", "dataset.samples"});
@@ -58,7 +58,7 @@ TEST(Job, BadInputNamesFileAndKey) {
   expect_config_error("", {"flow.nope=1"}, {"flow.nope"});
 }
 
-TEST(Job, EpisodePlanCoversEverySampleOnce) {
+TEST(Scenario, EpisodePlanCoversEverySampleOnce) {
   DatasetParams d;
   d.samples = 61;
   d.episode_samples = 20;

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <vector>
 
-#include "flow/poisson_blend.hpp"
 #include "flow/synthetic.hpp"
+#include "poisson/poisson_blend.hpp"
 
-namespace efference::flow {
+namespace efference::poisson {
 namespace {
 
 constexpr int kW = 40, kH = 30;
@@ -35,7 +35,7 @@ double max_diff_inside(const std::vector<double>& a, const std::vector<double>& 
 }
 
 TEST(PoissonBlend, AFrameBlendedIntoItselfIsTheIdentity) {
-  const std::vector<double> frame = as_double(shifted_texture(kW, kH, 0.3, 0.1));
+  const std::vector<double> frame = as_double(flow::shifted_texture(kW, kH, 0.3, 0.1));
   for (bool border : {false, true}) {
     const auto mask = blob_mask(border);
     std::vector<double> out(frame.size());
@@ -47,7 +47,7 @@ TEST(PoissonBlend, AFrameBlendedIntoItselfIsTheIdentity) {
       ASSERT_NEAR(out[p], frame[p], 1e-9) << "pixel " << p << (border ? " (mask on border)" : "");
   }
   // 8-bit: the same bytes.
-  const auto frame8 = shifted_texture(kW, kH, 0.3, 0.1), mask = blob_mask(false);
+  const auto frame8 = flow::shifted_texture(kW, kH, 0.3, 0.1), mask = blob_mask(false);
   std::vector<std::uint8_t> out8(frame8.size());
   poisson_blend(frame8.data(), frame8.data(), mask.data(), kW, kH, out8.data());
   EXPECT_EQ(out8, frame8);
@@ -60,7 +60,7 @@ TEST(PoissonBlend, AConstantBackgroundGivesThatConstantInsideTheMask) {
   const double c = 97.0;
   const auto mask = blob_mask(false);
   std::vector<double> frame(kW * kH, c), background(kW * kH, c);
-  const auto texture = as_double(shifted_texture(kW, kH, 0, 0));
+  const auto texture = as_double(flow::shifted_texture(kW, kH, 0, 0));
   for (int y = 10; y < 19; ++y)
     for (int x = 14; x < 23; ++x) frame[y * kW + x] = texture[y * kW + x];  // the object
   ASSERT_TRUE(mask[10 * kW + 14] && mask[18 * kW + 22]) << "the mask must cover the object";
@@ -88,7 +88,7 @@ TEST(PoissonBlend, KeepsTheFrameAtTheSeamAndOnlyTheBackgroundsGradients) {
   poisson_blend(ramp.data(), flat.data(), mask.data(), kW, kH, out.data());
   EXPECT_LT(max_diff_inside(out, ramp, mask), 1e-9);
 
-  const auto texture = as_double(shifted_texture(kW, kH, 0, 0));
+  const auto texture = as_double(flow::shifted_texture(kW, kH, 0, 0));
   std::vector<double> frame(kW * kH, 50.0), bright(texture), expect(kW * kH);
   for (double& v : bright) v += 40.0;
   poisson_blend(frame.data(), texture.data(), mask.data(), kW, kH, expect.data());
@@ -99,7 +99,8 @@ TEST(PoissonBlend, KeepsTheFrameAtTheSeamAndOnlyTheBackgroundsGradients) {
 }
 
 TEST(PoissonBlend, EmptyAndFullMasks) {
-  const auto frame = shifted_texture(kW, kH, 0, 0), background = shifted_texture(kW, kH, 5, 3);
+  const auto frame = flow::shifted_texture(kW, kH, 0, 0),
+             background = flow::shifted_texture(kW, kH, 5, 3);
   std::vector<std::uint8_t> none(kW * kH, 0), all(kW * kH, 255), out(kW * kH);
   BlendStats st;
   poisson_blend(frame.data(), background.data(), none.data(), kW, kH, out.data(), &st);
@@ -111,4 +112,4 @@ TEST(PoissonBlend, EmptyAndFullMasks) {
 }
 
 }  // namespace
-}  // namespace efference::flow
+}  // namespace efference::poisson
