@@ -9,7 +9,7 @@ samples/s and the median, lowest and highest of its per-round ratio to the first
 
 The VMs this was written on have slow phases (everything 15-25% slower for minutes). Two
 binaries run within seconds of each other share the phase, so the per-round ratio is far
-steadier than either binary's own speed. See src/nn/PERFORMANCE.md.
+steadier than either binary's own speed. See docs/performance.md.
 """
 import argparse
 import json

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""efference's PyTorch peer of the gated multi-modal forward model (src/nn/VARIANTS.md).
+"""efference's PyTorch peer of the gated multi-modal forward model (docs/model.md).
 
 It serves two purposes:
   * `efference bench train --peer` runs it to time the same training step in PyTorch

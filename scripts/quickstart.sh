@@ -8,7 +8,7 @@
 # Sizes can be raised: QUICK_SAMPLES=25000 QUICK_REPS=10 QUICK_EPOCHS=10 bash scripts/quickstart.sh
 # The model is the jobs' default (the authors' step with a leaky output in training, clipped
 # at 0 for prediction, its last kernel initialised at a tenth of Keras' scale;
-# src/nn/VARIANTS.md). QUICK_VARIANT=paper trains the paper's step, and QUICK_OUTPUT=relu
+# docs/model.md). QUICK_VARIANT=paper trains the paper's step, and QUICK_OUTPUT=relu
 # QUICK_OUTPUT_INIT=1 the strict output, whose ReLU dies in most runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,8 +20,8 @@ cmake --build --preset default -j "$(nproc)" --target efference
 # DS1 is the training collection; DS2 and DS3 are only tested on, so only their test part
 # (the last 5%) is generated, with the same arm movements as DS1's test part. About 3,800
 # training steps per run on 32 episodes: with fewer, or on fewer episodes, more runs stay
-# near the mean-flow predictor (src/nn/VARIANTS.md, "Populations"), and with 6 epochs exp. 1
-# against exp. 2 in validation loss is not significant (README, "The quick reproduction").
+# near the mean-flow predictor (docs/model.md, "Populations" and "The quick reproduction's
+# size").
 samples=${QUICK_SAMPLES:-16000}
 reps=${QUICK_REPS:-2}
 epochs=${QUICK_EPOCHS:-8}
