@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""A population of runs against the mean-flow predictor (src/nn/VARIANTS.md).
+"""A population of runs against the mean-flow predictor (docs/model.md).
 
     /usr/bin/python3 analysis/populations.py --train DS1.h5 --test TEST.h5 \
         OUT/metrics.csv [OUT2/metrics.csv ...]
