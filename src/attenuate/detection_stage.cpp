@@ -56,19 +56,37 @@ DetectSettings read_detect_settings(const config::Config& cfg) {
   return job;
 }
 
+namespace {
+
+void append_detection_rows(const EpochDetector& detector, nn::Model& model,
+                           const train::SampleSet& test, int experiment, int phase, int run,
+                           int epoch, std::vector<metrics::MetricRow>& rows) {
+  const EpochDetection d = detector.measure(model, test);
+  const auto masks = condition_masks(model, test, detector.conditions(), detector.threshold());
+  for (std::size_t c = 0; c < d.mean_markers.size(); ++c) {
+    const metrics::MetricRow key{
+        std::to_string(experiment), phase, run, epoch, detector.conditions()[c].name, "markers",
+        d.mean_markers[c]};
+    rows.push_back(key);
+    if (masks[c]) append_mask_rows(*masks[c], key, rows);
+  }
+}
+
+}  // namespace
+
 std::function<void(int, train::EpochEnd&)> detection_hook(const EpochDetector& detector) {
   return [&detector](int, train::EpochEnd& e) {
-    const EpochDetection d = detector.measure(e.model, e.test);
-    const auto masks =
-        condition_masks(e.model, e.test, detector.conditions(), detector.threshold());
-    for (std::size_t c = 0; c < d.mean_markers.size(); ++c) {
-      const metrics::MetricRow key{
-          std::to_string(e.experiment),  e.phase,   e.spec.run,       e.epoch,
-          detector.conditions()[c].name, "markers", d.mean_markers[c]};
-      e.rows.push_back(key);
-      if (masks[c]) append_mask_rows(*masks[c], key, e.rows);
-    }
+    append_detection_rows(detector, e.model, e.test, e.experiment, e.phase, e.spec.run, e.epoch,
+                          e.rows);
   };
+}
+
+std::vector<metrics::MetricRow> DetectionStage::rows(nn::Model& model, const train::SampleSet& test,
+                                                     int experiment, int phase, int run,
+                                                     int epoch) const {
+  std::vector<metrics::MetricRow> out;
+  append_detection_rows(detector_, model, test, experiment, phase, run, epoch, out);
+  return out;
 }
 
 DetectionStage::DetectionStage(const DetectSettings& job, const std::filesystem::path& test)

@@ -47,6 +47,10 @@ class DetectionStage {
   DetectionStage(const DetectionStage&) = delete;
   DetectionStage& operator=(const DetectionStage&) = delete;
   std::function<void(int rep, train::EpochEnd&)> hook() const { return detection_hook(detector_); }
+  // The rows the hook adds, for one model on the stage's test set (`test`, scaled as the run
+  // trained) at (experiment, phase, run, epoch): what `efference detect` recounts.
+  std::vector<metrics::MetricRow> rows(nn::Model& model, const train::SampleSet& test,
+                                       int experiment, int phase, int run, int epoch) const;
   // "8 conditions after every epoch on N test images of FILE (WxH); raw: X markers per image;
   // counted in 9 board crops (...)" or why whole images are detected instead
   std::string describe() const;

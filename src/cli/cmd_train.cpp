@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "core/stop.hpp"
+#include "experiment/as_run.hpp"
 #include "experiment/train_stage.hpp"
 #include "metrics/metrics.hpp"
 #include "train/job.hpp"
@@ -59,7 +60,7 @@ int run_train(const Args& args) {
   const OutputLock lock(opt.out, slice ? train::slice_runs(opt) : std::vector<int>{},
                         "efference train " + p.get("JOB.toml"));
   const std::string record = experiment::provenance(job.config_hash, job.seed, cfg.canonical()) +
-                             "\n# as run: reps = " + std::to_string(opt.reps) + "\n";
+                             experiment::as_run_text({opt.reps, std::nullopt, {}});
   const auto record_file = opt.out / "train_config.toml";
   if (p.flag_set("merge")) {
     const auto rows = train::collect_metrics(job, opt.out, opt.reps);

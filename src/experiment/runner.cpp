@@ -10,6 +10,7 @@
 #include "core/stop.hpp"
 #include "core/version.hpp"
 #include "data/dataset.hpp"
+#include "experiment/as_run.hpp"
 #include "experiment/train_stage.hpp"
 #include "generate/pipeline.hpp"
 #include "report/output_set.hpp"
@@ -155,15 +156,12 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   if (o.stage == Stage::Generate) return s;
 
   // What ran, beside the job file's own text: the runs and the datasets' sizes as used.
-  std::string as_run = "\n# as run: reps = " + std::to_string(s.reps) +
-                       (o.reps > 0 ? " (--reps " + std::to_string(o.reps) + ")" : "") + "\n";
+  AsRun as_run{s.reps, o.reps > 0 ? std::optional<int>(o.reps) : std::nullopt, {}};
   for (const DatasetSpec& d : job.datasets)
-    as_run += "# as run: dataset " + d.name + " = " + d.file.string() + ", " +
-              std::to_string(d.job.dataset.samples) + " samples" +
-              (d.job.dataset.test_only ? " (its test part stored)" : "") + "\n";
+    as_run.datasets.push_back({d.name, d.file, d.job.dataset.samples, d.job.dataset.test_only});
   const std::vector<train::RunResult> results =
       train_stage(job.train, job.detect, t, o.out / "job.toml",
-                  provenance(job.config_hash, job.train.seed, job.canonical) + as_run);
+                  provenance(job.config_hash, job.train.seed, job.canonical) + as_run_text(as_run));
   s.trained = static_cast<int>(results.size());
   add_train_times(results, times);
   // A slice leaves the merge and the statistics to --stage analyse.
