@@ -20,6 +20,11 @@
 #                       share datasets: slurm/submit-paper.sh chains their generate steps)
 # Prints the three job ids. Logs: OUT/slurm/<step>-<job>[_<task>].log.
 #
+# A job with a [sweep] table (src/experiment/sweep.hpp): the train array covers every trained
+# variant x run (task i: variant i / reps, run i % reps, OUT/<variant>/); the analyse step
+# merges them and recounts the detection-only variants from their parents' weights. The
+# outputs are the bytes of a local `efference run JOB --out OUT`.
+#
 # Pre-emption: train tasks are submitted with --requeue and --signal=B:TERM@S. On SIGTERM
 # (pre-emption, scontrol requeue, or S seconds before the time limit) efference keeps the
 # last complete epoch and exits 75; a task that exits 75 requeues itself, and the requeued
@@ -52,6 +57,13 @@ if [ -z "$reps" ]; then
   reps=$(sed -n 's/^[[:space:]]*reps[[:space:]]*=[[:space:]]*\([0-9][0-9]*\).*/\1/p' "$job" | head -n 1)
   reps=${reps:-10}
 fi
+# A sweep's trained variants, in its order (none for a job without [sweep]).
+trained=()
+if grep -q '^[[:space:]]*\[sweep\]' "$job"; then
+  while IFS=$'\t' read -r name kind _; do
+    [ "$kind" = trained ] && trained+=("$name")
+  done < <("$bin" run "$job" --list-variants "${extra[@]}")
+fi
 mkdir -p "$out/slurm"
 common=("$job" --out "$out" --data "$data" --threads "$cpus" --reps "$reps" "${extra[@]}")
 quoted=$(printf '%q ' "$bin" run "${common[@]}")
@@ -66,17 +78,25 @@ gen=$("${sb[@]}" "${gen_dep[@]}" --job-name=eff-generate --output="$out/slurm/ge
   --wrap="$quoted --stage generate")
 # The batch shell gets the signal (B:) and passes it on; efference's exit 75 means "stopped
 # at an epoch boundary, run me again".
-train_cmd="$quoted --stage train --resume --runs \$SLURM_ARRAY_TASK_ID & pid=\$!
+# sbatch --wrap runs /bin/sh: the variants are its positional parameters.
+tasks=$reps task="$quoted --stage train --resume --runs \$SLURM_ARRAY_TASK_ID"
+if [ ${#trained[@]} -gt 0 ]; then
+  tasks=$((${#trained[@]} * reps))
+  task="set -- $(printf '%q ' "${trained[@]}")
+shift \$((SLURM_ARRAY_TASK_ID / $reps))
+$quoted --stage train --resume --variant \"\$1\" --runs \$((SLURM_ARRAY_TASK_ID % $reps))"
+fi
+train_cmd="$task & pid=\$!
 trap 'kill -TERM \$pid 2>/dev/null' TERM
 wait \$pid; rc=\$?
 while kill -0 \$pid 2>/dev/null; do wait \$pid; rc=\$?; done
 if [ \$rc -eq 75 ]; then scontrol requeue \$SLURM_JOB_ID || true; fi
 exit \$rc"
-train=$("${sb[@]}" --job-name=eff-train --dependency=afterok:"$gen" --array=0-$((reps - 1)) \
+train=$("${sb[@]}" --job-name=eff-train --dependency=afterok:"$gen" --array=0-$((tasks - 1)) \
   --requeue --signal=B:TERM@"$signal_time" --output="$out/slurm/train-%A_%a.log" \
   --open-mode=append --wrap="$train_cmd")
 analyse=$("${sb[@]}" --job-name=eff-analyse --dependency=afterok:"$train" \
   --output="$out/slurm/analyse-%j.log" --wrap="$quoted --stage analyse")
 echo "generate $gen"
-echo "train $train (array 0-$((reps - 1)))"
+echo "train $train (array 0-$((tasks - 1)))"
 echo "analyse $analyse"

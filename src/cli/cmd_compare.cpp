@@ -9,6 +9,7 @@
 #include "core/stop.hpp"
 #include "report/compare.hpp"
 #include "report/html_report.hpp"
+#include "report/sweep_compare.hpp"
 
 namespace efference::cli {
 namespace {
@@ -33,7 +34,10 @@ Registrar compare_cmd{
            "the Figs. 5/6 finding reads DIR/sequence/frames.csv if present. OUT/report.html is\n"
            "the page to open: the findings coloured by verdict, the figures inline, and each\n"
            "job folder's seed, config hash, revision, libraries, runs and stage times (from\n"
-           "its job.toml and stages.csv). OUT is replaced in one rename.");
+           "its job.toml and stages.csv). OUT is replaced in one rename.\n"
+           "On a sweep's output (DIR/sweep.csv, or sweeps one level down: `efference run` of a\n"
+           "job with [sweep]) it writes OUT/robustness.{md,csv,tex}, each finding's verdict per\n"
+           "variant, and OUT/figures/robustness.* (src/report/sweep_compare.hpp).");
        p.positional("DIR", "a reproduction's output: metrics.csv files in DIR or one level down");
        p.option("paper", "FILE", "the paper's numbers (analysis/paper.toml)");
        p.option("out", "OUT", "output directory, replaced as a whole");
@@ -53,6 +57,20 @@ Registrar compare_cmd{
        o.figures = !p.flag_set("no-figures");
        o.sequence = !p.flag_set("no-sequence");
        install_stop_handler();  // SIGTERM, SIGINT, SIGHUP: the script stopped, exit 75
+       if (report::is_sweep_output(p.get("DIR"))) {
+         const report::SweepCompareOutcome r =
+             report::compare_sweep(p.get("DIR"), p.get("paper"), p.get("out"), o);
+         for (const auto& v : r.variants)
+           std::printf("%s: %s\n", v.name.c_str(),
+                       report::tally_line(report::tally(v.findings)).c_str());
+         if (!r.figures_note.empty())
+           std::fprintf(stderr, "efference compare: %s\n", r.figures_note.c_str());
+         std::printf(
+             "wrote %zu files under %s (robustness.md: each finding's verdict per "
+             "variant)\n",
+             r.written.size(), p.get("out").c_str());
+         return 0;
+       }
        const report::CompareOutcome r =
            report::compare_reproduction(p.get("DIR"), p.get("paper"), p.get("out"), o);
        std::printf("%s\n", report::tally_line(report::tally(r.findings)).c_str());

@@ -6,9 +6,30 @@
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "experiment/runner.hpp"
+#include "experiment/sweep_runner.hpp"
 
 namespace efference::cli {
 namespace {
+
+int run_sweep_command(const experiment::SweepRunOptions& so, bool list) {
+  if (list) {
+    const experiment::Sweep s = experiment::plan_sweep(so);
+    for (const experiment::SweepVariant& v : s.variants)
+      std::printf(
+          "%s\t%s\t%s\t%s\n", v.name.c_str(), v.detection_only() ? "detection-only" : "trained",
+          v.detection_only() ? s.variants[static_cast<std::size_t>(v.parent)].name.c_str() : "-",
+          v.config_hash.c_str());
+    return 0;
+  }
+  const experiment::SweepSummary s = experiment::run_sweep(so);
+  if (!so.run.quiet)
+    std::fprintf(stderr,
+                 "run: sweep of %zu variants under %s: %d trained, %d recounted from their "
+                 "parent's weights, %d already complete (%s)\n",
+                 s.sweep.variants.size(), so.run.out.c_str(), s.trained, s.recounted, s.skipped,
+                 (so.run.out / experiment::kSweepFile).c_str());
+  return 0;
+}
 
 int run_run(const Args& args) {
   ArgParser p("efference run JOB.toml --out DIR [options]",
@@ -17,7 +38,11 @@ int run_run(const Args& args) {
               "--data yet, trains every run with attenuation and marker detection after\n"
               "every epoch, writes DIR/metrics.csv and the paper's statistics under\n"
               "DIR/analysis/tables/. --resume continues a killed job; the result is the same\n"
-              "bytes as an uninterrupted run.");
+              "bytes as an uninterrupted run.\n"
+              "A job with a [sweep] table (src/experiment/sweep.hpp) runs each of its variants\n"
+              "into DIR/<variant>/ (DIR/sweep.csv lists them); a variant that changes only\n"
+              "[detect] keys is recounted from the weights of the one that trained, not trained\n"
+              "again.");
   p.positional("JOB.toml", "experiment job file");
   p.option("out", "DIR", "output directory (not needed with --stage generate)");
   p.option("data", "DIR", "where datasets are kept, as <name>-<config hash>.h5", "data");
@@ -36,13 +61,21 @@ int run_run(const Args& args) {
            "all");
   p.option("threads", "T", "OpenMP threads, 0 = all cores", "0");
   p.flag("resume", "continue the runs from their checkpoints where present");
+  p.flag("keep-epochs",
+         "keep every epoch's weights (RUN/epochs/, ~2 MB each), so that `efference detect` "
+         "recounts every epoch, not only the last");
   p.option("set", "KEY=VALUE", "override a key of the job file", std::nullopt, true);
+  p.option("variant", "NAME",
+           "a job with [sweep]: this variant only (an array task's, with --stage train)");
+  p.flag("list-variants",
+         "a job with [sweep]: print its variants (name, trained or detection-only, the variant "
+         "it recounts, config hash) and exit");
   p.flag("quiet", "no progress output");
   if (!p.parse(args)) return 0;
   experiment::RunOptions o;
   o.stage = experiment::parse_stage(p.get("stage"));
   // The generate stage writes only datasets, under --data.
-  if (!p.has("out") && o.stage != experiment::Stage::Generate)
+  if (!p.has("out") && o.stage != experiment::Stage::Generate && !p.flag_set("list-variants"))
     throw UsageError("missing --out DIR (see --help)");
   o.threads = apply_threads(p);
   if (p.has("out")) {
@@ -51,6 +84,7 @@ int run_run(const Args& args) {
   }
   o.resume = p.flag_set("resume");
   o.quiet = p.flag_set("quiet");
+  o.keep_epochs = p.flag_set("keep-epochs");
   if (p.has("runs")) o.runs = p.get("runs");
   if (p.has("reps")) o.reps = static_cast<int>(p.get_int("reps", 1, 10000));
   std::optional<std::int64_t> samples;
@@ -58,6 +92,19 @@ int run_run(const Args& args) {
   std::optional<std::int64_t> test_samples;
   if (p.has("test-samples")) test_samples = p.get_int("test-samples", 20, 100'000'000);
   const config::Config cfg = config::Config::load(p.get("JOB.toml"), p.all("set"));
+  if (experiment::has_sweep(cfg)) {
+    experiment::SweepRunOptions so;
+    so.job_file = p.get("JOB.toml");
+    so.overrides = p.all("set");
+    so.data_dir = p.get("data");
+    so.samples = samples;
+    so.test_samples = test_samples;
+    if (p.has("variant")) so.variant = p.get("variant");
+    so.run = o;
+    return run_sweep_command(so, p.flag_set("list-variants"));
+  }
+  if (p.has("variant") || p.flag_set("list-variants"))
+    throw UsageError(p.get("JOB.toml") + ": --variant and --list-variants need a [sweep] table");
   const experiment::ExperimentJob job =
       experiment::read_experiment_job(cfg, p.get("data"), samples, test_samples);
   const experiment::RunSummary s = experiment::run_experiment(job, o);

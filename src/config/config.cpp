@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -300,6 +301,54 @@ std::vector<std::string> Config::keys(std::string_view key) const {
   if (n && n->is_table())
     for (const auto& [k, v] : *n->as_table()) out.emplace_back(k.str());
   return out;
+}
+
+std::vector<std::string> Config::keys_in_file_order(std::string_view key) const {
+  const toml::node* n = key.empty() ? root_ : find(key);
+  std::vector<std::pair<std::pair<std::uint32_t, std::uint32_t>, std::string>> at;
+  constexpr std::uint32_t kNoLine = 0xffffffffu;  // an override's key: after the file's
+  if (n && n->is_table())
+    for (const auto& [k, v] : *n->as_table()) {
+      const auto& b = v.source().begin;
+      at.push_back({{b.line ? b.line : kNoLine, b.column}, std::string(k.str())});
+    }
+  std::sort(at.begin(), at.end());
+  std::vector<std::string> out;
+  for (auto& [pos, k] : at) out.push_back(std::move(k));
+  return out;
+}
+
+std::string Config::where_key(std::string_view key) const {
+  const toml::node* n = root_->get(key);
+  return region(n ? n->source() : toml::source_region{}, shared_->source_name);
+}
+
+std::vector<std::string> Config::array_literals(std::string_view key) const {
+  const toml::node* n = root_->get(key);
+  const toml::array* a = n ? n->as_array() : nullptr;
+  const std::string what = where_key(key) + ": key '" + full_key(key) + "': expected ";
+  if (!a || a->empty() || a->is_array_of_tables())
+    throw ConfigError(what + "a non-empty array of values, got " +
+                      (n ? describe(*n) : std::string("nothing")));
+  mark(key);
+  std::vector<std::string> out;
+  for (const toml::node& e : *a) {
+    if (e.is_array() || e.is_table()) throw ConfigError(what + "values, got " + describe(e));
+    std::ostringstream ss;
+    e.visit([&](auto&& v) { ss << toml::toml_formatter(v, toml::format_flags::none); });
+    out.push_back(ss.str());
+  }
+  return out;
+}
+
+Config Config::without(std::string_view key) const {
+  auto shared = std::make_shared<Shared>();
+  shared->source_name = shared_->source_name;
+  shared->override_origin = shared_->override_origin;
+  shared->table = shared_->table;
+  shared->table.erase(key);
+  const toml::table* root = &shared->table;
+  return Config(std::move(shared), root, "");
 }
 
 namespace {

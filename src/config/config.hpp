@@ -53,6 +53,17 @@ class Config {
   std::vector<Config> table_array(std::string_view key) const;
   // Names of the keys directly under a table (for maps such as [weights]).
   std::vector<std::string> keys(std::string_view key = "") const;
+  // keys() in the order the file writes them (those of --set after, by name).
+  std::vector<std::string> keys_in_file_order(std::string_view key = "") const;
+  // The elements of the array at `key`, a key directly under this table taken whole (a quoted
+  // "detect.threshold" is one key), as TOML literals ("0.002", "\"relu\"", "true"), each one
+  // a value for --set; ConfigError naming file and line when it is not a non-empty array of
+  // values. where_key(key): where that key is defined.
+  std::vector<std::string> array_literals(std::string_view key) const;
+  std::string where_key(std::string_view key) const;
+  // A copy without the top-level table `key` (and without its keys' marks): the effective
+  // configuration a sweep's variant runs, [sweep] removed.
+  Config without(std::string_view key) const;
 
   // Throws ConfigError for every key present in the file that no getter asked for.
   void finish() const;

@@ -1,10 +1,13 @@
 #pragma once
 // `efference detect`: a finished job's detection recounted from its saved models under new
-// [detect] settings, without training. Each run's checkpoint (its last completed epoch) is
-// predicted on each test set of the job, as the run's end-of-epoch hook did, and the same
-// metrics.csv rows are written: markers per condition and each attenuated condition's
-// main_masked, flow_iou, arm_iou and val_main. With the job's own settings the rows equal the
-// run's rows of that epoch, byte for byte.
+// [detect] settings, without training. Each run's weights after every epoch (when the job ran
+// with --keep-epochs; else its checkpoint's, the last epoch) are evaluated on each test set of
+// the job and attenuated and detected as the run's end-of-epoch hook did, and the same
+// metrics.csv rows are written: the trainer's (train_loss as recorded; the threshold
+// binarises main_masked, flow_iou and arm_iou), then markers per condition and each
+// attenuated condition's main_masked, flow_iou, arm_iou and val_main. With every epoch kept,
+// metrics.csv is the bytes of training the job again with the new settings; with the job's
+// own settings, the bytes of its own rows.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -24,12 +27,16 @@ struct RedetectOptions {
   std::filesystem::path data_dir = "data";
   std::optional<std::int64_t> samples;
   std::optional<int> reps;
+  // Refuse a run without every epoch's weights (RunOptions::keep_epochs) instead of
+  // recounting its last epoch only.
+  bool every_epoch = false;
   bool quiet = false;
 };
 
 struct RedetectResult {
-  int runs = 0, test_sets = 0;
-  std::vector<metrics::MetricRow> rows;  // in run order, then the test sets' order
+  int runs = 0, test_sets = 0, epochs = 0;  // epochs recounted per run
+  std::string config_hash;                  // of the configuration recounted
+  std::vector<metrics::MetricRow> rows;     // in run order, then the test sets' order
 };
 
 // UsageError for an override outside [detect]; InputError naming the file for a folder that

@@ -111,6 +111,7 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   t.out = o.out;
   t.resume = o.resume;
   t.quiet = o.quiet;
+  t.keep_epochs = o.keep_epochs;
   install_stop_handler();
   // The generate stage writes only datasets (each atomically); the others own --out: array
   // tasks share it, each owning its runs.
@@ -163,6 +164,7 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
       train_stage(job.train, job.detect, t, o.out / "job.toml",
                   provenance(job.config_hash, job.train.seed, job.canonical) + as_run_text(as_run));
   s.trained = static_cast<int>(results.size());
+  for (const train::RunResult& r : results) s.epochs += r.loop.epochs_trained;
   add_train_times(results, times);
   // A slice leaves the merge and the statistics to --stage analyse.
   if (o.stage == Stage::All && s.trained == s.reps) analyse();

@@ -30,11 +30,15 @@ struct RunOptions {
   std::string runs;  // "A:B": train runs A..B-1 only (train::parse_run_slice); empty: all
   Stage stage = Stage::All;
   bool resume = false, quiet = false;
+  // Every epoch's weights kept beside each run's checkpoint (train::epoch_weights_path), so
+  // that `efference detect` recounts every epoch, not only the last.
+  bool keep_epochs = false;
 };
 
 struct RunSummary {
   int generated = 0, reused = 0;  // datasets
   int reps = 0, trained = 0;      // runs of the job, runs trained by this call
+  int epochs = 0;                 // epochs this call trained, over its runs (0: all resumed done)
   bool analysed = false;
   std::filesystem::path metrics, tables;
 };

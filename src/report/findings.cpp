@@ -194,6 +194,7 @@ class Builder {
     f.paper = paper_omnibus(t, paper_.alpha);
     const Ours o = ours_test(b, paper_.alpha);
     f.ours = o.available ? ours_omnibus(*b, paper_.alpha) : "-";
+    if (o.available) f.effect = b->omnibus.F;
     f.verdict = verdict_of(*sig, "", o);
     f.note = o.available ? "" : o.why;
     if (o.available && t.what == "markers") apply_ceiling(f, t, metrics::attenuated_conditions());
@@ -273,6 +274,9 @@ class Builder {
     f.paper = paper_side(t, c, sig, larger);
     const Ours o = ours_pair(b, c.a, c.b, alpha);
     f.ours = o.available ? ours_side(t, c, b, o) : "-";
+    const GroupStats* ga = o.available ? find_group(b, c.a) : nullptr;
+    const GroupStats* gb = o.available ? find_group(b, c.b) : nullptr;
+    if (ga && gb) f.effect = ga->mean - gb->mean;
     f.verdict = verdict_of(sig, larger, o);
     f.note = o.has_p ? "" : o.why;  // absent, or no post-hoc comparisons (and why)
     const std::string& miw = metrics::attenuated_conditions().front();

@@ -5,6 +5,7 @@
 // metrics (Figs. 4-8, exps. 6/7). Each row has one verdict. Written by `efference compare`
 // beside the per-number table as OUT/findings.{md,csv,tex}.
 #include <iterator>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,9 @@ struct Finding {
   std::string direction;  // pairs and orderings: a kDirection*; "-" otherwise
   Verdict verdict = Verdict::NoData;
   std::string note;
+  // Ours as one number, for a sweep's robustness figure: a pair's mean of the first minus
+  // the second (markers above raw, or val_loss), an omnibus test's statistic; NaN otherwise.
+  double effect = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The per-frame visual weight and the arm's share of a test set, per run (written by

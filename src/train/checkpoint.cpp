@@ -185,7 +185,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     c.metrics.push_back(std::move(m));
   }
   if (!r.done()) r.bad("trailing bytes in payload");
-  if (c.m.size() != c.params.size() || c.v.size() != c.params.size())
+  // Weights alone (an epoch's, epoch_weights_path) carry no moments.
+  const bool weights_only = c.m.empty() && c.v.empty();
+  if (!weights_only && (c.m.size() != c.params.size() || c.v.size() != c.params.size()))
     r.bad("Adam moments and parameters differ in size");
   return c;
 }

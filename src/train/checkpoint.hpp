@@ -36,8 +36,8 @@ struct Checkpoint {
   int phase = 0, epoch = 0;  // last completed
   std::uint64_t adam_step = 0;
   double lr = 0, beta1 = 0, beta2 = 0, eps = 0;
-  std::vector<float> params, m, v;
-  std::vector<MetricRow> metrics;  // every row written so far
+  std::vector<float> params, m, v;  // m, v empty: weights alone (loop.hpp, epoch_weights_path)
+  std::vector<MetricRow> metrics;   // every row written so far
 };
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c);

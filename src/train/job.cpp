@@ -155,6 +155,7 @@ std::vector<RunResult> run_job(const TrainJob& job, const JobOptions& opts,
       spec.quiet = opts.quiet;
       spec.hook_progress = hook_units;
       spec.mask_threshold = opts.mask_threshold;
+      spec.keep_epochs = opts.keep_epochs;
       std::function<void(EpochEnd&)> hook;
       if (on_epoch) hook = [&](EpochEnd& e) { on_epoch(rep, e); };
       results[static_cast<std::size_t>(rep - first)] = train_run(spec, data, hook, &progress);

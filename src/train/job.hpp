@@ -80,6 +80,7 @@ struct JobOptions {
   std::uint64_t hook_progress = 0;
   // The [detect] threshold, for every run's main_masked, flow_iou and arm_iou rows.
   float mask_threshold = nn::kReferenceMaskThreshold;
+  bool keep_epochs = false;  // RunSpec::keep_epochs for every run
   // Called once the datasets are loaded and their values checked, before any run writes into
   // `out`: where the caller records the job's configuration (a refused dataset leaves the
   // record of the earlier job).

@@ -92,19 +92,38 @@ void save(const RunSpec& spec, LoopModel& model, const Adam& adam, Position done
   c.metrics = rows;
   write_checkpoint(spec.out_dir / kCheckpointFile, c);
   metrics::write_csv(spec.out_dir / kMetricsFile, rows);
+  if (spec.keep_epochs) {
+    Checkpoint w = std::move(c);
+    w.m.clear();
+    w.v.clear();
+    w.metrics.clear();
+    const auto path = epoch_weights_path(spec.out_dir, done.phase, done.epoch);
+    std::filesystem::create_directories(path.parent_path());
+    write_checkpoint(path, w);
+  }
 }
 
-EpochMetrics evaluate_test(const RunSpec& spec, const SampleSet& test, LoopModel& model,
-                           BatchBuffer& buf, double train_sum, std::int64_t train_count) {
+}  // namespace
+
+std::filesystem::path epoch_weights_path(const std::filesystem::path& run_dir, int phase,
+                                         int epoch) {
+  char name[32];
+  std::snprintf(name, sizeof name, "p%d-e%02d.bin", phase, epoch);
+  return run_dir / "epochs" / name;
+}
+
+EpochMetrics evaluate_test(const SampleSet& test, LoopModel& model, int batch, float mask_threshold,
+                           double train_sum, std::int64_t train_count) {
+  BatchBuffer buf(batch);
   double total = 0, main = 0;
   std::array<double, 3> aux{}, miw{};
   std::int64_t count = 0, active = 0, masked = 0, flow_masked = 0, both = 0;
   double self_se = 0, other_se = 0;
   std::int64_t self_px = 0, other_px = 0, self_masked = 0;
   // Fixed chunks in a fixed order: the double sums are the same every time.
-  for (std::int64_t first = 0; first < test.count; first += spec.batch) {
-    const int k = static_cast<int>(std::min<std::int64_t>(spec.batch, test.count - first));
-    const nn::LossTerms t = model.evaluate(buf.range(test, first, k), spec.mask_threshold);
+  for (std::int64_t first = 0; first < test.count; first += batch) {
+    const int k = static_cast<int>(std::min<std::int64_t>(batch, test.count - first));
+    const nn::LossTerms t = model.evaluate(buf.range(test, first, k), mask_threshold);
     total += t.total;
     main += t.main_se;
     active += t.main_active;
@@ -135,8 +154,6 @@ EpochMetrics evaluate_test(const RunSpec& spec, const SampleSet& test, LoopModel
   if (other_px > 0) m.err_other = other_se / static_cast<double>(other_px);
   return m;
 }
-
-}  // namespace
 
 std::vector<MetricRow> epoch_rows(int experiment, int phase, int run, int epoch,
                                   const EpochMetrics& m) {
@@ -254,7 +271,8 @@ class Run {
       const SampleSet& test = i == 0 ? *data_.test : *data_.also_tests[i - 1];
       const int experiment = i == 0 ? spec_.experiment : spec_.also_experiments[i - 1];
       const auto t_eval = Clock::now();
-      const EpochMetrics m = evaluate_test(spec_, test, model_, buf_, train_sum, trained);
+      const EpochMetrics m =
+          evaluate_test(test, model_, spec_.batch, spec_.mask_threshold, train_sum, trained);
       check_metrics(m, phase, epoch);
       auto rows = epoch_rows(experiment, phase, spec_.run, epoch, m);
       const auto t_hook = Clock::now();

@@ -57,6 +57,9 @@ struct RunSpec {
   // What the end-of-epoch hook (detection) is worth on the progress line, in training
   // samples per epoch; 0: the hook is not counted. See run_loop.
   std::uint64_t hook_progress = 0;
+  // Also keeps each epoch's weights apart (epoch_weights_path), for a later detection under
+  // other settings at every epoch (`efference detect`, detection-only sweep variants).
+  bool keep_epochs = false;
 };
 
 // Shared read-only by every run of a job.
@@ -106,6 +109,11 @@ struct LoopResult {
 inline constexpr const char* kCheckpointFile = "checkpoint.bin";
 inline constexpr const char* kMetricsFile = "metrics.csv";
 
+// RUN_DIR/epochs/p<P>-e<EE>.bin: a checkpoint of the weights after that epoch (no Adam
+// state, no rows), written when RunSpec::keep_epochs asks for it.
+std::filesystem::path epoch_weights_path(const std::filesystem::path& run_dir, int phase,
+                                         int epoch);
+
 // `progress` (may be null) is advanced by (train samples + spec.hook_progress) per epoch,
 // in proportion to time: the training's share as batches go, the hook's once it returns.
 // The split is the one this run measured in its previous epoch (in the first, the units'
@@ -115,6 +123,12 @@ inline constexpr const char* kMetricsFile = "metrics.csv";
 LoopResult run_loop(const RunSpec& spec, const DataView& data, LoopModel& model,
                     const std::function<void(LoopEpoch&)>& on_epoch = {},
                     Progress* progress = nullptr);
+
+// The test set's losses and masks for the model as it is (train_loss from `train_sum` over
+// `train_count` samples): what the loop measures after every epoch. Deterministic: fixed
+// chunks of `batch` samples in sample order.
+EpochMetrics evaluate_test(const SampleSet& test, LoopModel& model, int batch, float mask_threshold,
+                           double train_sum, std::int64_t train_count);
 
 // The trainer's rows for one epoch (train_loss, val_loss, val_main, val_aux_*, miw_*,
 // main_active, main_masked, flow_iou, then err_self, err_other, arm_iou where present).

@@ -48,6 +48,13 @@ class ModelAdapter final : public LoopModel {
 
 }  // namespace
 
+EpochMetrics evaluate_epoch(nn::Model& model, const SampleSet& test, int batch,
+                            float mask_threshold) {
+  ModelAdapter adapter(model);
+  // train_sum 0 over one sample: train_loss 0, which the caller replaces.
+  return evaluate_test(test, adapter, batch, mask_threshold, 0, 1);
+}
+
 RunResult train_run(const RunSpec& spec, const TrainData& data,
                     const std::function<void(EpochEnd&)>& on_epoch, Progress* progress) {
   nn::Model model(spec.model, derive_seed(spec.seed, "init"));

@@ -40,6 +40,11 @@ RunResult train_run(const RunSpec& spec, const TrainData& data,
                     const std::function<void(EpochEnd&)>& on_epoch = {},
                     Progress* progress = nullptr);
 
+// The loop's end-of-epoch evaluation of `model` on `test` (scaled as the run's), with
+// train_loss left 0: the values of the trainer's rows for that epoch (epoch_rows).
+EpochMetrics evaluate_epoch(nn::Model& model, const SampleSet& test, int batch,
+                            float mask_threshold);
+
 // Hash of the model's tensor names and sizes (checkpoint compatibility).
 std::uint64_t layout_hash(const nn::Model& m);
 

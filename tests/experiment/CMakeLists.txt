@@ -1,5 +1,6 @@
 # `efference run` through the binary on a small job.
 efference_add_test(NAME test_experiment_cli SOURCES run_cli_test.cpp output_dir_cli_test.cpp redetect_cli_test.cpp
+                   sweep_cli_test.cpp
                    reliability_cli_test.cpp
                    LIBS efference_core efference_hdf5
                    LABELS unit)

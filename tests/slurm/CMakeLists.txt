@@ -18,3 +18,10 @@ add_test(NAME slurm.paper_submits_all
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_submits_all.sh ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE:efference>)
 set_tests_properties(slurm.paper_submits_all PROPERTIES LABELS "unit;slurm" TIMEOUT 60)
+# A [sweep] job: one train array over its trained variants x runs, the detection-only
+# variants recounted by the analyse step; the bytes of a local run of the sweep.
+add_test(NAME slurm.sweep_matches_local
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_matches_local.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:efference>)
+set_tests_properties(slurm.sweep_matches_local PROPERTIES LABELS "unit;slurm" SKIP_RETURN_CODE 77
+                     TIMEOUT 300)

@@ -1,0 +1,127 @@
+#include "experiment/sweep_runner.hpp"
+
+#include <cstdio>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "core/rng.hpp"
+#include "experiment/job.hpp"
+#include "experiment/redetect.hpp"
+#include "report/output_set.hpp"
+#include "report/report.hpp"
+#include "report/run_record.hpp"
+
+namespace efference::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+ExperimentJob variant_job(const SweepRunOptions& o, const std::vector<std::string>& settings) {
+  return read_experiment_job(variant_config(o.job_file, o.overrides, settings), o.data_dir,
+                             o.samples, o.test_samples);
+}
+
+// What a variant trains: its configuration without [detect], and its datasets.
+std::string training_hash(const SweepRunOptions& o, const std::vector<std::string>& settings,
+                          const ExperimentJob& job) {
+  std::string all = variant_config(o.job_file, o.overrides, settings).without("detect").canonical();
+  for (const DatasetSpec& d : job.datasets) all += "\n# dataset " + d.name + " " + d.job.hash;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(all)));
+  return buf;
+}
+
+// The [detect] settings of a variant, which it applies to its parent's configuration.
+std::vector<std::string> detect_settings(const SweepVariant& v) {
+  std::vector<std::string> out;
+  for (const std::string& s : v.settings)
+    if (s.rfind("detect.", 0) == 0) out.push_back(s);
+  return out;
+}
+
+bool has_children(const Sweep& s, std::size_t i) {
+  for (const SweepVariant& v : s.variants)
+    if (v.parent == static_cast<int>(i)) return true;
+  return false;
+}
+
+void recount(const SweepRunOptions& o, const Sweep& s, const SweepVariant& v) {
+  const fs::path parent = o.run.out / s.variants[static_cast<std::size_t>(v.parent)].name;
+  RedetectOptions r;
+  r.job_dir = parent;
+  r.out = o.run.out / v.name;
+  r.overrides = detect_settings(v);
+  r.every_epoch = true;
+  r.quiet = o.run.quiet;
+  const RedetectResult res = redetect(r);
+  if (res.config_hash != v.config_hash)
+    throw InputError((r.out / "job.toml").string() + ": recounted as configuration " +
+                     res.config_hash + ", the sweep's variant is " + v.config_hash +
+                     " (its parent's job.toml differs from the job file)");
+  const report::Analysis a = report::analyse(res.rows, {});
+  report::write_analysis(a, res.rows, r.out / "analysis");
+}
+
+bool recounted_already(const SweepRunOptions& o, const SweepVariant& v) {
+  const fs::path dir = o.run.out / v.name;
+  return fs::exists(dir / "metrics.csv") && fs::exists(dir / "analysis") &&
+         report::read_job_record(dir).config_hash == v.config_hash;
+}
+
+}  // namespace
+
+Sweep plan_sweep(const SweepRunOptions& o) {
+  const config::Config cfg = config::Config::load(o.job_file, o.overrides);
+  return read_sweep(cfg, [&](const std::vector<std::string>& settings) {
+    const ExperimentJob job = variant_job(o, settings);
+    return VariantHashes{job.config_hash, training_hash(o, settings, job)};
+  });
+}
+
+SweepSummary run_sweep(const SweepRunOptions& o) {
+  SweepSummary sum;
+  sum.sweep = plan_sweep(o);
+  const Sweep& s = sum.sweep;
+  bool named = o.variant.empty();
+  for (const SweepVariant& v : s.variants) named |= v.name == o.variant;
+  if (!named) throw UsageError("--variant " + o.variant + ": the sweep has no such variant");
+  const bool generate = o.run.stage == Stage::Generate;
+  // Array tasks share OUT; a whole sweep, and its analysis, own it.
+  std::optional<OutputLock> lock;
+  if (!generate) {
+    const bool task = o.run.stage == Stage::Train;
+    lock.emplace(o.run.out, task ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive,
+                 "efference run (sweep)");
+    write_file_atomic(o.run.out / kSweepFile, sweep_csv(s));
+  }
+  for (std::size_t i = 0; i < s.variants.size(); ++i) {
+    const SweepVariant& v = s.variants[i];
+    if (!o.variant.empty() && v.name != o.variant) continue;
+    if (v.detection_only()) {
+      if (!o.variant.empty() && o.run.stage == Stage::Train)
+        throw UsageError("--variant " + v.name + ": detection-only (it recounts " +
+                         s.variants[static_cast<std::size_t>(v.parent)].name +
+                         "); --stage analyse makes it");
+      if (o.run.stage == Stage::All || o.run.stage == Stage::Analyse) {
+        if (o.run.resume && recounted_already(o, v)) {
+          ++sum.skipped;
+          continue;
+        }
+        if (!o.run.quiet) std::fprintf(stderr, "sweep: %s: recounting\n", v.name.c_str());
+        recount(o, s, v);
+        ++sum.recounted;
+      }
+      continue;
+    }
+    if (!o.run.quiet) std::fprintf(stderr, "sweep: %s: training\n", v.name.c_str());
+    RunOptions r = o.run;
+    if (!generate) r.out = o.run.out / v.name;
+    r.keep_epochs = o.run.keep_epochs || has_children(s, i);
+    const RunSummary rs = run_experiment(variant_job(o, v.settings), r);
+    (rs.epochs > 0 || generate ? sum.trained : sum.skipped)++;
+  }
+  return sum;
+}
+
+}  // namespace efference::experiment
