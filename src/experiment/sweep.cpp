@@ -1,5 +1,7 @@
 #include "experiment/sweep.hpp"
 
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <set>
@@ -11,9 +13,24 @@ namespace {
 
 constexpr const char* kModeKey = "mode";
 
+// A float literal in its shortest form that reads back as the same double
+// ("0.00050000000000000001" -> "0.0005"); other literals as they are.
+std::string shortest(const std::string& literal) {
+  char* end = nullptr;
+  const double d = std::strtod(literal.c_str(), &end);
+  if (end != literal.c_str() + literal.size() || literal.find_first_of(".eE") == std::string::npos)
+    return literal;
+  char buf[40];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, d);
+    if (std::strtod(buf, nullptr) == d) break;
+  }
+  return buf;
+}
+
 // "0.002" -> "0.002", "\"relu\"" -> "relu"; anything outside the safe set -> "_".
 std::string name_part(const std::string& literal) {
-  std::string v = literal;
+  std::string v = shortest(literal);
   if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
   for (char& c : v) {
     const bool safe = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
