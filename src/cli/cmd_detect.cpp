@@ -15,11 +15,13 @@ int run_detect(const Args& args) {
   ArgParser p(
       "efference detect JOB_DIR --out DIR [--set detect.KEY=VALUE ...]",
       "Recounts the markers of a finished `efference run` job from its saved models,\n"
-      "without training: every run's checkpoint (its last completed epoch) predicts each of\n"
-      "the job's test sets, and the attenuation and detection run as after that epoch, with\n"
-      "the job's [detect] table changed by --set (threshold, conditions, soft, soft_scale).\n"
-      "Writes DIR/metrics.csv (the same rows: markers per condition and each condition's\n"
-      "main_masked, flow_iou, arm_iou, val_main) and DIR/job.toml (the settings used).\n"
+      "without training: every run's weights after every epoch (a job run with\n"
+      "--keep-epochs; otherwise its checkpoint, the last epoch) predict each of the job's\n"
+      "test sets, and the evaluation, attenuation and detection run as after that epoch,\n"
+      "with the job's [detect] table changed by --set (threshold, conditions, soft,\n"
+      "soft_scale). Writes DIR/metrics.csv (the rows training writes: the trainer's, markers\n"
+      "per condition, each condition's main_masked, flow_iou, arm_iou, val_main; with every\n"
+      "epoch kept, the bytes of training again with those settings) and DIR/job.toml.\n"
       "Run it where the job ran: its scenario files and datasets are found as the job's\n"
       "job.toml names them.");
   p.positional("JOB_DIR", "the job's --out of `efference run` (job.toml, exp<E>/run<RR>/)");
@@ -47,8 +49,8 @@ int run_detect(const Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   const experiment::RedetectResult r = experiment::redetect(o);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("detect: %d runs x %d test sets recounted in %.1f s: %s/metrics.csv\n", r.runs,
-              r.test_sets, s, o.out.c_str());
+  std::printf("detect: %d runs x %d epochs x %d test sets recounted in %.1f s: %s/metrics.csv\n",
+              r.runs, r.epochs, r.test_sets, s, o.out.c_str());
   return 0;
 }
 

@@ -108,13 +108,19 @@ SweepSummary run_sweep(const SweepRunOptions& o) {
           ++sum.skipped;
           continue;
         }
-        if (!o.run.quiet) std::fprintf(stderr, "sweep: %s: recounting\n", v.name.c_str());
+        if (!o.run.quiet)
+          std::fprintf(stderr, "sweep: variant %zu of %zu, %s: recounting %s's weights\n", i + 1,
+                       s.variants.size(), v.name.c_str(),
+                       s.variants[static_cast<std::size_t>(v.parent)].name.c_str());
         recount(o, s, v);
         ++sum.recounted;
       }
       continue;
     }
-    if (!o.run.quiet) std::fprintf(stderr, "sweep: %s: training\n", v.name.c_str());
+    if (!o.run.quiet)
+      std::fprintf(stderr, "sweep: variant %zu of %zu, %s: training%s\n", i + 1,
+                   s.variants.size(), v.name.c_str(),
+                   has_children(s, i) ? " (every epoch's weights kept for its recounts)" : "");
     RunOptions r = o.run;
     if (!generate) r.out = o.run.out / v.name;
     r.keep_epochs = o.run.keep_epochs || has_children(s, i);

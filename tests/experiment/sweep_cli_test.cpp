@@ -75,6 +75,25 @@ TEST(Sweep, DetectionOnlyVariantIsTheBytesOfTrainingIt) {
             std::string::npos)
       << resumed.err;
   EXPECT_EQ(slurp(recounted / "metrics.csv"), again);
+
+  // compare on the sweep: every finding's verdict for each variant.
+  const fs::path cmp = s.dir.path / "cmp";
+  const auto c = run_cli_output("compare " + (s.dir.path / "sweep").string() + " --paper " +
+                                    EFFERENCE_SOURCE_DIR + "/analysis/paper.toml --out " +
+                                    cmp.string() + " --no-figures",
+                                s.dir.path);
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("threshold=0.01: "), std::string::npos) << c.out;
+  const std::string csv = slurp(cmp / "robustness.csv");
+  EXPECT_EQ(csv.find("variant,settings,kind,where,test,item,verdict,effect\n"), 0u);
+  std::size_t a = 0, b = 0;
+  for (std::size_t at = 0; (at = csv.find("\nthreshold=0.001,", at)) != std::string::npos; ++at) ++a;
+  for (std::size_t at = 0; (at = csv.find("\nthreshold=0.01,", at)) != std::string::npos; ++at) ++b;
+  EXPECT_GT(a, 0u);
+  EXPECT_EQ(a, b);  // one row per finding and variant
+  const std::string md = slurp(cmp / "robustness.md");
+  EXPECT_NE(md.find("| kind | test | item | threshold=0.001 | threshold=0.01 |"), std::string::npos)
+      << md;
 }
 
 TEST(Sweep, GridAndZipNameEveryCombination) {
