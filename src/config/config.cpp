@@ -390,11 +390,7 @@ std::string Config::canonical() const {
   return ss.str();
 }
 
-std::string Config::hash_hex() const {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(canonical())));
-  return buf;
-}
+std::string Config::hash_hex() const { return fnv1a_hex(canonical()); }
 
 const std::string& Config::source_name() const { return shared_->source_name; }
 

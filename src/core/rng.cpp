@@ -1,8 +1,15 @@
 #include "core/rng.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace efference {
+
+std::string fnv1a_hex(std::string_view s) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(s)));
+  return buf;
+}
 
 std::uint64_t derive_seed(std::uint64_t seed, std::string_view purpose,
                           std::initializer_list<std::uint64_t> indices) {

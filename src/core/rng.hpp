@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <initializer_list>
+#include <string>
 #include <string_view>
 
 namespace efference {
@@ -28,6 +29,9 @@ constexpr std::uint64_t fnv1a(std::string_view s) {
   }
   return h;
 }
+
+// fnv1a(s) as 16 hex digits: the configuration hashes of jobs and datasets.
+std::string fnv1a_hex(std::string_view s);
 
 // Independent streams derive from (seed, purpose, indices...) by hashing, so a stream never
 // depends on how many numbers another stream drew or on the thread that draws it.

@@ -9,6 +9,13 @@
 
 namespace efference::experiment {
 
+std::string data_config_hash(const std::string& canonical,
+                             const std::vector<DatasetSpec>& datasets) {
+  std::string all = canonical;
+  for (const auto& d : datasets) all += "\n# dataset " + d.name + " " + d.job.hash;
+  return fnv1a_hex(all);
+}
+
 ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesystem::path& data_dir,
                                   std::optional<std::int64_t> samples,
                                   std::optional<std::int64_t> test_samples) {
@@ -69,11 +76,7 @@ ExperimentJob read_experiment_job(const config::Config& cfg, const std::filesyst
   job.canonical = cfg.canonical();
   // --samples changes the data without changing the job file: the hash that checkpoints are
   // checked against covers the datasets' configurations too.
-  std::string all = cfg.canonical();
-  for (const auto& d : job.datasets) all += "\n# dataset " + d.name + " " + d.job.hash;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(all)));
-  job.config_hash = buf;
+  job.config_hash = data_config_hash(job.canonical, job.datasets);
   job.train.config_hash = job.config_hash;
   return job;
 }

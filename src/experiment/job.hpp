@@ -47,6 +47,11 @@ struct ExperimentJob {
   std::string canonical, config_hash;  // of the job file with its overrides
 };
 
+// The hash of a job's configuration text with its datasets' configuration hashes
+// (ExperimentJob::config_hash): --samples changes the data, not the job file.
+std::string data_config_hash(const std::string& canonical,
+                             const std::vector<DatasetSpec>& datasets);
+
 // `samples` (from --samples) overrides every dataset's size; `test_samples` (--test-samples)
 // that of the datasets no training phase uses. Those are generated as their test part alone
 // (dataset.test_only), which pairs with a training collection of the same size and

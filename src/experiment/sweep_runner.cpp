@@ -5,7 +5,6 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
-#include "core/rng.hpp"
 #include "experiment/job.hpp"
 #include "experiment/redetect.hpp"
 #include "report/output_set.hpp"
@@ -25,11 +24,9 @@ ExperimentJob variant_job(const SweepRunOptions& o, const std::vector<std::strin
 // What a variant trains: its configuration without [detect], and its datasets.
 std::string training_hash(const SweepRunOptions& o, const std::vector<std::string>& settings,
                           const ExperimentJob& job) {
-  std::string all = variant_config(o.job_file, o.overrides, settings).without("detect").canonical();
-  for (const DatasetSpec& d : job.datasets) all += "\n# dataset " + d.name + " " + d.job.hash;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(all)));
-  return buf;
+  return data_config_hash(
+      variant_config(o.job_file, o.overrides, settings).without("detect").canonical(),
+      job.datasets);
 }
 
 // The [detect] settings of a variant, which it applies to its parent's configuration.
@@ -118,8 +115,8 @@ SweepSummary run_sweep(const SweepRunOptions& o) {
       continue;
     }
     if (!o.run.quiet)
-      std::fprintf(stderr, "sweep: variant %zu of %zu, %s: training%s\n", i + 1,
-                   s.variants.size(), v.name.c_str(),
+      std::fprintf(stderr, "sweep: variant %zu of %zu, %s: training%s\n", i + 1, s.variants.size(),
+                   v.name.c_str(),
                    has_children(s, i) ? " (every epoch's weights kept for its recounts)" : "");
     RunOptions r = o.run;
     if (!generate) r.out = o.run.out / v.name;
