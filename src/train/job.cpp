@@ -28,6 +28,26 @@ std::vector<std::filesystem::path> split_files(const std::string& entry) {
   return out;
 }
 
+// train.replay: a fraction in [0, 1), and > 0 only where some phase has something to replay.
+// Phases naming the same files share one training set (TrainData::load).
+double read_replay(const config::Config& t, const TrainJob& job) {
+  const double f = t.get_double("replay", 0.0, -1e300, 1e300);
+  const std::string key = t.where("replay") + ": key 'train.replay': ";
+  if (f < 0 || f >= 1) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", f);
+    throw ConfigError(key + "expected a fraction in [0, 1) of each epoch's samples, got " + got);
+  }
+  if (f == 0) return f;
+  for (std::size_t p = 1; p < job.phases.size(); ++p)
+    for (std::size_t q = 0; q < p; ++q)
+      if (job.phases[q] != job.phases[p]) return f;
+  const std::string why =
+      job.phases.size() == 1 ? "a single phase" : "every phase on the same datasets";
+  throw ConfigError(key + "nothing to replay (" + why +
+                    " in train.phases); expected 0, or phases over different datasets");
+}
+
 }  // namespace
 
 TrainJob read_train_job(const config::Config& cfg) {
@@ -64,6 +84,7 @@ TrainJob read_train_job(const config::Config& cfg) {
   }
   job.epochs = static_cast<int>(t.get_int("epochs", 10, 1, 100000));
   job.batch = static_cast<int>(t.get_int("batch", 32, 1, 65536));
+  job.replay = read_replay(t, job);
   job.adam.lr = t.get_double("lr", 1e-3, 1e-12, 10.0);
   job.adam.beta1 = t.get_double("beta1", 0.9, 0.0, 0.999999);
   job.adam.beta2 = t.get_double("beta2", 0.999, 0.0, 0.99999999);
@@ -116,6 +137,7 @@ RunSpec run_spec(const TrainJob& job, int rep, const std::filesystem::path& out)
   s.model = job.model;
   s.epochs = job.epochs;
   s.batch = job.batch;
+  s.replay = job.replay;
   s.adam = job.adam;
   s.out_dir = out.empty() ? out : run_dir(out, job.experiment, rep);
   s.config_hash = job.config_hash;

@@ -7,6 +7,8 @@
 //   phases = ["data/ds1.h5"]       # one entry per phase; "a.h5,b.h5" = both collections
 //   test = "data/ds1.h5"           # its last 5% is the test (and validation) set
 //   epochs = 10                    # per phase
+//   replay = 0.0                   # rehearsal, [0, 1): share of each epoch from earlier
+//                                  # phases' sets (below); 0 = off
 //   batch = 32
 //   lr = 1e-3                      # also beta1, beta2, eps (Keras defaults)
 //   variant = "paper"              # "paper" | "as-coded": preset of the options below
@@ -25,6 +27,17 @@
 //   test = "data/ds3.h5"           # its rows are this experiment's (jobs/exp4+5.toml)
 //
 // Paths are taken relative to the working directory.
+//
+// replay = F: from the second phase on, floor(F * N) of an epoch's N samples (N: the size
+// of the phase's training set) are drawn uniformly, with replacement, from the pooled
+// training sets of the earlier phases, each set once and the phase's own set left out; they
+// take the places of the last floor(F * N) samples of the epoch's shuffle, and the N are
+// shuffled together. An epoch keeps its N samples and its steps, so a run with replay costs
+// what one without does. The draws derive from (run seed, phase, epoch), like the shuffle:
+// the checkpoint needs nothing new and a resumed run draws the same samples. A phase whose
+// earlier phases all trained on its own set replays nothing; a job in which no phase has
+// anything to replay (a single phase) refuses replay > 0 (docs/model.md, "Replay across
+// phases").
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -51,6 +64,7 @@ struct TrainJob {
   std::filesystem::path test;
   std::vector<AlsoTest> also_tests;
   int epochs = 10, batch = 32;
+  double replay = 0;  // see the table above
   AdamOptions adam;
   std::string variant = "paper";
   nn::ModelOptions model;

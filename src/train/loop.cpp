@@ -171,6 +171,8 @@ void check_inputs(const RunSpec& spec, const DataView& data) {
     if (!s || s->count < 1) throw std::invalid_argument("run_loop: empty test set");
   if (data.also_tests.size() != spec.also_experiments.size())
     throw std::invalid_argument("run_loop: one experiment per further test set");
+  if (!(spec.replay >= 0 && spec.replay < 1))
+    throw std::invalid_argument("run_loop: replay must lie in [0, 1)");
 }
 
 using Clock = std::chrono::steady_clock;
@@ -218,18 +220,18 @@ class Run {
     advanced_ = 0;
   }
 
-  // Every batch of the phase's set in the epoch's order: one train step and one Adam step
-  // each. Returns the summed training loss.
+  // Every batch of the epoch's order (the phase's set, replayed samples mixed in): one train
+  // step and one Adam step each. Returns the summed training loss.
   double train_epoch(int phase, int epoch) {
-    const SampleSet& train = *data_.phases[phase];
     if (hook_share_ < 0) hook_share_ = double(hook_units_) / double(units(phase));
-    const auto perm = epoch_permutation(train.count, spec_.seed, phase, epoch);
+    const auto order = epoch_order(data_.phases, phase, spec_.replay, spec_.seed, epoch);
+    const auto n = static_cast<std::int64_t>(order.size());
     double sum = 0;
     std::uint64_t b = 0;
-    for (std::int64_t first = 0; first < train.count; first += spec_.batch, ++b) {
-      const auto k = std::min<std::int64_t>(spec_.batch, train.count - first);
+    for (std::int64_t first = 0; first < n; first += spec_.batch, ++b) {
+      const auto k = std::min<std::int64_t>(spec_.batch, n - first);
       const nn::Batch batch =
-          buf_.gather(train, std::span(perm).subspan(std::size_t(first), std::size_t(k)));
+          buf_.gather(std::span(order).subspan(std::size_t(first), std::size_t(k)));
       const std::uint64_t seed =
           derive_seed(spec_.seed, "dropout", {std::uint64_t(phase), std::uint64_t(epoch), b});
       const nn::LossTerms t = model_.train_step(batch, seed, grads_);

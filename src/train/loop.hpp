@@ -2,8 +2,9 @@
 // The training loop of one run, over any model that offers train_step/evaluate on a flat
 // parameter buffer (nn::Model in production, small stand-ins in the trainer's tests).
 //
-// Per phase, per epoch: shuffle (permutation from (run seed, phase, epoch)), batches of
-// `batch` with the last partial batch kept, model.train_step + one Adam step per batch,
+// Per phase, per epoch: shuffle (permutation from (run seed, phase, epoch); with
+// RunSpec::replay a share of it replaced by earlier phases' samples, epoch_order()), batches
+// of `batch` with the last partial batch kept, model.train_step + one Adam step per batch,
 // evaluation on the test set, metrics, the caller's end-of-epoch hook (then the same for each
 // of the other test sets, in order), then metrics and checkpoint written atomically. Weights and
 // Adam state carry across phases.
@@ -46,6 +47,10 @@ struct RunSpec {
   nn::ModelOptions model;  // train_run's model; run_loop takes the model it is given
   int epochs = 10;         // per phase
   int batch = 32;
+  // Share of each epoch's samples drawn from earlier phases' training sets, [0, 1)
+  // (train.replay, job.hpp; epoch_order()). An epoch keeps its phase's sample count, so
+  // its steps, train_loss divisor and progress units are the same as without replay.
+  double replay = 0;
   AdamOptions adam;
   // Binarises the test set's output and target for main_masked, flow_iou and arm_iou: the
   // job's [detect] threshold, the one that binarises the attenuation masks.

@@ -1,7 +1,7 @@
 #pragma once
 // The trainer's in-memory data: a scaled sample set, the train/test split, per-epoch
-// shuffling and batch assembly. Nothing here reads files (loader.hpp does), so it is tested
-// on arrays.
+// shuffling (with replay of earlier phases' sets) and batch assembly. Nothing here reads files
+// (loader.hpp does), so it is tested on arrays.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -54,16 +54,47 @@ void scale_inputs(SampleSet& set, Scaling scaling);
 std::vector<std::int64_t> epoch_permutation(std::int64_t n, std::uint64_t run_seed, int phase,
                                             int epoch);
 
+// One sample of an epoch's order: the set it comes from and its index there.
+struct SampleRef {
+  const SampleSet* set = nullptr;
+  std::int64_t index = 0;
+  bool operator==(const SampleRef&) const = default;
+};
+
+// The sets replay draws from in phase `phase` (train.replay, job.hpp): the training sets of
+// phases 0..phase-1 other than phase's own, each once however many phases trained on it,
+// in order of first appearance. Sets are told apart by address (the loader gives phases that
+// name the same datasets one set).
+std::vector<const SampleSet*> replay_pool(std::span<const SampleSet* const> phases, int phase);
+
+// Of an epoch's n samples, how many replay takes from the pool: floor(replay * n), below n.
+std::int64_t replay_count(std::int64_t n, double replay);
+
+// The training order of one epoch of phase `phase`: as many samples as the phase's set
+// holds. With replay 0, or nothing in the pool, that set in epoch_permutation()'s order.
+// Otherwise the first n - r of that permutation (r = replay_count) and r samples drawn
+// uniformly, with replacement, from all of the pool's samples (Rng (run seed, "replay",
+// {phase, epoch})), the n shuffled together by the same generator. Depends on nothing but
+// its arguments, so a resumed run or another thread count draws the same order.
+std::vector<SampleRef> epoch_order(std::span<const SampleSet* const> phases, int phase,
+                                   double replay, std::uint64_t run_seed, int epoch);
+
 // Contiguous, scaled batch buffers and the nn::Batch view of them.
 class BatchBuffer {
  public:
   explicit BatchBuffer(int capacity);
   // Copies samples idx[0..k) of `set`, images / 255; the source map if the set has one.
   nn::Batch gather(const SampleSet& set, std::span<const std::int64_t> idx);
+  // The same for samples of several sets; the source map if every sample's set has one.
+  nn::Batch gather(std::span<const SampleRef> refs);
   // Copies the contiguous range [first, first+k).
   nn::Batch range(const SampleSet& set, std::int64_t first, int k);
 
  private:
+  void check_capacity(std::size_t k) const;
+  void copy(std::size_t b, const SampleSet& set, std::int64_t index);
+  nn::Batch view(std::size_t k, bool with_source) const;
+
   int capacity_;
   std::vector<float> image_, joints_, commands_, flow_;
   std::vector<std::uint8_t> source_;

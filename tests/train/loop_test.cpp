@@ -104,6 +104,75 @@ TEST(Loop, KillAndResumeEndsBitwiseIdentical) {
   fs::remove_all(dir);
 }
 
+// Replay draws from (run seed, phase, epoch) alone: a run killed inside a replaying phase
+// resumes to the same bytes, and the checkpoint holds nothing new.
+TEST(Loop, ReplayKillAndResumeEndsBitwiseIdentical) {
+  const TrainData data =
+      TrainData::from_sets({learnable_set(100, 1), learnable_set(90, 5), learnable_set(80, 6)},
+                           learnable_set(40, 2), Scaling::Limits);
+  const auto dir = temp_dir("replay_resume");
+  RunSpec spec;
+  spec.seed = 5;
+  spec.epochs = 2;
+  spec.quiet = true;
+  spec.config_hash = "cafe";
+  spec.replay = 0.3;
+
+  spec.out_dir = dir / "straight";
+  LinearFlowModel a(3);
+  const LoopResult ra = run_loop(spec, data.view(), a);
+
+  spec.out_dir = dir / "killed";
+  LinearFlowModel b(3);
+  EXPECT_THROW(run_loop(spec, data.view(), b,
+                        [](LoopEpoch& e) {
+                          if (e.phase == 2 && e.epoch == 1) throw KillAt();
+                        }),
+               KillAt);
+  EXPECT_EQ(read_checkpoint(dir / "killed" / kCheckpointFile).phase, 2);
+  spec.resume = true;
+  LinearFlowModel c(99);
+  const LoopResult rc = run_loop(spec, data.view(), c);
+  EXPECT_EQ(rc.epochs_trained, 1);
+  EXPECT_EQ(rc.adam_steps, ra.adam_steps);
+  EXPECT_EQ(0, std::memcmp(a.params().data(), c.params().data(), a.params().size_bytes()));
+  EXPECT_EQ(read_file(dir / "straight" / kMetricsFile), read_file(dir / "killed" / kMetricsFile));
+  EXPECT_EQ(read_file(dir / "straight" / kCheckpointFile),
+            read_file(dir / "killed" / kCheckpointFile));
+
+  // Steps per epoch are the phase's own (100, 90, 80 samples: 4, 3, 3 batches of 32), and
+  // phase 0, which has nothing to replay, trains as without replay; later phases do not.
+  EXPECT_EQ(ra.adam_steps, 2u * (4 + 3 + 3));
+  spec.replay = 0;
+  spec.resume = false;
+  spec.out_dir = dir / "off";
+  LinearFlowModel d(3);
+  const LoopResult rd = run_loop(spec, data.view(), d);
+  EXPECT_EQ(value(ra.metrics, 0, 1, "val_loss"), value(rd.metrics, 0, 1, "val_loss"));
+  EXPECT_NE(value(ra.metrics, 1, 0, "train_loss"), value(rd.metrics, 1, 0, "train_loss"));
+  fs::remove_all(dir);
+}
+
+// The progress line counts an epoch's samples, replayed ones included, and reaches its total.
+TEST(Loop, ReplayProgressCountsEveryTrainedSample) {
+  const TrainData data = TrainData::from_sets({learnable_set(70, 1), learnable_set(50, 5)},
+                                              learnable_set(20, 2), Scaling::Limits);
+  RunSpec spec;
+  spec.seed = 5;
+  spec.epochs = 2;
+  spec.quiet = true;
+  spec.replay = 0.4;  // phase 1: 20 of its 50 samples replayed from phase 0's set
+  LinearFlowModel m(3);
+  ::testing::internal::CaptureStderr();
+  {
+    Progress progress("train exp 0", (70 + 50) * 2, "samples");
+    run_loop(spec, data.view(), m, {}, &progress);
+    progress.finish();
+  }
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("train exp 0: 240/240 samples (100%)"), std::string::npos) << err;
+}
+
 TEST(Loop, ResumeRefusesForeignOrDamagedCheckpoints) {
   const TrainData data =
       TrainData::from_sets({learnable_set(64, 1)}, learnable_set(20, 2), Scaling::Limits);

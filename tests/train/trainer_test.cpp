@@ -96,6 +96,44 @@ TEST(Trainer, KillAndResumeMatchesAnUninterruptedRun) {
   fs::remove_all(dir);
 }
 
+// With replay the second phase's batches mix both sets; the bytes still do not depend on the
+// thread count, and a run killed in the replaying phase resumes to the same checkpoint.
+TEST(Trainer, ReplaySameBytesForOneAndTwoThreadsAndAfterAResume) {
+  const TrainData data = TrainData::from_sets({learnable_set(48, 1), learnable_set(40, 3)},
+                                              learnable_set(20, 2), Scaling::Limits);
+  const auto dir = temp_dir("replay");
+  RunSpec spec = small_spec(nn::ModelOptions::as_coded(), 2);
+  spec.replay = 0.5;
+  const auto one = train_with_threads(spec, data, 1);
+  const auto two = train_with_threads(spec, data, 2);
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float)));
+  RunSpec off = spec;
+  off.replay = 0;
+  EXPECT_NE(one, train_with_threads(off, data, 1));
+
+  spec.out_dir = dir / "straight";
+  const RunResult a = train_run(spec, data);
+  EXPECT_EQ(a.params, one);
+  spec.out_dir = dir / "killed";
+  struct Killed : std::runtime_error {
+    Killed() : std::runtime_error("killed") {}
+  };
+  EXPECT_THROW(train_run(spec, data,
+                         [](EpochEnd& e) {
+                           if (e.phase == 1 && e.epoch == 1) throw Killed();
+                         }),
+               Killed);
+  spec.resume = true;
+  const RunResult b = train_run(spec, data);
+  EXPECT_EQ(b.loop.epochs_trained, 1);
+  EXPECT_EQ(a.params, b.params);
+  EXPECT_EQ(read_file(dir / "straight" / kMetricsFile), read_file(dir / "killed" / kMetricsFile));
+  EXPECT_EQ(read_file(dir / "straight" / kCheckpointFile),
+            read_file(dir / "killed" / kCheckpointFile));
+  fs::remove_all(dir);
+}
+
 TEST(Trainer, LearnsALearnableFlowFromDatasetFiles) {
   // Flow is a function of the commands (fake_model.hpp). Through the whole path: HDF5 file,
   // 95/5 split, scaling by joint limits, the paper's model.
@@ -261,6 +299,62 @@ TEST(TrainJob, ReadsTheTrainTableWithPresetsAndOverrides) {
                          "experiment = 5\ntest = \"v\"\n")
                 .find("experiment 5 is already"),
             std::string::npos);
+}
+
+TrainJob read_replay_job(const std::string& text, const std::vector<std::string>& sets = {}) {
+  const auto c = config::Config::parse(text, "replay.toml", sets);
+  TrainJob job = read_train_job(c);
+  c.finish();
+  return job;
+}
+
+TEST(TrainJob, ReadsReplayAndRefusesWhatItCannotDo) {
+  const std::string two = "[train]\nphases = [\"a.h5\", \"b.h5\"]\ntest = \"t.h5\"\n";
+  EXPECT_EQ(read_replay_job(two).replay, 0.0);  // off by default
+  EXPECT_EQ(run_spec(read_replay_job(two), 0, {}).replay, 0.0);
+  const TrainJob on = read_replay_job(two + "replay = 0.25\n");
+  EXPECT_EQ(on.replay, 0.25);
+  EXPECT_EQ(run_spec(on, 0, {}).replay, 0.25);
+  EXPECT_EQ(read_replay_job(two, {"train.replay=0.2"}).replay, 0.2);
+  EXPECT_NE(read_replay_job(two).config_hash, on.config_hash);
+  // A combined entry is another training set than its parts.
+  EXPECT_EQ(read_replay_job(
+                "[train]\nphases = [\"a.h5\", \"a.h5,b.h5\"]\ntest = \"t.h5\"\nreplay = 0.1\n")
+                .replay,
+            0.1);
+
+  const auto error = [](const std::string& text, const std::vector<std::string>& sets = {}) {
+    try {
+      read_replay_job(text, sets);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // File, line, key and what was expected.
+  const std::string one_too_many = error(two + "replay = 1\n");
+  EXPECT_NE(one_too_many.find("replay.toml:4"), std::string::npos) << one_too_many;
+  EXPECT_NE(one_too_many.find("key 'train.replay': expected a fraction in [0, 1) of each "
+                              "epoch's samples, got 1"),
+            std::string::npos)
+      << one_too_many;
+  EXPECT_NE(error(two + "replay = -0.1\n").find("[0, 1)"), std::string::npos);
+  EXPECT_NE(error(two + "replay = \"some\"\n").find("expected a number"), std::string::npos);
+  const std::string set = error(two, {"train.replay=1.5"});
+  EXPECT_NE(set.find("--set train.replay=1.5"), std::string::npos) << set;
+  EXPECT_NE(set.find("got 1.5"), std::string::npos) << set;
+  // Nothing to replay: refused rather than silently a no-op.
+  const std::string single = error("[train]\nphases = [\"a.h5\"]\ntest = \"t.h5\"\nreplay = 0.2\n");
+  EXPECT_NE(single.find("replay.toml:4"), std::string::npos) << single;
+  EXPECT_NE(single.find("nothing to replay (a single phase in train.phases); expected 0"),
+            std::string::npos)
+      << single;
+  const std::string same =
+      error("[train]\nphases = [\"a.h5\", \"a.h5\"]\ntest = \"t.h5\"\nreplay = 0.2\n");
+  EXPECT_NE(same.find("every phase on the same datasets"), std::string::npos) << same;
+  // Off needs nothing.
+  EXPECT_EQ(read_replay_job("[train]\nphases = [\"a.h5\"]\ntest = \"t.h5\"\nreplay = 0\n").replay,
+            0.0);
 }
 
 // The mask rows binarise at the spec's threshold (the job's [detect] threshold): a higher one
