@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdint>
 
+#include "attenuate/schedule.hpp"
+
 namespace efference::attenuate {
 namespace {
 
@@ -45,36 +47,41 @@ ConditionMask finish(const Counts& c) {
 std::vector<std::optional<ConditionMask>> condition_masks(nn::Model& model,
                                                           const train::SampleSet& test,
                                                           const std::vector<Condition>& conditions,
-                                                          float threshold) {
+                                                          float threshold,
+                                                          std::span<const double> positions) {
   // The distinct predictions: every attenuated condition but the soft ones (MIW's).
   std::vector<std::size_t> predicted;
-  std::vector<const std::array<float, 3>*> weights;
+  std::vector<bool> wanted(conditions.size(), false);
   for (std::size_t c = 0; c < conditions.size(); ++c)
     if (conditions[c].attenuated && !conditions[c].soft()) {
       predicted.push_back(c);
-      weights.push_back(conditions[c].weights ? &*conditions[c].weights : nullptr);
+      wanted[c] = true;
     }
   std::vector<Counts> counts(predicted.size());
-  std::vector<std::vector<float>> pred(predicted.size());
-  std::vector<float*> outs(predicted.size());
+  std::vector<std::vector<float>> pred(conditions.size());
+  std::vector<float*> outs(conditions.size(), nullptr);
+  std::vector<std::int64_t> samples;
+  ConditionPredictor predictor(conditions, positions, threshold);
   train::BatchBuffer buf(kChunk);
   for (std::int64_t first = 0; first < test.count; first += kChunk) {
     const int k = static_cast<int>(std::min<std::int64_t>(kChunk, test.count - first));
     const nn::Batch batch = buf.range(test, first, k);
     const std::int64_t cells = static_cast<std::int64_t>(k) * train::kPixels;
-    for (std::size_t i = 0; i < predicted.size(); ++i) {
-      pred[i].resize(static_cast<std::size_t>(cells));
-      outs[i] = pred[i].data();
+    samples.resize(static_cast<std::size_t>(k));
+    for (int j = 0; j < k; ++j) samples[static_cast<std::size_t>(j)] = first + j;
+    for (std::size_t c : predicted) {
+      pred[c].resize(static_cast<std::size_t>(cells));
+      outs[c] = pred[c].data();
     }
-    model.predict_each(batch, weights, outs);
+    predictor.predict(model, batch, samples, wanted, outs);
     for (std::size_t i = 0; i < predicted.size(); ++i)
-      count(pred[i].data(), batch.flow, batch.source, cells, threshold, counts[i]);
+      count(pred[predicted[i]].data(), batch.flow, batch.source, cells, threshold, counts[i]);
   }
   std::vector<std::optional<ConditionMask>> out(conditions.size());
   std::optional<ConditionMask> miw;
   for (std::size_t i = 0; i < predicted.size(); ++i) {
     out[predicted[i]] = finish(counts[i]);
-    if (!conditions[predicted[i]].weights) miw = out[predicted[i]];
+    if (conditions[predicted[i]].learned()) miw = out[predicted[i]];
   }
   for (std::size_t c = 0; c < conditions.size(); ++c)
     if (conditions[c].soft()) {

@@ -2,8 +2,9 @@
 // Each attenuated condition's own mask and prediction error on a run's test set, after an
 // epoch: the detection-agnostic measure the paper's conclusion proposes. For every condition
 // the model predicts the test set (dropout off) with that condition's weights (the learned
-// MIW, or a fixed WSk), and the prediction P (N,32,32) is compared with the target Y and with
-// the arm's moving cells (the renderer's truth, /samples/source == 1):
+// MIW, a fixed WSk, or a schedule's, schedule.hpp), and the prediction P (N,32,32) is
+// compared with the target Y and with the arm's moving cells (the renderer's truth,
+// /samples/source == 1):
 //   main_masked  share of cells with P > threshold (the condition's mask);
 //   flow_iou     IoU of that mask with the target's (Y > threshold); 0 when both are empty;
 //   arm_iou      IoU of that mask with the arm's moving cells (only where the set has some);
@@ -12,6 +13,7 @@
 // conditions attenuate with MIW's prediction and mask, so their rows equal MIW's.
 // Deterministic: integer counts and double sums in sample order, whatever the thread count.
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "attenuate/conditions.hpp"
@@ -27,11 +29,13 @@ struct ConditionMask {
 };
 
 // Per condition of `conditions` (raw gets an empty entry, as it has no mask); `test` is the
-// run's scaled test set.
+// run's scaled test set; `positions` its samples' places in their sequences
+// (sequence_positions), needed by a ramp only.
 std::vector<std::optional<ConditionMask>> condition_masks(nn::Model& model,
                                                           const train::SampleSet& test,
                                                           const std::vector<Condition>& conditions,
-                                                          float threshold);
+                                                          float threshold,
+                                                          std::span<const double> positions = {});
 
 // The rows of one condition's measure (metrics.csv: main_masked, flow_iou, arm_iou, val_main).
 void append_mask_rows(const ConditionMask& m, const metrics::MetricRow& key,

@@ -24,9 +24,21 @@ Condition parse_condition(const std::string& name, const std::string& where) {
   if (name.size() == 3 && name.compare(0, 2, "WS") == 0 && name[2] >= '0' &&
       name[2] < static_cast<char>('0' + ws.size()))
     return {name, true, ws[static_cast<std::size_t>(name[2] - '0')]};
-  throw InputError(where + ": condition '" + name + "' is not raw, MIW, WS0..WS" +
-                   std::to_string(ws.size() - 1) + ", " + metrics::kSoftPoisson + " or " +
-                   metrics::kSoftWeighted);
+  const std::string last = std::to_string(ws.size() - 1);
+  if (const auto s = metrics::parse_schedule_name(name)) {
+    Condition c{name, true, std::nullopt};
+    c.schedule =
+        Schedule{s->kind == metrics::kRamp ? ScheduleKind::Ramp : ScheduleKind::Switch,
+                 ws[static_cast<std::size_t>(s->first)], ws[static_cast<std::size_t>(s->second)]};
+    return c;
+  }
+  for (const char* kind : {metrics::kRamp, metrics::kSwitch})
+    if (name.rfind(kind, 0) == 0)
+      throw InputError(where + ": condition '" + name + "' is not a schedule: expected " + kind +
+                       "_WSa_WSb, with a and b two different sets of WS0..WS" + last);
+  throw InputError(where + ": condition '" + name + "' is not raw, MIW, WS0..WS" + last + ", " +
+                   metrics::kSoftPoisson + ", " + metrics::kSoftWeighted +
+                   ", ramp_WSa_WSb or switch_WSa_WSb");
 }
 
 std::vector<Condition> paper_conditions() {

@@ -121,7 +121,7 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
   std::vector<std::int64_t> changed(static_cast<std::size_t>(n), 0),
       calls(static_cast<std::size_t>(n), 0), exact(static_cast<std::size_t>(n), 0);
   const SparseMask mask(w, h, threshold_);
-  PredictChunks chunks(model, test, conditions_);
+  PredictChunks chunks(model, test, conditions_, positions_, threshold_);
   std::vector<bool> hard(nc);
   for (std::size_t c = 0; c < nc; ++c)
     hard[c] = conditions_[c].attenuated && !conditions_[c].soft();

@@ -26,8 +26,13 @@ DetectionImages load_detection_images(const std::filesystem::path& dataset) {
       bg.image_hi.size() != px)
     throw InputError(dataset.string() + ": /samples/image_hi or /background/image_hi is not " +
                      std::to_string(d.height) + "x" + std::to_string(d.width) + " per image");
+  if (s.episode.size() != static_cast<std::size_t>(s.count))
+    throw InputError(dataset.string() + ": /samples/episode has " +
+                     std::to_string(s.episode.size()) + " rows in the test part, not " +
+                     std::to_string(s.count));
   d.frames = s.image_hi;
   d.background = bg.image_hi;
+  d.episode = s.episode;
   return d;
 }
 

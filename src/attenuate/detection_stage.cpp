@@ -1,5 +1,6 @@
 #include "attenuate/detection_stage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -8,6 +9,37 @@
 #include "core/error.hpp"
 
 namespace efference::attenuate {
+
+namespace {
+
+// detect.schedules, added after the other conditions, and detect.switch_share.
+void read_schedules(const config::Config& t, std::set<std::string>& seen, DetectSettings& job) {
+  const std::string key = t.where("schedules") + ": key 'detect.schedules'";
+  for (const std::string& n : t.get_strings("schedules", {})) {
+    Condition c = parse_condition(n, key);
+    if (!c.schedule)
+      throw ConfigError(key + ": '" + n +
+                        "' is not a schedule; expected ramp_WSa_WSb or switch_WSa_WSb");
+    if (!seen.insert(n).second)
+      throw ConfigError(key + ": '" + n + "' is named twice (detect.conditions or here)");
+    job.conditions.push_back(std::move(c));
+  }
+  job.switch_share = kSwitchShare;
+  const auto is_switch = [](const Condition& c) {
+    return c.schedule && c.schedule->kind == ScheduleKind::Switch;
+  };
+  if (t.has("switch_share")) {
+    if (std::none_of(job.conditions.begin(), job.conditions.end(), is_switch))
+      throw ConfigError(t.where("switch_share") +
+                        ": key 'detect.switch_share' is the switch schedules' share and needs "
+                        "a switch_WSa_WSb condition (detect.schedules)");
+    job.switch_share = static_cast<float>(t.get_double("switch_share", kSwitchShare, 0.0, 1.0));
+  }
+  for (Condition& c : job.conditions)
+    if (is_switch(c)) c.schedule->switch_share = job.switch_share;
+}
+
+}  // namespace
 
 DetectSettings read_detect_settings(const config::Config& cfg) {
   DetectSettings job;
@@ -51,6 +83,7 @@ DetectSettings read_detect_settings(const config::Config& cfg) {
   if (job.soft)
     for (const Condition& c : soft_conditions())
       if (seen.insert(c.name).second) job.conditions.push_back(c);
+  read_schedules(t, seen, job);
   for (Condition& c : job.conditions)
     if (c.blend == Blend::Weighted) c.soft_scale = job.soft_scale;
   return job;
@@ -62,7 +95,8 @@ void append_detection_rows(const EpochDetector& detector, nn::Model& model,
                            const train::SampleSet& test, int experiment, int phase, int run,
                            int epoch, std::vector<metrics::MetricRow>& rows) {
   const EpochDetection d = detector.measure(model, test);
-  const auto masks = condition_masks(model, test, detector.conditions(), detector.threshold());
+  const auto masks = condition_masks(model, test, detector.conditions(), detector.threshold(),
+                                     detector.positions());
   for (std::size_t c = 0; c < d.mean_markers.size(); ++c) {
     const metrics::MetricRow key{
         std::to_string(experiment), phase, run, epoch, detector.conditions()[c].name, "markers",
@@ -109,6 +143,13 @@ std::string DetectionStage::describe() const {
     if (c.blend == Blend::Weighted) {
       std::snprintf(b, sizeof b, "; soft_weighted's scale %g", static_cast<double>(c.soft_scale));
       s += b;
+    }
+  for (const Condition& c : detector_.conditions())
+    if (c.schedule && c.schedule->kind == ScheduleKind::Switch) {
+      std::snprintf(b, sizeof b, "; switch share %g",
+                    static_cast<double>(c.schedule->switch_share));
+      s += b;
+      break;
     }
   if (detector_.path() == DetectionPath::BoardCrops)
     s += "; counted in " + std::to_string(detector_.boards().size()) +

@@ -8,6 +8,12 @@
 //   threshold = 0.001          # binarisation of the resized prediction (the reference's)
 //   soft = false               # true: also soft_poisson and soft_weighted (soft_blend.hpp)
 //   soft_scale = 0.01          # soft_weighted's s (> threshold); only with soft = true
+//   schedules = []             # time-varying weights (conditions.hpp), added after the
+//                              # conditions: "ramp_WSa_WSb" (WSa to WSb linearly over each
+//                              # test sequence), "switch_WSa_WSb" (per frame WSa, or WSb where
+//                              # MIW's mask covers more than switch_share of the frame)
+//   switch_share = 0.1         # the switch's share of masked cells, in [0, 1]; only with a
+//                              # switch schedule
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -27,6 +33,7 @@ struct DetectSettings {
   float threshold = nn::kReferenceMaskThreshold;
   bool soft = false;
   float soft_scale = kSoftScale;
+  float switch_share = kSwitchShare;  // the switch schedules' (also in their conditions)
 };
 
 // Marks the table's keys on `cfg` (the caller runs cfg.finish()). Errors name file and line.

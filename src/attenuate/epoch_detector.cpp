@@ -14,7 +14,11 @@ namespace efference::attenuate {
 
 EpochDetector::EpochDetector(const DetectionImages& images, std::vector<Condition> conditions,
                              float threshold, DetectionPath path)
-    : images_(images), conditions_(std::move(conditions)), threshold_(threshold), path_(path) {
+    : images_(images),
+      conditions_(std::move(conditions)),
+      positions_(sequence_positions(images.episode)),
+      threshold_(threshold),
+      path_(path) {
   if (images.count < 1 || images.width < 1 || images.height < 1)
     throw std::invalid_argument("EpochDetector: no detection images");
   const std::int64_t n = images.count;
@@ -62,7 +66,7 @@ EpochDetection EpochDetector::measure_whole(nn::Model& model, const train::Sampl
   const std::int64_t n = images_.count;
   EpochDetection out;
   const std::size_t px = static_cast<std::size_t>(images_.width) * images_.height;
-  PredictChunks chunks(model, test, conditions_);
+  PredictChunks chunks(model, test, conditions_, positions_, threshold_);
   std::vector<std::uint8_t> changed(static_cast<std::size_t>(n));
   std::vector<SoftStats> soft(static_cast<std::size_t>(n));  // per image, reduced in order
   for (std::size_t c = 0; c < conditions_.size(); ++c) {

@@ -23,6 +23,9 @@
 //               or fewer than kMinCropAgreement of the raw images get their whole-image
 //               count, the detector uses WholeImage instead (fallback_reason() says why).
 //
+// The schedules (ramp_WSa_WSb, switch_WSa_WSb: conditions.hpp) are attenuated conditions like
+// WSk on both paths, with their predictions from ConditionPredictor (schedule.hpp).
+//
 // The soft conditions (soft_blend.hpp) take the same paths. A soft_weighted image differs
 // from its frame only where the frame differs from the background, as a paste does, so it
 // keeps those shortcuts. A soft_poisson image does not: the solution inside a mask region
@@ -83,6 +86,8 @@ class EpochDetector {
   EpochDetection measure(nn::Model& model, const train::SampleSet& test) const;
 
   const std::vector<Condition>& conditions() const { return conditions_; }
+  // Per image, its place in its test sequence (sequence_positions of the images' episodes).
+  const std::vector<double>& positions() const { return positions_; }
   // Markers per raw image, as the path in use counts them (the raw condition's counts).
   const std::vector<int>& raw_counts() const { return raw_; }
   // Markers per raw image, detected whole.
@@ -114,6 +119,7 @@ class EpochDetector {
 
   const DetectionImages& images_;
   std::vector<Condition> conditions_;
+  std::vector<double> positions_;
   float threshold_;
   DetectionPath path_;
   std::string fallback_;

@@ -44,7 +44,7 @@ void EpochDetector::measure_soft_crops(nn::Model& model, const train::SampleSet&
   const int w = images_.width, h = images_.height;
   const std::uint8_t* background = images_.background.data();
   std::vector<SoftStats> stats(static_cast<std::size_t>(n));  // per image, reduced in order
-  PredictChunks chunks(model, test, conditions_);
+  PredictChunks chunks(model, test, conditions_, positions_, threshold_);
   std::vector<bool> soft(nc);
   for (std::size_t c = 0; c < nc; ++c) soft[c] = conditions_[c].soft();
   for (std::int64_t f = 0; f < n; f += kPredictChunk) {

@@ -21,10 +21,12 @@ Registrar analyse_cmd{
            "efference analyse METRICS.csv [MORE.csv ...] --out DIR [options]",
            "Per experiment and phase: marker counts minus the mean raw baseline, compared\n"
            "across MIW and WS0..WS5 (t1way; where significant lincon with Holm across all\n"
-           "pairs); validation loss across exps 1-3 and 6 vs 7. Writes DIR/tables/\n"
-           "(tests.csv, groups.csv, posthoc.csv, *.tex, summary.txt) and DIR/figures/ (per-epoch\n"
-           "PNG plots of losses, markers, weights). DIR holds these two and nothing else: it\n"
-           "is replaced as a whole in one rename. Format of the input: analysis/METRICS.md.");
+           "pairs), and where the rows hold schedules (ramp_WSa_WSb, switch_WSa_WSb) the same\n"
+           "test again with them beside MIW and WS0..WS5; validation loss across exps 1-3 and\n"
+           "6 vs 7. Writes DIR/tables/ (tests.csv, groups.csv, posthoc.csv, *.tex, summary.txt)\n"
+           "and DIR/figures/ (per-epoch PNG plots of losses, markers, weights). DIR holds these\n"
+           "two and nothing else: it is replaced as a whole in one rename. Format of the input:\n"
+           "analysis/METRICS.md.");
        p.positional("METRICS.csv",
                     "tidy metrics: experiment,phase,run,epoch,condition,metric,value; more files "
                     "are analysed together (e.g. out/exp*/metrics.csv)",

@@ -96,18 +96,19 @@ std::vector<MetricRow> parse_csv(std::string_view text, const std::string& name)
     r.condition = std::string(f[4]);
     if (r.condition != kNoCondition && !known_condition(r.condition))
       fail("condition '" + r.condition + "' is not raw, MIW, WS0..WS" +
-           std::to_string(kWeightSets - 1) + ", " + kSoftPoisson + ", " + kSoftWeighted + " or -");
+           std::to_string(kWeightSets - 1) + ", " + kSoftPoisson + ", " + kSoftWeighted +
+           ", ramp_WSa_WSb, switch_WSa_WSb or -");
     r.metric = std::string(f[5]);
     if (!contains(metric_names(), r.metric))
       fail("unknown metric '" + r.metric + "' (expected one of " + joined(metric_names()) + ")");
     if (r.metric == "markers" && r.condition == kNoCondition)
-      fail("markers rows need a condition (raw, MIW, WSk, soft_*)");
+      fail("markers rows need a condition (raw, MIW, WSk, soft_*, a schedule)");
     const bool per_condition = contains(condition_mask_metrics(), r.metric);
     if (r.metric != "markers" && r.condition != kNoCondition &&
         (!per_condition || r.condition == "raw"))
       fail(per_condition ? r.metric +
                                " rows take the condition '-' or an attenuated one (MIW, "
-                               "WSk, soft_*), not raw"
+                               "WSk, soft_*, a schedule), not raw"
                          : r.metric + " rows take the condition '-'");
     const std::string v(f[6]);
     char* stop = nullptr;

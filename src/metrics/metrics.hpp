@@ -4,6 +4,7 @@
 // Phases, runs and epochs count from 0. One home for its rows, its header, the metric and
 // condition names, and what makes a run dead; below train, attenuate and report.
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -14,7 +15,7 @@ namespace efference::metrics {
 struct MetricRow {
   std::string experiment;  // "1".."7" in the paper's numbering
   int phase = 0, run = 0, epoch = 0;
-  std::string condition = "-";  // raw, MIW, WS0..WS5, soft_* for markers; "-" otherwise
+  std::string condition = "-";  // raw, MIW, WS0..WS5, soft_*, schedules; "-" otherwise
   std::string metric;
   double value = 0;
 };
@@ -41,7 +42,20 @@ inline constexpr const char* kNoCondition = "-";
 inline constexpr const char* kSoftPoisson = "soft_poisson";
 inline constexpr const char* kSoftWeighted = "soft_weighted";
 const std::vector<std::string>& soft_condition_names();
-// Whether `name` is a condition a markers row may carry: condition_names() or the soft ones.
+// The time-varying weightings (`[detect] schedules`, attenuate/conditions.hpp) between two of
+// the fixed sets WSa and WSb, a != b: "ramp_WSa_WSb" and "switch_WSa_WSb". Read, plotted,
+// and tested beside the paper's conditions (report::Analysis::schedules), not in them.
+inline constexpr const char* kRamp = "ramp";
+inline constexpr const char* kSwitch = "switch";
+struct ScheduleName {
+  std::string kind;  // kRamp or kSwitch
+  int first = 0, second = 0;
+};
+// The parts of a schedule name; nullopt for any other text.
+std::optional<ScheduleName> parse_schedule_name(std::string_view name);
+std::string schedule_name(const ScheduleName& s);  // its inverse
+// Whether `name` is a condition a markers row may carry: condition_names(), the soft ones or
+// a schedule.
 bool known_condition(std::string_view name);
 
 // Numeric experiment ids sort as numbers ("10" after "9"), others as text after them.

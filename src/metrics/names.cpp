@@ -46,11 +46,35 @@ const std::vector<std::string>& soft_condition_names() {
   return c;
 }
 
+std::optional<ScheduleName> parse_schedule_name(std::string_view name) {
+  // KIND_WSa_WSb, one digit each: the sets are WS0..WS<kWeightSets - 1>.
+  const auto set = [](std::string_view t) {
+    return t.size() == 4 && t[0] == '_' && t[1] == 'W' && t[2] == 'S' && t[3] >= '0' &&
+                   t[3] < '0' + kWeightSets
+               ? t[3] - '0'
+               : -1;
+  };
+  for (const char* kind : {kRamp, kSwitch}) {
+    const std::string_view k(kind);
+    if (name.size() != k.size() + 8 || name.substr(0, k.size()) != k) continue;
+    const int a = set(name.substr(k.size(), 4)), b = set(name.substr(k.size() + 4, 4));
+    if (a < 0 || b < 0 || a == b) return std::nullopt;
+    return ScheduleName{std::string(k), a, b};
+  }
+  return std::nullopt;
+}
+
+std::string schedule_name(const ScheduleName& s) {
+  std::string n = s.kind;
+  for (int k : {s.first, s.second}) n += "_WS" + std::to_string(k);
+  return n;
+}
+
 bool known_condition(std::string_view name) {
   const auto in = [&](const std::vector<std::string>& v) {
     return std::find(v.begin(), v.end(), name) != v.end();
   };
-  return in(condition_names()) || in(soft_condition_names());
+  return in(condition_names()) || in(soft_condition_names()) || parse_schedule_name(name);
 }
 
 bool experiment_less(const std::string& a, const std::string& b) {

@@ -104,10 +104,11 @@ LossTerms Model::evaluate(const Batch& batch, float mask_threshold) {
 
 void Model::predict(const Batch& batch, float* flow_out, float* miw_out,
                     const std::array<float, 3>* weights) {
-  predict_each(batch, {&weights, 1}, {&flow_out, 1}, miw_out);
+  const Weighting w{weights};
+  predict_each(batch, {&w, 1}, {&flow_out, 1}, miw_out);
 }
 
-void Model::predict_each(const Batch& batch, std::span<const std::array<float, 3>* const> weights,
+void Model::predict_each(const Batch& batch, std::span<const Weighting> weights,
                          std::span<float* const> flow_out, float* miw_out) {
   if (weights.size() != flow_out.size())
     throw std::invalid_argument("Model::predict_each: " + std::to_string(weights.size()) +

@@ -101,6 +101,14 @@ struct LossTerms {
   std::int64_t self_pixels = 0, other_pixels = 0, self_masked = 0;
 };
 
+// The fusion weights of one prediction of a batch: the learned MIW (sets null), one set for
+// every sample (sets[0]), or with per_sample one set per sample (sets[s] for sample s:
+// weights that vary over a test sequence).
+struct Weighting {
+  const std::array<float, 3>* sets = nullptr;
+  bool per_sample = false;
+};
+
 class Model {
  public:
   Model(const ModelOptions& opts, std::uint64_t init_seed);  // Glorot-uniform, zero biases
@@ -133,10 +141,11 @@ class Model {
   // learned MIW (WS0..WS5 and time-varying weights), no renormalisation.
   void predict(const Batch& batch, float* flow_out, float* miw_out,
                const std::array<float, 3>* weights = nullptr);
-  // predict() under several weightings at once (weights[c] null: the learned MIW) into
-  // flow_out[c] (null: not wanted). The encoders and the gate run once for all of them; each
-  // output is bit for bit predict()'s with that weighting.
-  void predict_each(const Batch& batch, std::span<const std::array<float, 3>* const> weights,
+  // predict() under several weightings at once into flow_out[c] (null: not wanted). The
+  // encoders and the gate run once for all of them; each output is bit for bit predict()'s
+  // with that weighting, and a per-sample weighting's sample s is predict()'s of that sample
+  // with sets[s] (a sample's prediction does not depend on the others in its batch).
+  void predict_each(const Batch& batch, std::span<const Weighting> weights,
                     std::span<float* const> flow_out, float* miw_out = nullptr);
 
   // FLOPs of one training sample's forward+backward (for the benchmark).

@@ -420,8 +420,7 @@ LossTerms Passes<T>::evaluate(const T* P, const BatchT<T>& batch, float mask_thr
 }
 
 template <class T>
-void Passes<T>::predict(const T* P, const BatchT<T>& batch,
-                        std::span<const std::array<T, 3>* const> weights,
+void Passes<T>::predict(const T* P, const BatchT<T>& batch, std::span<const Weighting> weights,
                         std::span<T* const> flow_out, T* miw_out) {
   assert(weights.size() == flow_out.size());
   State& st = *st_;
@@ -438,11 +437,13 @@ void Passes<T>::predict(const T* P, const BatchT<T>& batch,
     // The encoders and the gate do not depend on the weighting: one pass serves them all.
     for (std::size_t c = 0; c < weights.size(); ++c) {
       T given[kModalities * kChunk];
-      if (weights[c])
-        for (int s = 0; s < r.size; ++s)
-          std::copy(weights[c]->begin(), weights[c]->end(), given + kModalities * s);
+      const Weighting& wc = weights[c];
+      for (int s = 0; wc.sets && s < r.size; ++s) {
+        const std::array<float, 3>& set = wc.sets[wc.per_sample ? r.first + s : 0];
+        std::copy(set.begin(), set.end(), given + kModalities * s);
+      }
       DecActs<T>& d = w.dec[kHeadMain];
-      fuse_forward(w.enc[kPassA].F, weights[c] ? given : gate_w, r.size, d.z);
+      fuse_forward(w.enc[kPassA].F, wc.sets ? given : gate_w, r.size, d.z);
       decoder_forward(st.L.dec[kHeadMain], P, r.size, OutputActivation::Relu, T(0), d);
       if (flow_out[c]) unpack_planes(d.o, r.size, kImage, flow_out[c] + r.first * kPixels);
     }

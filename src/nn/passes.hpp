@@ -83,10 +83,9 @@ class Passes {
                        T* grads);
   // mask_threshold binarises the output and the target for main_masked and the IoUs.
   LossTerms evaluate(const T* params, const BatchT<T>& batch, float mask_threshold);
-  // One prediction per weighting (null: the learned MIW) into flow_out[c] (null: none).
-  void predict(const T* params, const BatchT<T>& batch,
-               std::span<const std::array<T, 3>* const> weights, std::span<T* const> flow_out,
-               T* miw_out);
+  // One prediction per weighting (Model::predict_each) into flow_out[c] (null: none).
+  void predict(const T* params, const BatchT<T>& batch, std::span<const Weighting> weights,
+               std::span<T* const> flow_out, T* miw_out);
   // Gradient-check hook: while on, the quantities the step treats as constants (aux-term
   // weights without aux_weight_gradient, the Paper target's L_aux, the custom pass's
   // regularised w) keep the values of the last step run with the hook off, so central

@@ -1,7 +1,8 @@
 // The paper's analysis: per experiment and phase, marker counts after attenuation minus the
 // mean raw baseline, compared across MIW and WS0..WS5 with t1way, and where significant
 // with lincon (Holm across all pairs); the same test over each condition's prediction error
-// (val_main rows of a condition); validation loss across exps 1-3 and between 6 and 7.
+// (val_main rows of a condition); validation loss across exps 1-3 and between 6 and 7; and
+// where the rows hold schedules, the markers test again with them beside MIW and WS0..WS5.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -65,6 +66,30 @@ void run_tests(TestBlock& b, const std::vector<stats::Sample>& groups, const Ana
     b.posthoc_skipped = e.what();
     notes.push_back(where + ": no post-hoc comparisons (" + b.posthoc_skipped + ")");
   }
+}
+
+// The schedules' block of one experiment and phase: `paper` (the paper's groups, markers
+// minus the baseline) with each schedule condition's beside them, tested together. Empty
+// `what` when the rows hold no schedule.
+TestBlock schedule_block(const TestBlock& markers, const std::vector<stats::Sample>& paper,
+                         const std::map<std::string, std::vector<double>>& by_cond,
+                         const AnalyseOptions& o, std::vector<std::string>& notes,
+                         const std::string& where) {
+  std::vector<stats::Sample> groups = paper;
+  for (const auto& [c, v] : by_cond) {
+    if (!metrics::parse_schedule_name(c)) continue;
+    stats::Sample g{c, {}};
+    for (double x : v) g.values.push_back(x - markers.baseline);
+    groups.push_back(std::move(g));
+  }
+  TestBlock b;
+  if (groups.size() == paper.size()) return b;
+  b.what = "schedules";
+  b.experiment = markers.experiment;
+  b.phase = markers.phase;
+  b.baseline = markers.baseline;
+  run_tests(b, groups, o, notes, where + " with the schedules");
+  return b;
 }
 
 }  // namespace
@@ -132,13 +157,18 @@ Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt) 
     }
     for (const auto& [c, v] : by_cond)
       if (c != "raw" && std::find(conds.begin(), conds.end(), c) == conds.end())
-        a.notes.push_back(where + ": condition " + c + " is not one of MIW, WS0..WS" +
-                          std::to_string(metrics::kWeightSets - 1) +
-                          (metrics::known_condition(c)
-                               ? "; not in the paper's test (shown in the markers figure)"
-                               : "; ignored"));
+        a.notes.push_back(
+            where + ": condition " + c + " is not one of MIW, WS0..WS" +
+            std::to_string(metrics::kWeightSets - 1) +
+            (metrics::parse_schedule_name(c)
+                 ? "; not in the paper's test (tested with them in the schedules' test)"
+             : metrics::known_condition(c)
+                 ? "; not in the paper's test (shown in the markers figure)"
+                 : "; ignored"));
     run_tests(b, groups, opt, a.notes, where);
+    TestBlock sched = schedule_block(b, groups, by_cond, opt, a.notes, where);
     a.markers.push_back(std::move(b));
+    if (!sched.what.empty()) a.schedules.push_back(std::move(sched));
   }
   for (const auto& [key, by_cond] : errors) {
     TestBlock b;

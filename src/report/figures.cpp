@@ -93,6 +93,10 @@ std::vector<std::filesystem::path> write_figures(const std::vector<MetricRow>& r
     for (const std::string& soft : metrics::soft_condition_names())
       if (c.values.count({"markers", soft}))
         m.push_back(mean_series(c, "markers", soft, soft, static_cast<int>(m.size())));
+    // The schedules likewise, in name order.
+    for (const auto& [key, v] : c.values)
+      if (key.first == "markers" && metrics::parse_schedule_name(key.second))
+        m.push_back(mean_series(c, "markers", key.second, key.second, static_cast<int>(m.size())));
     put("markers_exp" + e + ".png",
         {"Exp. " + e + ": markers detected per image, mean over runs", x, "markers"}, m);
     put("miw_exp" + e + ".png",

@@ -32,12 +32,12 @@ struct GroupStats {
 // One omnibus test (t1way) and, where it is significant, its post-hoc comparisons (lincon
 // with Holm across all pairs).
 struct TestBlock {
-  // "markers" (minus the raw baseline), "val_main" (a condition's prediction error) or
-  // "val_loss"
+  // "markers" (minus the raw baseline), "val_main" (a condition's prediction error),
+  // "val_loss", or "schedules" (markers minus the raw baseline, with the schedules)
   std::string what;
   std::string experiment;  // "4", or "1,2,3" for a comparison across experiments
   int phase = 0;
-  double baseline = 0;  // mean raw marker count (markers only)
+  double baseline = 0;  // mean raw marker count (markers and schedules only)
   std::vector<GroupStats> groups;
   bool tested = false;
   std::string skipped;  // why no test, if !tested
@@ -55,8 +55,12 @@ struct Analysis {
   // them ([detect] runs, attenuate/condition_masks.hpp).
   std::vector<TestBlock> prediction;
   std::vector<TestBlock> val_loss;  // exps 1,2,3 and exps 6,7
-  std::vector<std::string> notes;   // what was skipped and why
-  std::vector<DeadRun> dead_runs;   // only from files that carry main_active rows
+  // Per experiment and phase whose rows hold schedule conditions ([detect] schedules): the
+  // markers test (minus the raw baseline) over MIW, WS0..WS5 and the schedules together
+  // (what "schedules"), apart from the paper's, whose groups and Holm family stay its own.
+  std::vector<TestBlock> schedules;
+  std::vector<std::string> notes;  // what was skipped and why
+  std::vector<DeadRun> dead_runs;  // only from files that carry main_active rows
 };
 
 Analysis analyse(const std::vector<MetricRow>& rows, const AnalyseOptions& opt);

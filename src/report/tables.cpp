@@ -1,6 +1,7 @@
 // The paper's tables from an Analysis: tidy CSV, LaTeX (booktabs) and a text summary.
 // GCC 12 reports a false -Wrestrict in std::string operator+ at -O3 (GCC bug 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -47,10 +48,27 @@ std::string f_text(const TestBlock& b) {
          format_p(o.p_value);
 }
 
+bool is_schedule(const std::string& group) {
+  return metrics::parse_schedule_name(group).has_value();
+}
+
 bool is_reported_pair(const TestBlock& b, const stats::Comparison& c) {
   // Markers: the paper reports the six MIW-vs-WSk rows of the 21 (Holm across all 21), and
-  // the prediction error is reported alike.
+  // the prediction error is reported alike; with the schedules, the pairs with a schedule.
+  if (b.what == "schedules") return is_schedule(c.group1) || is_schedule(c.group2);
   return b.what == "val_loss" || c.group1 == "MIW";
+}
+
+bool has_baseline(const TestBlock& b) { return b.what == "markers" || b.what == "schedules"; }
+
+// LaTeX text: a condition name's underscores escaped.
+std::string tex(const std::string& s) {
+  std::string t;
+  for (char ch : s) {
+    if (ch == '_') t += '\\';
+    t += ch;
+  }
+  return t;
 }
 
 std::string tests_csv(const Analysis& a) {
@@ -58,7 +76,7 @@ std::string tests_csv(const Analysis& a) {
       "what,experiment,phase,baseline,tr,alpha,groups,F,df1,df2,p_value,significant,posthoc,note\n";
   auto row = [&](const TestBlock& b) {
     s += b.what + ",\"" + b.experiment + "\"," + std::to_string(b.phase) + "," +
-         (b.what == "markers" ? num(b.baseline) : "") + "," + num(a.options.tr) + "," +
+         (has_baseline(b) ? num(b.baseline) : "") + "," + num(a.options.tr) + "," +
          num(a.options.alpha) + "," + std::to_string(b.groups.size()) + ",";
     if (b.tested)
       s += num(b.omnibus.F) + "," + num(b.omnibus.df1) + "," + num(b.omnibus.df2) + "," +
@@ -70,6 +88,7 @@ std::string tests_csv(const Analysis& a) {
   for (const auto& b : a.markers) row(b);
   for (const auto& b : a.prediction) row(b);
   for (const auto& b : a.val_loss) row(b);
+  for (const auto& b : a.schedules) row(b);
   return s;
 }
 
@@ -84,6 +103,7 @@ std::string groups_csv(const Analysis& a) {
   for (const auto& b : a.markers) rows(b);
   for (const auto& b : a.prediction) rows(b);
   for (const auto& b : a.val_loss) rows(b);
+  for (const auto& b : a.schedules) rows(b);
   return s;
 }
 
@@ -104,14 +124,53 @@ std::string posthoc_csv(const Analysis& a) {
   for (const auto& b : a.markers) rows(b);
   for (const auto& b : a.prediction) rows(b);
   for (const auto& b : a.val_loss) rows(b);
+  for (const auto& b : a.schedules) rows(b);
   return s;
 }
 
-// Rows "Model vs WSk", one column per tested block whose omnibus test was significant (the
-// paper leaves out the phases without post-hoc comparisons); cells are significance marks
-// of the Holm-adjusted p across all 21 pairs.
+// A marks table's row: its label and the pair whose mark it shows.
+struct MarkRow {
+  std::string label, a, b;
+};
+
+// The paper's rows: "Model vs WSk".
+std::vector<MarkRow> paper_rows() {
+  std::vector<MarkRow> rows;
+  for (int k = 0; k <= 5; ++k) {
+    const std::string ws = "WS" + std::to_string(k);
+    rows.push_back({"Model vs " + ws, "MIW", ws});
+  }
+  return rows;
+}
+
+// The schedules' rows: each schedule against each group before it in the blocks (MIW, the
+// WS sets and the schedules before it).
+std::vector<MarkRow> schedule_rows(const std::vector<const TestBlock*>& blocks) {
+  std::vector<std::string> groups;
+  for (const TestBlock* b : blocks)
+    for (const GroupStats& g : b->groups)
+      if (std::find(groups.begin(), groups.end(), g.label) == groups.end())
+        groups.push_back(g.label);
+  std::vector<MarkRow> rows;
+  for (std::size_t j = 0; j < groups.size(); ++j)
+    for (std::size_t i = 0; is_schedule(groups[j]) && i < j; ++i)
+      rows.push_back({tex(groups[j]) + " vs " + tex(groups[i]), groups[j], groups[i]});
+  return rows;
+}
+
+enum class Columns { Experiment, Phase, Both };
+
+std::string column_label(const TestBlock& b, Columns by) {
+  const std::string phase = "Ph.~" + std::to_string(b.phase), exp = "Exp.~" + b.experiment;
+  return by == Columns::Phase ? phase : by == Columns::Experiment ? exp : exp + " " + phase;
+}
+
+// `rows` (the paper's "Model vs WSk"), one column per tested block whose omnibus test was
+// significant (the paper leaves out the phases without post-hoc comparisons); cells are
+// significance marks of the Holm-adjusted p across all pairs (21 for the paper's seven).
 std::string marks_table(const Analysis& a, const std::vector<const TestBlock*>& blocks,
-                        const std::string& caption, const std::string& label, bool by_phase) {
+                        const std::string& caption, const std::string& label, Columns by,
+                        const std::vector<MarkRow>& rows = paper_rows()) {
   std::vector<const TestBlock*> cols;
   std::string omitted;
   for (const TestBlock* b : blocks) {
@@ -119,8 +178,7 @@ std::string marks_table(const Analysis& a, const std::vector<const TestBlock*>& 
       cols.push_back(b);
     else
       omitted +=
-          std::string(omitted.empty() ? "" : "; ") +
-          (by_phase ? "Ph.~" + std::to_string(b->phase) : "Exp.~" + b->experiment) + " (" +
+          std::string(omitted.empty() ? "" : "; ") + column_label(*b, by) + " (" +
           (b->tested ? (b->significant ? b->posthoc_skipped : f_text(*b) + ", n.s.") : b->skipped) +
           ")";
   }
@@ -129,21 +187,20 @@ std::string marks_table(const Analysis& a, const std::vector<const TestBlock*>& 
                   "\n\\begin{table}[t]\n\\centering\n\\begin{tabular}{l";
   for (std::size_t i = 0; i < cols.size(); ++i) s += "c";
   s += "}\n\\toprule\n";
-  for (const TestBlock* b : cols)
-    s += " & " + (by_phase ? "Ph.~" + std::to_string(b->phase) : "Exp.~" + b->experiment);
+  for (const TestBlock* b : cols) s += " & " + column_label(*b, by);
   s += " \\\\\n\\midrule\n";
   s += "$F$";
   for (const TestBlock* b : cols)
     s += " & $F(" + fixed(b->omnibus.df1, 0) + ", " + fixed(b->omnibus.df2, 1) +
          ") = " + fixed(b->omnibus.F, 2) + "$" + significance_mark(b->omnibus.p_value);
   s += " \\\\\n\\midrule\n";
-  for (int k = 0; k <= 5; ++k) {
-    const std::string ws = "WS" + std::to_string(k);
-    s += "Model vs " + ws;
+  for (const MarkRow& r : rows) {
+    s += r.label;
     for (const TestBlock* b : cols) {
       std::string cell = "--";
       for (const auto& c : b->posthoc.comparisons)
-        if (c.group1 == "MIW" && c.group2 == ws) cell = significance_mark(c.p_adjusted);
+        if ((c.group1 == r.a && c.group2 == r.b) || (c.group1 == r.b && c.group2 == r.a))
+          cell = significance_mark(c.p_adjusted);
       s += " & " + cell;
     }
     s += " \\\\\n";
@@ -198,6 +255,8 @@ std::string summary_text(const Analysis& a) {
   auto block = [&](const TestBlock& b) {
     s += label_of(b);
     if (b.what == "markers") s += " (markers minus raw baseline " + short_num(b.baseline) + ")";
+    if (b.what == "schedules")
+      s += " (markers minus raw baseline " + short_num(b.baseline) + ", with the schedules)";
     if (b.what == "val_main") s += " (each condition's prediction error, val_main)";
     s += ": ";
     if (!b.tested) {
@@ -224,6 +283,7 @@ std::string summary_text(const Analysis& a) {
   for (const auto& b : a.markers) block(b);
   for (const auto& b : a.prediction) block(b);
   for (const auto& b : a.val_loss) block(b);
+  for (const auto& b : a.schedules) block(b);
   if (!a.dead_runs.empty()) {
     s += "\nRuns whose output predicts no flow at the end (main_active = 0; dead output ReLU, "
          "losses = the zero predictor's, nothing attenuated):\n";
@@ -259,35 +319,35 @@ std::vector<std::filesystem::path> write_tables(const Analysis& a,
     std::vector<std::string> exps;
     const char* caption;
     const char* label;
-    bool by_phase;
+    Columns by;
   };
   const Tex texs[] = {
       {"exp1_3_markers.tex",
        {"1", "2", "3"},
        "Comparisons of means of object detection in experiments 1, 2 and 3.",
        "tab:exp1_3",
-       false},
+       Columns::Experiment},
       {"table3_exp4.tex",
        {"4"},
        "Comparisons of means of object detection with DS1 as test set in experiment 4 (Ph.: "
        "phase).",
        "tab:exp4",
-       true},
+       Columns::Phase},
       {"table4_exp5.tex",
        {"5"},
        "Comparisons of means of object detection with DS3 as test set in experiment 5 (Ph.: "
        "phase).",
        "tab:exp5",
-       true},
+       Columns::Phase},
       {"table5_exp6_7.tex",
        {"6", "7"},
        "Comparisons of means of object detection in experiments 6 and 7.",
        "tab:exp6_7",
-       false},
+       Columns::Experiment},
   };
   for (const Tex& x : texs) {
     const auto blocks = select(a.markers, x.exps);
-    if (!blocks.empty()) put(x.file, marks_table(a, blocks, x.caption, x.label, x.by_phase));
+    if (!blocks.empty()) put(x.file, marks_table(a, blocks, x.caption, x.label, x.by));
     // The same comparison over each condition's prediction error, beside it.
     const auto errors = select(a.prediction, x.exps);
     const std::string file = x.file;
@@ -295,7 +355,18 @@ std::vector<std::filesystem::path> write_tables(const Analysis& a,
       put(file.substr(0, file.size() - 4) + "_val_main.tex",
           marks_table(a, errors,
                       std::string("Prediction error (val\\_main) per condition: ") + x.caption,
-                      std::string(x.label) + "_val_main", x.by_phase));
+                      std::string(x.label) + "_val_main", x.by));
+  }
+  if (!a.schedules.empty()) {
+    std::vector<const TestBlock*> blocks;
+    for (const TestBlock& b : a.schedules) blocks.push_back(&b);
+    put("schedules_markers.tex",
+        marks_table(a, blocks,
+                    "Comparisons of means of object detection with time-varying weights "
+                    "(ramp: from the first set to the second over each test sequence; switch: "
+                    "the second set where the model's MIW mask covers more of the frame than "
+                    "the switch share) beside the learned and the fixed weights.",
+                    "tab:schedules", Columns::Both, schedule_rows(blocks)));
   }
   if (!a.val_loss.empty()) put("val_loss.tex", val_loss_table(a));
   return written;

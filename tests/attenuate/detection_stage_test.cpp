@@ -1,6 +1,8 @@
 // The [detect] table: soft = true adds soft_poisson and soft_weighted after the listed
 // conditions; a soft value that is not a boolean, a soft condition or soft_scale without
 // soft = true, and a scale at or below the threshold are errors naming file, line and key.
+// schedules adds the time-varying weightings after them; a name that is not one, a name
+// given twice, and switch_share without a switch or out of [0, 1] are errors alike.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -83,8 +85,59 @@ TEST(DetectSettings, BadSoftValuesAreConfigErrors) {
   e = error_of("soft = true\nsoft_scale = -1\n");
   EXPECT_NE(e.find("'detect.soft_scale'"), std::string::npos) << e;
   e = error_of("conditions = [\"soft\"]\n");
-  EXPECT_NE(e.find("is not raw, MIW, WS0..WS5, soft_poisson or soft_weighted"), std::string::npos)
+  EXPECT_NE(e.find("is not raw, MIW, WS0..WS5, soft_poisson, soft_weighted, ramp_WSa_WSb or "
+                   "switch_WSa_WSb"),
+            std::string::npos)
       << e;
+}
+
+TEST(DetectSettings, SchedulesAreOffByDefaultAndAddedAfterTheConditions) {
+  for (const Condition& c : parse("").conditions) EXPECT_FALSE(c.schedule.has_value()) << c.name;
+  const DetectSettings j =
+      parse("schedules = [\"ramp_WS0_WS5\", \"switch_WS2_WS4\"]\nswitch_share = 0.2\n",
+            {"detect.soft=true"});
+  EXPECT_EQ(names(j), (std::vector<std::string>{"raw", "MIW", "WS0", "WS1", "WS2", "WS3", "WS4",
+                                                "WS5", "soft_poisson", "soft_weighted",
+                                                "ramp_WS0_WS5", "switch_WS2_WS4"}));
+  ASSERT_TRUE(j.conditions[10].schedule && j.conditions[11].schedule);
+  EXPECT_EQ(j.conditions[10].schedule->kind, ScheduleKind::Ramp);
+  EXPECT_EQ(j.conditions[11].schedule->kind, ScheduleKind::Switch);
+  EXPECT_FLOAT_EQ(j.conditions[11].schedule->switch_share, 0.2f);
+  EXPECT_FLOAT_EQ(j.switch_share, 0.2f);
+  // Named among the conditions, a schedule keeps its place and takes the share too.
+  const DetectSettings k =
+      parse("", {"detect.conditions=[\"raw\", \"switch_WS0_WS5\"]", "detect.switch_share=0.3"});
+  EXPECT_EQ(names(k), (std::vector<std::string>{"raw", "switch_WS0_WS5"}));
+  EXPECT_FLOAT_EQ(k.conditions[1].schedule->switch_share, 0.3f);
+  EXPECT_FLOAT_EQ(parse("schedules = [\"switch_WS0_WS5\"]\n").conditions[8].schedule->switch_share,
+                  kSwitchShare);
+}
+
+TEST(DetectSettings, BadSchedulesNameFileLineKeyAndWhatIsExpected) {
+  std::string e = error_of("threshold = 0.001\nschedules = [\"ramp_WS0_WS9\"]\n");
+  EXPECT_NE(e.find("job.toml:3: key 'detect.schedules': condition 'ramp_WS0_WS9' is not a "
+                   "schedule: expected ramp_WSa_WSb, with a and b two different sets of WS0..WS5"),
+            std::string::npos)
+      << e;
+  e = error_of("schedules = [\"WS2\"]\n");
+  EXPECT_NE(e.find("job.toml:2: key 'detect.schedules': 'WS2' is not a schedule; expected "
+                   "ramp_WSa_WSb or switch_WSa_WSb"),
+            std::string::npos)
+      << e;
+  e = error_of("", {"detect.schedules=[\"ramp_WS1_WS2\", \"ramp_WS1_WS2\"]"});
+  EXPECT_NE(e.find("--set detect.schedules="), std::string::npos) << e;
+  EXPECT_NE(e.find("'ramp_WS1_WS2' is named twice"), std::string::npos) << e;
+  e = error_of("schedules = \"ramp_WS0_WS5\"\n");
+  EXPECT_NE(e.find("job.toml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("'detect.schedules'"), std::string::npos) << e;
+  e = error_of("schedules = [\"ramp_WS0_WS5\"]\nswitch_share = 0.2\n");
+  EXPECT_NE(e.find("job.toml:3: key 'detect.switch_share' is the switch schedules' share and "
+                   "needs a switch_WSa_WSb condition"),
+            std::string::npos)
+      << e;
+  e = error_of("schedules = [\"switch_WS0_WS5\"]\nswitch_share = 1.5\n");
+  EXPECT_NE(e.find("job.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("'detect.switch_share'"), std::string::npos) << e;
 }
 
 }  // namespace

@@ -40,6 +40,32 @@ TEST(Metrics, SoftConditionsAreReadBesideThePapers) {
   for (const auto& c : condition_names()) EXPECT_EQ(c.find("soft"), std::string::npos);
 }
 
+TEST(Metrics, ScheduleConditionsAreReadBesideThePapers) {
+  const auto rows = parse_csv(header() +
+                                  "\n1,0,0,0,ramp_WS0_WS5,markers,7.5\n"
+                                  "1,0,0,0,switch_WS2_WS4,val_main,0.001\n",
+                              "t");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].condition, "ramp_WS0_WS5");
+  EXPECT_EQ(rows[1].condition, "switch_WS2_WS4");
+  const auto s = parse_schedule_name("switch_WS2_WS4");
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->kind, kSwitch);
+  EXPECT_EQ(s->first, 2);
+  EXPECT_EQ(s->second, 4);
+  EXPECT_EQ(schedule_name(*s), "switch_WS2_WS4");
+  for (const char* bad :
+       {"ramp_WS3_WS3", "ramp_WS0_WS6", "ramp-WS0-WS5", "ramp_WS0_WS5_", "RAMP_WS0_WS5"})
+    EXPECT_FALSE(parse_schedule_name(bad).has_value()) << bad;
+  try {
+    parse_csv(header() + "\n1,0,0,0,ramp_WS0_WS7,markers,1\n", "m.csv");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ramp_WSa_WSb, switch_WSa_WSb or -"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Metrics, ParseRejectsWhatAnalyseWouldMisread) {
   const std::string h = header() + "\n";
   EXPECT_THROW(parse_csv(h + "1,0,0,0,WS6,markers,1\n", "t"), InputError);

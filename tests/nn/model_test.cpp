@@ -237,7 +237,7 @@ TEST(Model, PredictEachIsPredictOneWeightingAtATime) {
   const int B = 19;  // two full chunks of kChunk and a partial one
   Data d(B);
   const std::array<float, 3> ws0{0.6f, 0.3f, 0.1f}, ws1{0.1f, 0.1f, 0.8f};
-  const std::vector<const std::array<float, 3>*> weights{nullptr, &ws0, &ws1};
+  const std::vector<Weighting> weights{{nullptr}, {&ws0}, {&ws1}};
   for (const ModelOptions& o : {ModelOptions::paper(), leaky(ModelOptions::as_coded())}) {
     Model m(o, 5);
     const int saved = omp_get_max_threads();
@@ -250,7 +250,7 @@ TEST(Model, PredictEachIsPredictOneWeightingAtATime) {
       std::vector<float> miw(B * 3), miw1(B * 3), one(B * 1024);
       m.predict_each(d.batch(B), weights, outs, miw.data());
       for (std::size_t c = 0; c < weights.size(); ++c) {
-        m.predict(d.batch(B), one.data(), miw1.data(), weights[c]);
+        m.predict(d.batch(B), one.data(), miw1.data(), weights[c].sets);
         if (c == 1) {
           EXPECT_TRUE(std::all_of(each[c].begin(), each[c].end(), [](float v) { return v == -1; }));
           continue;
@@ -264,6 +264,39 @@ TEST(Model, PredictEachIsPredictOneWeightingAtATime) {
     std::vector<float*> two(2, nullptr);
     EXPECT_THROW(m.predict_each(d.batch(B), weights, two), std::invalid_argument);
   }
+}
+
+// Time-varying weights: a per-sample weighting gives each sample the prediction that the
+// batch predicted under that sample's set gives it, bit for bit, at any thread count.
+TEST(Model, PerSampleWeightsAreEachSamplesSetBitForBit) {
+  const int B = 19;  // two full chunks of kChunk and a partial one
+  Data d(B);
+  std::vector<std::array<float, 3>> sets(B);
+  for (int s = 0; s < B; ++s) {
+    const float a = static_cast<float>(s) / (B - 1);
+    sets[s] = {0.6f * (1 - a) + 0.1f * a, 0.3f, 0.1f * (1 - a) + 0.6f * a};
+  }
+  Model m(leaky(ModelOptions::as_coded()), 9);
+  const int saved = omp_get_max_threads();
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    std::vector<float> each(B * 1024, -1.0f), fixed(B * 1024), learned(B * 1024);
+    const std::vector<Weighting> weights{{sets.data(), true}, {nullptr}};
+    const std::vector<float*> outs{each.data(), learned.data()};
+    m.predict_each(d.batch(B), weights, outs);
+    for (int s = 0; s < B; ++s) {
+      m.predict(d.batch(B), fixed.data(), nullptr, &sets[s]);
+      EXPECT_EQ(std::memcmp(each.data() + s * 1024, fixed.data() + s * 1024, 1024 * sizeof(float)),
+                0)
+          << "sample " << s << ", " << threads << " thread(s)";
+    }
+    // The sets differ along the batch, so the per-sample output is not one set's.
+    EXPECT_NE(std::memcmp(each.data(), fixed.data(), each.size() * sizeof(float)), 0);
+    std::vector<float> miw(B * 1024);
+    m.predict(d.batch(B), miw.data(), nullptr);
+    EXPECT_EQ(std::memcmp(learned.data(), miw.data(), miw.size() * sizeof(float)), 0);
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(Model, TrainingReducesLossWithSgd) {

@@ -206,6 +206,60 @@ TEST(Analyse, WritesTheTables) {
   std::filesystem::remove_all(dir);
 }
 
+// Schedule rows beside the paper's: the paper's test keeps its seven groups and numbers; a
+// second test per phase puts the schedules beside them, and its pairs with a schedule are
+// the reported ones, in the CSV tables, the summary and their own LaTeX table.
+TEST(Analyse, SchedulesAreTestedBesideThePapersConditions) {
+  std::string text = testing::synthetic_metrics();
+  for (int r = 0; r < 10; ++r)
+    for (int ep = 0; ep < 10; ++ep)
+      for (const char* c : {"ramp_WS0_WS5", "switch_WS2_WS4"})
+        text += "1,0," + std::to_string(r) + "," + std::to_string(ep) + "," + c + ",markers," +
+                std::to_string(2.0 + (c[0] == 'r' ? 0.9 : 0.45) + 0.2 * testing::wiggle(r + ep)) +
+                "\n";
+  const Analysis plain = analyse(metrics::parse_csv(testing::synthetic_metrics(), "s"), {});
+  const Analysis a = analyse(metrics::parse_csv(text, "s"), {});
+  const TestBlock* paper = find(a.markers, "1", 0);
+  ASSERT_NE(paper, nullptr);
+  EXPECT_EQ(paper->groups.size(), 7u);
+  EXPECT_EQ(paper->omnibus.F, find(plain.markers, "1", 0)->omnibus.F);
+  ASSERT_EQ(a.schedules.size(), 1u);
+  const TestBlock& s = a.schedules[0];
+  EXPECT_EQ(s.what, "schedules");
+  EXPECT_EQ(s.baseline, paper->baseline);
+  ASSERT_EQ(s.groups.size(), 9u);
+  EXPECT_EQ(s.groups[7].label, "ramp_WS0_WS5");
+  EXPECT_EQ(s.groups[8].label, "switch_WS2_WS4");
+  ASSERT_TRUE(s.posthoc_done);
+  EXPECT_EQ(s.posthoc.comparisons.size(), 36u);
+  EXPECT_TRUE(plain.schedules.empty());
+
+  const efference::testing::TempDir dir{"efference-report", "schedules"};
+  write_tables(a, dir.path);
+  const std::string tex = read_file(dir.path / "tables" / "schedules_markers.tex");
+  EXPECT_NE(tex.find("Exp.~1 Ph.~0"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("ramp\\_WS0\\_WS5 vs MIW & ***"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("switch\\_WS2\\_WS4 vs ramp\\_WS0\\_WS5 & ***"), std::string::npos) << tex;
+  EXPECT_EQ(tex.find("Model vs"), std::string::npos) << tex;
+  const std::string summary = read_file(dir.path / "tables" / "summary.txt");
+  EXPECT_NE(summary.find("with the schedules): F(8, "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("MIW vs ramp_WS0_WS5 p < 0.0001 ***"), std::string::npos) << summary;
+  const std::string posthoc = read_file(dir.path / "tables" / "posthoc.csv");
+  EXPECT_NE(posthoc.find("schedules,\"1\",0,WS5,switch_WS2_WS4,"), std::string::npos);
+  EXPECT_NE(read_file(dir.path / "tables" / "tests.csv").find("schedules,\"1\",0,"),
+            std::string::npos);
+  bool noted = false;
+  for (const std::string& n : a.notes)
+    noted |= n.find(
+                 "condition ramp_WS0_WS5 is not one of MIW, WS0..WS5; not in the paper's test "
+                 "(tested with them in the schedules' test)") != std::string::npos;
+  EXPECT_TRUE(noted);
+  // Without schedule rows the tables are the paper's alone.
+  const efference::testing::TempDir none{"efference-report", "no-schedules"};
+  write_tables(plain, none.path);
+  EXPECT_FALSE(std::filesystem::exists(none.path / "tables" / "schedules_markers.tex"));
+}
+
 TEST(MetricsCsv, ErrorsNameTheLine) {
   auto err = [](const std::string& text) {
     try {
