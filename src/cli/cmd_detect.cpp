@@ -19,9 +19,10 @@ int run_detect(const Args& args) {
       "--keep-epochs; otherwise its checkpoint, the last epoch) predict each of the job's\n"
       "test sets, and the evaluation, attenuation and detection run as after that epoch,\n"
       "with the job's [detect] table changed by --set (threshold, conditions, soft,\n"
-      "soft_scale, schedules, switch_share). Writes DIR/metrics.csv (the rows training writes: the trainer's, markers\n"
-      "per condition, each condition's main_masked, flow_iou, arm_iou, val_main; with every\n"
-      "epoch kept, the bytes of training again with those settings) and DIR/job.toml.\n"
+      "soft_scale, schedules, switch_share). Writes DIR/metrics.csv (the rows training\n"
+      "writes: the trainer's, markers per condition, each condition's main_masked, flow_iou,\n"
+      "arm_iou, val_main; with every epoch kept, the bytes of training again with those\n"
+      "settings) and DIR/job.toml.\n"
       "Run it where the job ran: its scenario files and datasets are found as the job's\n"
       "job.toml names them.");
   p.positional("JOB_DIR", "the job's --out of `efference run` (job.toml, exp<E>/run<RR>/)");
