@@ -57,6 +57,9 @@ def main():
             variants.append(r["variant"])
             settings[r["variant"]] = r["settings"]
     xs, numeric = x_values(variants, settings)
+    # Findings no variant has data for (experiments the sweep did not run) are left out.
+    has_data = {(r["kind"], r["test"], r["item"]) for r in rows if r["verdict"] != "no data"}
+    rows = [r for r in rows if (r["kind"], r["test"], r["item"]) in has_data]
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
     bottom = [0] * len(variants)
     for verdict, colour in VERDICTS:
@@ -70,19 +73,29 @@ def main():
     pairs = {}
     for r in rows:
         if r["kind"] == "MIW vs WS" and r["effect"] and "markers" in r["test"]:
-            pairs.setdefault((r["test"], r["item"]), {})[r["variant"]] = float(r["effect"])
+            pairs.setdefault((r["test"], r["item"]), {})[r["variant"]] = (float(r["effect"]),
+                                                                          r["verdict"])
     for (test, item), by in sorted(pairs.items()):
-        pts = [(x, by[v]) for x, v in zip(xs, variants) if v in by]
-        right.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", lw=0.8, ms=3, alpha=0.6)
+        pts = [(x, *by[v]) for x, v in zip(xs, variants) if v in by]
+        line, = right.plot([p[0] for p in pts], [p[1] for p in pts], lw=0.8, alpha=0.7,
+                           label=f"{test.replace(' markers', '')}: {item}" if len(pairs) <= 12 else None)
+        # Filled where the finding holds, open where it does not.
+        for x, y, verdict in pts:
+            right.plot([x], [y], "o", ms=4, color=line.get_color(),
+                       mfc=line.get_color() if verdict == "holds" else "white")
     right.axhline(0, color="k", lw=0.6)
+    if 0 < len(pairs) <= 12:
+        right.legend(fontsize=6, ncol=2)
     if numeric:
         right.set_xlabel(settings[variants[0]].split("=", 1)[0])
         if min(xs) > 0 and max(xs) / min(xs) > 5:
             right.set_xscale("log")
+        right.set_xticks(xs, [f"{x:g}" for x in xs])
+        right.minorticks_off()
     else:
         right.set_xticks(xs, variants, rotation=30, ha="right", fontsize=7)
     right.set_ylabel("MIW minus WS, markers above raw")
-    right.set_title(f"Each MIW-vs-WS pair's effect ({len(pairs)} pairs)")
+    right.set_title(f"Each MIW-vs-WS pair's effect ({len(pairs)} pairs; filled: holds)")
     fig.tight_layout()
     os.makedirs(a.out, exist_ok=True)
     stem = os.path.join(a.out, "robustness")

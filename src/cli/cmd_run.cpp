@@ -69,7 +69,7 @@ int run_run(const Args& args) {
            "a job with [sweep]: this variant only (an array task's, with --stage train)");
   p.flag("list-variants",
          "a job with [sweep]: print its variants (name, trained or detection-only, the variant "
-         "it recounts, config hash) and exit");
+         "it recounts, config hash, training hash) and exit");
   p.flag("quiet", "no progress output");
   if (!p.parse(args)) return 0;
   experiment::RunOptions o;

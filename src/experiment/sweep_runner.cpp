@@ -1,5 +1,6 @@
 #include "experiment/sweep_runner.hpp"
 
+#include <chrono>
 #include <cstdio>
 
 #include "core/atomic_file.hpp"
@@ -51,13 +52,27 @@ void recount(const SweepRunOptions& o, const Sweep& s, const SweepVariant& v) {
   r.overrides = detect_settings(v);
   r.every_epoch = true;
   r.quiet = o.run.quiet;
+  const auto t0 = std::chrono::steady_clock::now();
   const RedetectResult res = redetect(r);
+  const double recount_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (res.config_hash != v.config_hash)
     throw InputError((r.out / "job.toml").string() + ": recounted as configuration " +
                      res.config_hash + ", the sweep's variant is " + v.config_hash +
                      " (its parent's job.toml differs from the job file)");
+  const auto t1 = std::chrono::steady_clock::now();
   const report::Analysis a = report::analyse(res.rows, {});
   report::write_analysis(a, res.rows, r.out / "analysis");
+  const double analyse_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  // The recount's wall time beside a trained variant's stage times (its stages.csv).
+  report::append_stage_times(
+      r.out / report::stages_file_name(0, res.runs, false),
+      {{"detect",
+        "recount of " + std::to_string(res.runs) + " runs x " + std::to_string(res.epochs) +
+            " epochs from " + r.job_dir.filename().string(),
+        recount_s},
+       {"analyse", "statistics", analyse_s}});
 }
 
 bool recounted_already(const SweepRunOptions& o, const SweepVariant& v) {

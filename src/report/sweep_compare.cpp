@@ -79,6 +79,27 @@ std::vector<SweepVariantFindings> collect_variants(const fs::path& dir) {
   return out;
 }
 
+// Rows some variant has data for: a sweep of exps. 1-3 leaves the other experiments' rows
+// "no data" in every variant, and the tables show only the others.
+std::vector<std::size_t> rows_with_data(const std::vector<SweepVariantFindings>& v) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < v.front().findings.rows.size(); ++i)
+    for (const auto& x : v)
+      if (x.findings.rows[i].verdict != Verdict::NoData) {
+        out.push_back(i);
+        break;
+      }
+  return out;
+}
+
+std::string left_out(const std::vector<SweepVariantFindings>& v, std::size_t shown) {
+  const std::size_t all = v.front().findings.rows.size();
+  return shown == all ? ""
+                      : std::to_string(all - shown) +
+                            " findings with no data in any variant are left out; "
+                            "robustness.csv holds every row.";
+}
+
 std::string verdicts_row(const std::vector<SweepVariantFindings>& v, std::size_t i,
                          const std::string& sep, std::string (*cell)(const std::string&)) {
   const Finding& f = v.front().findings.rows[i];
@@ -105,9 +126,10 @@ std::string robustness_markdown(const std::vector<SweepVariantFindings>& v) {
   std::string rule = "|---|---|---";
   for (const auto& x : v) t += " | " + md_cell(x.name), rule += "|---";
   t += " |\n" + rule + "|\n";
-  for (std::size_t i = 0; i < v.front().findings.rows.size(); ++i)
-    t += "| " + verdicts_row(v, i, " | ", md_cell) + " |\n";
-  return t;
+  const std::vector<std::size_t> shown = rows_with_data(v);
+  for (std::size_t i : shown) t += "| " + verdicts_row(v, i, " | ", md_cell) + " |\n";
+  const std::string note = left_out(v, shown.size());
+  return note.empty() ? t : t + "\n" + note + "\n";
 }
 
 std::string robustness_csv(const std::vector<SweepVariantFindings>& v) {
@@ -133,9 +155,11 @@ std::string robustness_latex(const std::vector<SweepVariantFindings>& v) {
       "Kind & Test & Item";
   for (const auto& x : v) t += " & " + tex_cell(x.name);
   t += " \\\\\n\\midrule\n\\endhead\n\\bottomrule\n\\endfoot\n";
-  for (std::size_t i = 0; i < v.front().findings.rows.size(); ++i)
-    t += verdicts_row(v, i, " & ", tex_cell) + " \\\\\n";
-  return t + "\\end{longtable}\n\\end{footnotesize}\n";
+  const std::vector<std::size_t> shown = rows_with_data(v);
+  for (std::size_t i : shown) t += verdicts_row(v, i, " & ", tex_cell) + " \\\\\n";
+  t += "\\end{longtable}\n\\end{footnotesize}\n";
+  const std::string note = left_out(v, shown.size());
+  return note.empty() ? t : t + "% " + note + "\n";
 }
 
 SweepCompareOutcome compare_sweep(const fs::path& dir, const fs::path& paper_path,

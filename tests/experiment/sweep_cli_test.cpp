@@ -87,7 +87,8 @@ TEST(Sweep, DetectionOnlyVariantIsTheBytesOfTrainingIt) {
   const std::string csv = slurp(cmp / "robustness.csv");
   EXPECT_EQ(csv.find("variant,settings,kind,where,test,item,verdict,effect\n"), 0u);
   std::size_t a = 0, b = 0;
-  for (std::size_t at = 0; (at = csv.find("\nthreshold=0.001,", at)) != std::string::npos; ++at) ++a;
+  for (std::size_t at = 0; (at = csv.find("\nthreshold=0.001,", at)) != std::string::npos; ++at)
+    ++a;
   for (std::size_t at = 0; (at = csv.find("\nthreshold=0.01,", at)) != std::string::npos; ++at) ++b;
   EXPECT_GT(a, 0u);
   EXPECT_EQ(a, b);  // one row per finding and variant
