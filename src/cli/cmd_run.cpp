@@ -16,9 +16,9 @@ int run_sweep_command(const experiment::SweepRunOptions& so, bool list) {
     const experiment::Sweep s = experiment::plan_sweep(so);
     for (const experiment::SweepVariant& v : s.variants)
       std::printf(
-          "%s\t%s\t%s\t%s\n", v.name.c_str(), v.detection_only() ? "detection-only" : "trained",
+          "%s\t%s\t%s\t%s\t%s\n", v.name.c_str(), v.detection_only() ? "detection-only" : "trained",
           v.detection_only() ? s.variants[static_cast<std::size_t>(v.parent)].name.c_str() : "-",
-          v.config_hash.c_str());
+          v.config_hash.c_str(), v.training_hash.c_str());
     return 0;
   }
   const experiment::SweepSummary s = experiment::run_sweep(so);
