@@ -6,6 +6,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
+#include "core/progress.hpp"
 #include "experiment/job.hpp"
 #include "experiment/redetect.hpp"
 #include "report/output_set.hpp"
@@ -75,13 +76,70 @@ void recount(const SweepRunOptions& o, const Sweep& s, const SweepVariant& v) {
        {"analyse", "statistics", analyse_s}});
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 bool recounted_already(const SweepRunOptions& o, const SweepVariant& v) {
   const fs::path dir = o.run.out / v.name;
   return fs::exists(dir / "metrics.csv") && fs::exists(dir / "analysis") &&
          report::read_job_record(dir).config_hash == v.config_hash;
 }
 
+enum class Made { Nothing, Trained, Recounted };
+
+// A variant's work for this call's stage: trains it (or generates its datasets, or merges
+// and analyses it), or recounts it; counted in `sum`.
+Made run_variant(const SweepRunOptions& o, const Sweep& s, std::size_t i, SweepSummary& sum) {
+  const SweepVariant& v = s.variants[i];
+  const std::string& parent =
+      v.detection_only() ? s.variants[static_cast<std::size_t>(v.parent)].name : v.name;
+  if (v.detection_only()) {
+    if (!o.variant.empty() && o.run.stage == Stage::Train)
+      throw UsageError("--variant " + v.name + ": detection-only (it recounts " + parent +
+                       "); --stage analyse makes it");
+    if (o.run.stage != Stage::All && o.run.stage != Stage::Analyse) return Made::Nothing;
+    if (o.run.resume && recounted_already(o, v)) {
+      ++sum.skipped;
+      return Made::Nothing;
+    }
+    if (!o.run.quiet)
+      std::fprintf(stderr, "sweep: variant %zu of %zu, %s: recounting %s's weights\n", i + 1,
+                   s.variants.size(), v.name.c_str(), parent.c_str());
+    recount(o, s, v);
+    ++sum.recounted;
+    return Made::Recounted;
+  }
+  if (!o.run.quiet)
+    std::fprintf(stderr, "sweep: variant %zu of %zu, %s: training%s\n", i + 1, s.variants.size(),
+                 v.name.c_str(),
+                 has_children(s, i) ? " (every epoch's weights kept for its recounts)" : "");
+  const bool generate = o.run.stage == Stage::Generate;
+  RunOptions r = o.run;
+  if (!generate) r.out = o.run.out / v.name;
+  r.keep_epochs = o.run.keep_epochs || has_children(s, i);
+  const RunSummary rs = run_experiment(variant_job(o, v.settings), r);
+  const bool trained = rs.epochs > 0 || generate;
+  (trained ? sum.trained : sum.skipped)++;
+  return trained ? Made::Trained : Made::Nothing;
+}
+
 }  // namespace
+
+std::string SweepPace::eta(int trainings, int recounts) const {
+  const auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  };
+  if ((trainings > 0 && train_.empty()) || (recounts > 0 && recount_.empty()))
+    return std::string("ETA ? (") +
+           (train_.empty() && trainings > 0 ? "no training" : "no recount") + " timed yet)";
+  double left = 0;
+  if (trainings > 0) left += trainings * mean(train_);
+  if (recounts > 0) left += recounts * mean(recount_);
+  return "ETA " + format_duration(left);
+}
 
 Sweep plan_sweep(const SweepRunOptions& o) {
   const config::Config cfg = config::Config::load(o.job_file, o.overrides);
@@ -107,37 +165,22 @@ SweepSummary run_sweep(const SweepRunOptions& o) {
                  "efference run (sweep)");
     write_file_atomic(o.run.out / kSweepFile, sweep_csv(s));
   }
+  SweepPace pace;
   for (std::size_t i = 0; i < s.variants.size(); ++i) {
     const SweepVariant& v = s.variants[i];
     if (!o.variant.empty() && v.name != o.variant) continue;
-    if (v.detection_only()) {
-      if (!o.variant.empty() && o.run.stage == Stage::Train)
-        throw UsageError("--variant " + v.name + ": detection-only (it recounts " +
-                         s.variants[static_cast<std::size_t>(v.parent)].name +
-                         "); --stage analyse makes it");
-      if (o.run.stage == Stage::All || o.run.stage == Stage::Analyse) {
-        if (o.run.resume && recounted_already(o, v)) {
-          ++sum.skipped;
-          continue;
-        }
-        if (!o.run.quiet)
-          std::fprintf(stderr, "sweep: variant %zu of %zu, %s: recounting %s's weights\n", i + 1,
-                       s.variants.size(), v.name.c_str(),
-                       s.variants[static_cast<std::size_t>(v.parent)].name.c_str());
-        recount(o, s, v);
-        ++sum.recounted;
-      }
-      continue;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Made made = run_variant(o, s, i, sum);
+    if (made == Made::Nothing) continue;
+    pace.add(made == Made::Recounted, seconds_since(t0));
+    if (!o.run.quiet) {
+      int trainings = 0, recounts = 0;
+      for (std::size_t k = i + 1; k < s.variants.size(); ++k)
+        if (o.variant.empty()) (s.variants[k].detection_only() ? recounts : trainings)++;
+      std::fprintf(stderr, "sweep: %s done in %s; %d trainings and %d recounts left, %s\n",
+                   v.name.c_str(), format_duration(seconds_since(t0)).c_str(), trainings, recounts,
+                   pace.eta(trainings, recounts).c_str());
     }
-    if (!o.run.quiet)
-      std::fprintf(stderr, "sweep: variant %zu of %zu, %s: training%s\n", i + 1, s.variants.size(),
-                   v.name.c_str(),
-                   has_children(s, i) ? " (every epoch's weights kept for its recounts)" : "");
-    RunOptions r = o.run;
-    if (!generate) r.out = o.run.out / v.name;
-    r.keep_epochs = o.run.keep_epochs || has_children(s, i);
-    const RunSummary rs = run_experiment(variant_job(o, v.settings), r);
-    (rs.epochs > 0 || generate ? sum.trained : sum.skipped)++;
   }
   return sum;
 }

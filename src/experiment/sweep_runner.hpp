@@ -36,6 +36,17 @@ struct SweepSummary {
   int trained = 0, recounted = 0, skipped = 0;  // variants this call trained, recounted, kept
 };
 
+// The ETA of a sweep's variants left: each kind at the mean wall time of those of its kind
+// this call made (a training, a recount); "ETA ?" while a kind left has none timed yet.
+class SweepPace {
+ public:
+  void add(bool recount, double seconds) { (recount ? recount_ : train_).push_back(seconds); }
+  std::string eta(int trainings_left, int recounts_left) const;
+
+ private:
+  std::vector<double> train_, recount_;
+};
+
 // The sweep's variants with their hashes (no output written): `efference run --list-variants`.
 Sweep plan_sweep(const SweepRunOptions& o);
 
