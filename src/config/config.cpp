@@ -314,6 +314,7 @@ std::vector<std::string> Config::keys_in_file_order(std::string_view key) const 
     }
   std::sort(at.begin(), at.end());
   std::vector<std::string> out;
+  out.reserve(at.size());
   for (auto& [pos, k] : at) out.push_back(std::move(k));
   return out;
 }

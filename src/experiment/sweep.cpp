@@ -47,6 +47,7 @@ std::vector<std::string> labels(const std::vector<std::string>& keys) {
   std::map<std::string, int> count;
   for (const auto& k : keys) ++count[last_component(k)];
   std::vector<std::string> out;
+  out.reserve(keys.size());
   for (const auto& k : keys) out.push_back(count[last_component(k)] > 1 ? k : last_component(k));
   return out;
 }
