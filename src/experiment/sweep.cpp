@@ -108,7 +108,8 @@ Sweep read_sweep(const config::Config& cfg,
     SweepVariant v;
     for (std::size_t k = 0; k < s.keys.size(); ++k) {
       const std::string& literal = values[k][at[k]];
-      v.settings.push_back(s.keys[k] + "=" + literal);
+      // The shortest form reads back as the same value: the same configuration and hash.
+      v.settings.push_back(s.keys[k] + "=" + shortest(literal));
       v.name += (k ? "," : "") + label[k] + "=" + name_part(literal);
     }
     if (!names.insert(v.name).second)
