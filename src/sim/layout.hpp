@@ -22,7 +22,7 @@ inline const Eigen::Vector3d kShoulder(0.0, 0.11, 0.72);
 // Head camera (left eye). The head is fixed, turned left and down toward the space beside
 // the body where the babbling hand spends most of its time. Measured over 1,000 babbling
 // frames (tests/render/world_tool aim): the palm's centre is 0.21-0.54 m from the eye (5-95%)
-// and mostly left of the shoulder; looking straight ahead (the session-3 framing) the hand
+// and mostly left of the shoulder; looking straight ahead instead, the hand
 // was in view in 66% of the frames and covered 2% of the image, here in about 80% and 7%.
 inline const Eigen::Vector3d kEye(0.02, 0.05, 0.98);
 inline constexpr double kHeadYawDeg = 52.0;     // to the left of straight ahead
