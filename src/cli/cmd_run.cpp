@@ -7,6 +7,7 @@
 #include "core/output_dir.hpp"
 #include "experiment/runner.hpp"
 #include "experiment/sweep_runner.hpp"
+#include "report/run_record.hpp"
 
 namespace efference::cli {
 namespace {
@@ -27,7 +28,7 @@ int run_sweep_command(const experiment::SweepRunOptions& so, bool list) {
                  "run: sweep of %zu variants under %s: %d trained, %d recounted from their "
                  "parent's weights, %d already complete (%s)\n",
                  s.sweep.variants.size(), so.run.out.c_str(), s.trained, s.recounted, s.skipped,
-                 (so.run.out / experiment::kSweepFile).c_str());
+                 (so.run.out / report::kSweepFile).c_str());
   return 0;
 }
 

@@ -7,6 +7,8 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "report/cells.hpp"
+#include "report/run_record.hpp"
 
 namespace efference::experiment {
 namespace {
@@ -132,28 +134,18 @@ config::Config variant_config(const std::filesystem::path& job_file,
   return config::Config::load(job_file, all).without("sweep");
 }
 
-namespace {
-// A CSV field, quoted when it holds a comma or a quote (a name of several keys does).
-std::string field(const std::string& v) {
-  if (v.find_first_of(",\"") == std::string::npos) return v;
-  std::string q = "\"";
-  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-}  // namespace
-
 std::string sweep_csv(const Sweep& s) {
-  std::string out = "variant,kind,parent,config_hash,training_hash,settings\n";
+  std::string out = std::string(report::kSweepHeader) + "\n";
   for (const SweepVariant& v : s.variants) {
     std::string settings;
     for (const std::string& x : v.settings) settings += (settings.empty() ? "" : ";") + x;
     const std::string parent =
         v.detection_only() ? s.variants[static_cast<std::size_t>(v.parent)].name : "-";
-    out += field(v.name);
+    out += report::csv_cell(v.name);
     out += v.detection_only() ? ",detection-only," : ",trained,";
-    out += field(parent);
+    out += report::csv_cell(parent);
     out += "," + v.config_hash + "," + v.training_hash + ",";
-    out += field(settings);
+    out += report::csv_cell(settings);
     out += "\n";
   }
   return out;

@@ -43,8 +43,6 @@ struct Sweep {
   std::vector<SweepVariant> variants;
 };
 
-inline constexpr const char* kSweepFile = "sweep.csv";  // OUT/sweep.csv: one row a variant
-
 // Whether the job file has a [sweep] table (with its overrides applied).
 bool has_sweep(const config::Config& cfg);
 
@@ -61,8 +59,8 @@ config::Config variant_config(const std::filesystem::path& job_file,
                               const std::vector<std::string>& overrides,
                               const std::vector<std::string>& settings);
 
-// OUT/sweep.csv: variant,kind,parent,config_hash,training_hash,settings (settings joined by
-// ";"; kind "trained" or "detection-only").
+// OUT/sweep.csv (report::kSweepFile, its header report::kSweepHeader): settings joined by
+// ";", kind "trained" or "detection-only".
 std::string sweep_csv(const Sweep& s);
 
 }  // namespace efference::experiment

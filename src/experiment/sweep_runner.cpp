@@ -163,7 +163,7 @@ SweepSummary run_sweep(const SweepRunOptions& o) {
     const bool task = o.run.stage == Stage::Train;
     lock.emplace(o.run.out, task ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive,
                  "efference run (sweep)");
-    write_file_atomic(o.run.out / kSweepFile, sweep_csv(s));
+    write_file_atomic(o.run.out / report::kSweepFile, sweep_csv(s));
   }
   SweepPace pace;
   for (std::size_t i = 0; i < s.variants.size(); ++i) {

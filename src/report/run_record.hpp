@@ -12,6 +12,11 @@ namespace efference::report {
 
 inline constexpr const char* kJobFile = "job.toml";
 inline constexpr const char* kStagesFile = "stages.csv";
+// A sweep's OUT/sweep.csv (experiment/sweep.hpp writes it, compare reads it): one row a
+// variant under this header.
+inline constexpr const char* kSweepFile = "sweep.csv";
+inline constexpr const char* kSweepHeader =
+    "variant,kind,parent,config_hash,training_hash,settings";
 
 // One stage of one call: "generate" (a dataset, "what" its name, 0 s when it was reused),
 // "train" (the training steps, the test-set evaluation or the detection, summed over the

@@ -11,13 +11,12 @@
 #include "core/output_dir.hpp"
 #include "report/cells.hpp"
 #include "report/paper_figures.hpp"
+#include "report/run_record.hpp"
 
 namespace efference::report {
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr const char* kSweepFile = "sweep.csv";  // experiment/sweep.hpp writes it
 
 // The first two fields of a line of sweep.csv (variant, kind) and its last (settings),
 // with csv_cell's quoting undone.
@@ -55,13 +54,13 @@ std::vector<SweepVariantFindings> collect_variants(const fs::path& dir) {
   for (const fs::path& sweep : sweep_dirs(dir)) {
     std::ifstream in(sweep / kSweepFile);
     std::string line;
-    std::getline(in, line);  // header
+    if (!std::getline(in, line) || line != kSweepHeader)
+      throw InputError((sweep / kSweepFile).string() + ":1: expected the header " + kSweepHeader);
     for (int n = 2; std::getline(in, line); ++n) {
       const auto f = csv_fields(line);
       if (f.size() != 6)
         throw InputError((sweep / kSweepFile).string() + ":" + std::to_string(n) +
-                         ": expected 6 fields (variant,kind,parent,config_hash,training_hash,"
-                         "settings), got " +
+                         ": expected 6 fields (" + std::string(kSweepHeader) + "), got " +
                          std::to_string(f.size()));
       auto it = std::find_if(out.begin(), out.end(), [&](const auto& v) { return v.name == f[0]; });
       if (it == out.end()) {
