@@ -78,5 +78,27 @@ TEST(CompareCli, RebuildsTheCommittedReproductions) {
   EXPECT_GE(checked, 1) << "no reproduction under " << root;
 }
 
+// Each committed study's robustness tables are what its sweep's metrics give.
+TEST(CompareCli, RebuildsTheCommittedStudiesRobustness) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(EFFERENCE_SOURCE_DIR) / "analysis" / "studies";
+  const std::string paper = std::string(EFFERENCE_SOURCE_DIR) + "/analysis/paper.toml";
+  efference::testing::TempDir t("efference-report", "studies");
+  int checked = 0;
+  for (const auto& [sweep, compared] :
+       {std::pair{"threshold/exp1+2+3", "threshold/compare-exp1+2+3"},
+        std::pair{"replay/exp4+5", "replay/compare-exp4+5"}}) {
+    const fs::path out = t.path / std::to_string(checked);
+    const auto r = testing::run_cli("compare '" + (root / sweep).string() + "' --paper " + paper +
+                                        " --out " + out.string() + " --no-figures",
+                                    t.path);
+    ASSERT_EQ(r.code, 0) << sweep << ": " << r.err;
+    for (const char* f : {"robustness.md", "robustness.csv", "robustness.tex"})
+      EXPECT_TRUE(testing::slurp(out / f) == testing::slurp(root / compared / f))
+          << root / compared / f << " is not what its sweep's metrics give";
+    ++checked;
+  }
+}
+
 }  // namespace
 }  // namespace efference::report
