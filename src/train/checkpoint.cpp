@@ -31,7 +31,7 @@ class Writer {
   }
   void floats(const std::vector<float>& v) {
     pod<std::uint64_t>(v.size());
-    buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+    if (!v.empty()) buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
   }
   std::string buf;
 };
@@ -59,7 +59,8 @@ class Reader {
     const auto n = pod<std::uint64_t>();
     if (n > static_cast<std::uint64_t>(end_ - p_) / sizeof(float)) bad("array longer than file");
     std::vector<float> v(n);
-    std::memcpy(v.data(), p_, n * sizeof(float));
+    // An empty array (a weights-only checkpoint's moments) has no data() to copy into.
+    if (n > 0) std::memcpy(v.data(), p_, n * sizeof(float));
     p_ += n * sizeof(float);
     return v;
   }
