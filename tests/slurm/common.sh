@@ -29,3 +29,41 @@ epochs = $4
 [detect]
 JOB
 }
+
+# start_cluster NAME OFFSET: a scratch folder ($work, removed on exit), ports of this test's
+# own (so a cluster already running here is not disturbed; OFFSET keeps tests apart), the
+# local cluster started under $work/cluster, SLURM_CONF exported, and the shell in $work.
+# On failure the cluster's and the jobs' logs are printed. Needs $src.
+start_cluster() {
+  work=$(mktemp -d "/tmp/efference-$1-XXXXXX")
+  chmod 755 "$work"  # munged needs every directory above its socket executable by all
+  export EFFERENCE_SLURMCTLD_PORT=$((20000 + ($$ + $2) % 20000))
+  export EFFERENCE_SLURMD_PORT=$((40001 + ($$ + $2) % 20000))
+  trap stop_cluster EXIT
+  bash "$src/slurm/local-cluster.sh" start "$work/cluster"
+  export SLURM_CONF=$work/cluster/slurm.conf
+  cd "$work"
+}
+
+stop_cluster() {
+  rc=$?
+  # Command substitutions run this trap too (bash 5.2): only the script itself cleans up.
+  [ "$BASHPID" = "$$" ] || return 0
+  if [ $rc -ne 0 ] && [ $rc -ne 77 ]; then
+    for f in "$work"/cluster/log/* "$work"/cluster-out/slurm/*; do
+      [ -e "$f" ] && { echo "== $f"; tail -n 20 "$f"; }
+    done
+  fi
+  cd /
+  bash "$src/slurm/local-cluster.sh" stop "$work/cluster" || true
+  rm -rf "$work"
+}
+
+# Waits until the queue is empty (at most 5 minutes); fails naming what is still queued.
+wait_for_queue() {
+  for _ in $(seq 600); do
+    squeue -h 2>/dev/null | grep -q . || break
+    sleep 0.5
+  done
+  if squeue -h | grep -q .; then echo "FAIL: jobs still queued"; squeue; exit 1; fi
+}

@@ -10,23 +10,8 @@ set -euo pipefail
 src=$1 bin=$2
 . "$(dirname "$0")/common.sh"
 require_cluster
-work=$(mktemp -d /tmp/efference-requeue-XXXXXX)
-chmod 755 "$work"
-export EFFERENCE_SLURMCTLD_PORT=$((20000 + ($$ + 7) % 20000)) EFFERENCE_SLURMD_PORT=$((40001 + ($$ + 7) % 20000))
-cleanup() {
-  rc=$?
-  [ "$BASHPID" = "$$" ] || return 0
-  if [ $rc -ne 0 ] && [ $rc -ne 77 ]; then
-    for f in "$work"/cluster/log/* "$work"/cluster-out/slurm/*; do echo "== $f"; tail -n 20 "$f"; done
-  fi
-  bash "$src/slurm/local-cluster.sh" stop "$work/cluster" || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+start_cluster requeue 7
 write_job "$work/job.toml" "$src" 400 8
-bash "$src/slurm/local-cluster.sh" start "$work/cluster"
-export SLURM_CONF=$work/cluster/slurm.conf
-cd "$work"
 bash "$src/slurm/submit.sh" job.toml cluster-out --data data --bin "$bin"
 
 # Wait for task 0's first checkpoint, seeing both tasks running at once on the way.

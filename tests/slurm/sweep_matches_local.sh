@@ -9,32 +9,13 @@ set -euo pipefail
 src=$1 bin=$2
 . "$(dirname "$0")/common.sh"
 require_cluster
-work=$(mktemp -d /tmp/efference-slurm-XXXXXX)
-chmod 755 "$work"  # munged needs every directory above its socket executable by all
-export EFFERENCE_SLURMCTLD_PORT=$((20000 + $$ % 20000)) EFFERENCE_SLURMD_PORT=$((40001 + $$ % 20000))
-cleanup() {
-  rc=$?
-  [ "$BASHPID" = "$$" ] || return 0
-  if [ $rc -ne 0 ] && [ $rc -ne 77 ]; then
-    for f in "$work"/cluster/log/*; do echo "== $f"; tail -n 20 "$f"; done
-  fi
-  bash "$src/slurm/local-cluster.sh" stop "$work/cluster" || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+start_cluster slurm 3
 write_job "$work/job.toml" "$src" 400 2
 # Two trainings (epochs 1 and 2), each with a second threshold recounted from its weights.
 printf '\n[sweep]\n"train.epochs" = [1, 2]\n"detect.threshold" = [0.001, 0.01]\n' >> "$work/job.toml"
-bash "$src/slurm/local-cluster.sh" start "$work/cluster"
-export SLURM_CONF=$work/cluster/slurm.conf
-cd "$work"
 bash "$src/slurm/submit.sh" job.toml cluster-out --data data --bin "$bin" | tee submit.log
 grep -q "array 0-3" submit.log || { echo "FAIL: expected 2 trained variants x 2 runs"; exit 1; }
-for _ in $(seq 600); do
-  squeue -h 2>/dev/null | grep -q . || break
-  sleep 0.5
-done
-if squeue -h | grep -q .; then echo "FAIL: jobs still queued"; squeue; exit 1; fi
+wait_for_queue
 [ -f cluster-out/sweep.csv ] || { echo "FAIL: no sweep.csv"; cat cluster-out/slurm/*.log; exit 1; }
 "$bin" run job.toml --out local-out --data data --quiet
 status=0
