@@ -4,6 +4,7 @@
 #include <bit>
 #include <cstring>
 
+#include "attenuate/crop_answers.hpp"
 #include "attenuate/epoch_detector.hpp"
 #include "attenuate/predict_chunks.hpp"
 #include "attenuate/sparse_mask.hpp"
@@ -22,13 +23,9 @@ std::string id_list(std::uint32_t bits) {
 
 // One thread's state for the pass over a frame's conditions.
 struct FrameScratch {
-  struct Seen {
-    std::vector<std::uint64_t> bits;  // the crop's changed pixels under one condition
-    bool found;
-  };
-  std::vector<std::vector<Seen>> seen;  // per board, the crops already detected this frame
-  std::vector<std::uint64_t> bits;
-  std::vector<std::uint8_t> crop, exact;
+  std::vector<std::uint64_t> bits;  // a crop's masked changed pixels under one condition
+  std::vector<std::uint8_t> crop;
+  ExactMask::Scratch exact;
 };
 
 // Whether bits 0 .. n-1 are all set (the tail beyond n is zero).
@@ -61,6 +58,7 @@ void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
   const std::size_t nb = boards_.size();
   const int w = images_.width;
   raw_found_.assign(static_cast<std::size_t>(n) * nb, 0);
+  crop_class_ = crop_classes(images_, boards_);
   std::vector<std::vector<std::uint32_t>> px(static_cast<std::size_t>(n) * nb);
 #pragma omp parallel
   {
@@ -71,6 +69,7 @@ void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
       for (std::size_t b = 0; b < nb; ++b) {
         const BoardCrop& c = boards_[b];
         const std::size_t k = static_cast<std::size_t>(i) * nb + b;
+        if (crop_class_[k] != i) continue;  // the class's first image answers for it
         raw_found_[k] = detect_in_crop(det, frame + c.y0 * w + c.x0, w, c);
         for (int y = c.y0; y < c.y0 + c.height; ++y)
           for (int x = c.x0; x < c.x0 + c.width; ++x) {
@@ -79,6 +78,11 @@ void EpochDetector::prepare_crops(const std::vector<std::uint32_t>& raw_ids) {
           }
       }
     }
+  }
+  for (std::size_t k = 0; k < raw_found_.size(); ++k) {
+    const auto first = static_cast<std::size_t>(crop_class_[k]) * nb + k % nb;
+    raw_found_[k] = raw_found_[first];
+    if (first != k) px[k] = px[first];
   }
   for (std::int64_t i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);
@@ -122,6 +126,7 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
       calls(static_cast<std::size_t>(n), 0), exact(static_cast<std::size_t>(n), 0);
   const SparseMask mask(w, h, threshold_);
   PredictChunks chunks(model, test, conditions_, positions_, threshold_);
+  CropAnswers answers(nb);
   std::vector<bool> hard(nc);
   for (std::size_t c = 0; c < nc; ++c)
     hard[c] = conditions_[c].attenuated && !conditions_[c].soft();
@@ -135,42 +140,42 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
     {
       markers::MarkerDetector det;
       FrameScratch s;
-      s.seen.resize(nb);
 #pragma omp for schedule(dynamic, 4)
       for (std::size_t j = 0; j < k; ++j) {
         const std::int64_t i = chunk[j];
         const auto u = static_cast<std::size_t>(i);
         const std::uint8_t* frame = images_.frame(i);
-        for (auto& v : s.seen) v.clear();
         for (std::size_t c = 0; c < nc; ++c) {
           if (!conditions_[c].attenuated || conditions_[c].soft()) continue;
           const float* p = pred[c] + j * train::kPixels;
           if (*std::max_element(p, p + train::kPixels) <= threshold_) continue;
           edited[c * static_cast<std::size_t>(n) + u] = 1;
-          ExactMask vision_mask(frame, background, w, h, p, threshold_, s.exact);
+          ExactMask vision_mask(p, w, h, threshold_, s.exact);
           int count = 0;
           for (std::size_t b = 0; b < nb; ++b) {
             const std::size_t kb = u * nb + b;
             const std::span<const std::uint32_t> px(crop_px_.data() + crop_begin_[kb],
                                                     crop_begin_[kb + 1] - crop_begin_[kb]);
-            if (px.empty() || !mask.evaluate(p, px, vision_mask, s.bits)) {
+            const BoardCrop& bc = boards_[b];
+            const SparseMask::Cover cover = px.empty()
+                                                ? SparseMask::Cover::None
+                                                : mask.cover(p, bc.x0, bc.y0, bc.width, bc.height);
+            if (cover == SparseMask::Cover::None ||
+                (cover == SparseMask::Cover::Some && !mask.evaluate(p, px, vision_mask, s.bits))) {
               count += raw_found_[kb];
               continue;
             }
             ++changed[u];
             // Every changed pixel masked: the crop is the background's, whose answer is known.
-            if (all_set(s.bits, px.size())) {
+            if (cover == SparseMask::Cover::All || all_set(s.bits, px.size())) {
               count += background_found_[b];
               continue;
             }
-            const auto same =
-                std::find_if(s.seen[b].begin(), s.seen[b].end(),
-                             [&](const FrameScratch::Seen& e) { return e.bits == s.bits; });
-            if (same != s.seen[b].end()) {
-              count += same->found;
+            const std::int64_t raw_class = crop_class_[kb];
+            if (const std::optional<bool> known = answers.find(b, raw_class, s.bits)) {
+              count += *known;
               continue;
             }
-            const BoardCrop& bc = boards_[b];
             s.crop.resize(static_cast<std::size_t>(bc.width) * bc.height);
             for (int y = 0; y < bc.height; ++y)
               std::memcpy(s.crop.data() + y * bc.width, frame + (bc.y0 + y) * w + bc.x0,
@@ -182,8 +187,7 @@ EpochDetection EpochDetector::measure_crops(nn::Model& model, const train::Sampl
                     background[px[j]];
               }
             const bool found = detect_in_crop(det, s.crop.data(), bc.width, bc);
-            ++calls[u];
-            s.seen[b].push_back({s.bits, found});
+            calls[u] += answers.add(b, raw_class, s.bits, found);
             count += found;
           }
           exact[u] += vision_mask.used();

@@ -11,8 +11,9 @@
 //   BoardCrops  counts each board in its crop (board_crops.hpp), for raw and attenuated
 //               images alike, and detects a crop again only where attenuation changes one
 //               of its pixels (the frame differs from the background under the mask);
-//               every other board keeps its raw answer; a crop changed the same way
-//               under two conditions of a frame is detected once; a crop whose changed
+//               every other board keeps its raw answer; a crop is detected once for
+//               each set of bytes it takes in the measure, over every frame and
+//               condition (crop_answers.hpp); a crop whose changed
 //               pixels are all masked is the background's own crop, detected once per
 //               board (on DS3's balls, 3 in 4 of the crops a trained model changes); a
 //               frame whose crops all equal the background's is not even predicted.
@@ -130,6 +131,7 @@ class EpochDetector {
   // shows the board's id, and the crop's pixels where frame and background differ
   // (indices into the image, raster order) in crop_px_[crop_begin_[k], crop_begin_[k + 1]).
   std::vector<std::uint8_t> raw_found_;
+  std::vector<std::int64_t> crop_class_;        // the first image with the same crop (crop_classes)
   std::vector<std::uint8_t> background_found_;  // per board: whether its background crop shows it
   std::vector<std::uint32_t> crop_px_;
   std::vector<std::size_t> crop_begin_;

@@ -15,34 +15,38 @@
 
 namespace efference::attenuate {
 
-// vision::attenuate's image of one frame and prediction, made on first use.
+// vision::attenuate's mask of one frame and prediction, a row at a time on first use: the
+// row's resized values from vision::resize_bilinear_rows, which vision::attenuate uses too.
 class ExactMask {
  public:
-  ExactMask(const std::uint8_t* frame, const std::uint8_t* background, int width, int height,
-            const float* pred32, float threshold, std::vector<std::uint8_t>& scratch)
-      : frame_(frame),
-        background_(background),
-        pred_(pred32),
-        width_(width),
-        height_(height),
-        threshold_(threshold),
-        out_(scratch) {}
-  // The mask at pixel p (y * width + x), which must differ between frame and background.
+  struct Scratch {                   // one thread's buffers, reused from frame to frame
+    std::vector<float> up;           // (height, width), the rows made
+    std::vector<std::uint8_t> made;  // (height)
+  };
+  ExactMask(const float* pred32, int width, int height, float threshold, Scratch& scratch)
+      : pred_(pred32), width_(width), height_(height), threshold_(threshold), s_(scratch) {}
+  // The mask at pixel p (y * width + x): whether vision::attenuate pastes the background there.
   bool at(std::uint32_t p);
-  bool used() const { return made_; }
+  bool used() const { return used_; }
 
  private:
-  const std::uint8_t *frame_, *background_;
   const float* pred_;
   int width_, height_;
   float threshold_;
-  std::vector<std::uint8_t>& out_;
-  bool made_ = false;
+  Scratch& s_;
+  bool used_ = false;
 };
 
 class SparseMask {
  public:
+  // What the mask covers of a rectangle, read from the extremes of the prediction cells its
+  // resize uses there: nothing, everything, or some of it (then evaluate() says which).
+  enum class Cover { None, All, Some };
+
   SparseMask(int width, int height, float threshold);
+  // Over columns [x0, x0 + w) and rows [y0, y0 + h) of the detection image. None and All
+  // hold for every pixel's bit as evaluate() would give it, with the same bound on rounding.
+  Cover cover(const float* pred32, int x0, int y0, int w, int h) const;
   // The mask of `pred32` at `pixels` (indices y * width + x, each differing between frame
   // and background): bit j of `bits` (64 per word, the tail zero) for pixels[j]. Returns
   // whether any bit is set.

@@ -2,16 +2,21 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstddef>
 #include <vector>
 
 #include "robot/robot.hpp"
 
 namespace efference::vision {
 
-void resize_bilinear(const float* in, int in_w, int in_h, float* out, int w, int h) {
-  assert(in_w > 0 && in_h > 0 && w > 0 && h > 0);
+// Not inlined, so that no caller compiles its own copy, whose floating-point contraction
+// could differ.
+[[gnu::noinline]] void resize_bilinear_rows(const float* in, int in_w, int in_h, float* out, int w,
+                                            int h, int y_begin, int y_end) {
+  assert(in_w > 0 && in_h > 0 && w > 0 && h > 0 && 0 <= y_begin && y_begin <= y_end && y_end <= h);
   const float sx = static_cast<float>(in_w) / w, sy = static_cast<float>(in_h) / h;
-  for (int y = 0; y < h; ++y) {
+  out -= static_cast<std::ptrdiff_t>(y_begin) * w;
+  for (int y = y_begin; y < y_end; ++y) {
     const float fy = std::max((y + 0.5f) * sy - 0.5f, 0.0f);
     const int y0 = std::min(static_cast<int>(fy), in_h - 1);
     const int y1 = std::min(y0 + 1, in_h - 1);
@@ -26,6 +31,10 @@ void resize_bilinear(const float* in, int in_w, int in_h, float* out, int w, int
       out[y * w + x] = top * (1 - wy) + bot * wy;
     }
   }
+}
+
+void resize_bilinear(const float* in, int in_w, int in_h, float* out, int w, int h) {
+  resize_bilinear_rows(in, in_w, in_h, out, w, h, 0, h);
 }
 
 void attenuate(const std::uint8_t* frame_hi, const std::uint8_t* background_hi, int w, int h,

@@ -1,6 +1,6 @@
 # Generates a small DS1 with the generator library (small_ds1.hpp), then attenuates and
 # detects on it, on both detection paths.
-efference_add_test(NAME test_attenuate SOURCES epoch_detector_test.cpp board_crops_test.cpp soft_blend_test.cpp
+efference_add_test(NAME test_attenuate SOURCES epoch_detector_test.cpp board_crops_test.cpp crop_answers_test.cpp soft_blend_test.cpp
                    detection_stage_test.cpp condition_masks_test.cpp schedule_test.cpp
                    LIBS efference_attenuate efference_generate LABELS unit)
 # `efference train` with a [detect] table through the binary.

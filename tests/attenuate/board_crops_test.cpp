@@ -49,7 +49,8 @@ TEST(SparseMask, BitsAreVisionsMask) {
   constexpr int w = 320, h = 240;
   // Every pixel differs between frame and background, so vision's image shows every bit.
   const std::vector<std::uint8_t> frame(w * h, 0), background(w * h, 255);
-  std::vector<std::uint8_t> ref(w * h), scratch;
+  std::vector<std::uint8_t> ref(w * h);
+  ExactMask::Scratch scratch;
   std::vector<float> up(w * h);
   std::vector<std::uint32_t> all(w * h);
   for (std::uint32_t p = 0; p < all.size(); ++p) all[p] = p;
@@ -66,7 +67,7 @@ TEST(SparseMask, BitsAreVisionsMask) {
                                 : static_cast<float>(0.3 * scale);
     vision::attenuate(frame.data(), background.data(), w, h, pred.data(), thr, ref.data());
     const SparseMask mask(w, h, thr);
-    ExactMask exact(frame.data(), background.data(), w, h, pred.data(), thr, scratch);
+    ExactMask exact(pred.data(), w, h, thr, scratch);
     std::vector<std::uint64_t> bits;
     const bool any = mask.evaluate(pred.data(), all, exact, bits);
     bool ref_any = false;
@@ -79,7 +80,7 @@ TEST(SparseMask, BitsAreVisionsMask) {
     exact_used += exact.used();
     // A subset gives the subset's bits, packed from bit 0.
     const std::vector<std::uint32_t> some = {7, 320 * 100 + 5, 320 * 239 + 319};
-    ExactMask exact2(frame.data(), background.data(), w, h, pred.data(), thr, scratch);
+    ExactMask exact2(pred.data(), w, h, thr, scratch);
     mask.evaluate(pred.data(), some, exact2, bits);
     ASSERT_EQ(bits.size(), 1u);
     for (std::size_t j = 0; j < some.size(); ++j)
@@ -87,6 +88,70 @@ TEST(SparseMask, BitsAreVisionsMask) {
     EXPECT_EQ(bits[0] >> some.size(), 0u);
   }
   EXPECT_GT(exact_used, 0);  // the thresholds on resized values needed vision's own bits
+}
+
+// cover() names a rectangle's mask only where every bit of evaluate() agrees.
+TEST(SparseMask, CoverAgreesWithEveryBit) {
+  constexpr int w = 320, h = 240;
+  Rng rng(9, "sparse-mask-cover");
+  ExactMask::Scratch scratch;
+  std::vector<std::uint64_t> bits;
+  int none = 0, all = 0, some = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<float> pred(1024);
+    // Smooth fields (a gradient plus a little noise) so that rectangles fall wholly on
+    // either side of the threshold as well as across it.
+    const double gx = rng.uniform() - 0.5, gy = rng.uniform() - 0.5;
+    for (std::size_t k = 0; k < pred.size(); ++k) {
+      const double r = static_cast<double>(k / 32) - 16, c = static_cast<double>(k % 32) - 16;
+      pred[k] = static_cast<float>(0.01 * (gx * c + gy * r) + 1e-4 * rng.uniform());
+    }
+    const float thr = static_cast<float>(0.05 * (rng.uniform() - 0.5));
+    const int x0 = static_cast<int>(rng.uniform() * 240),
+              y0 = static_cast<int>(rng.uniform() * 160);
+    const int rw = 8 + static_cast<int>(rng.uniform() * 72),
+              rh = 8 + static_cast<int>(rng.uniform() * 72);
+    std::vector<std::uint32_t> px;
+    for (int y = y0; y < y0 + rh; ++y)
+      for (int x = x0; x < x0 + rw; ++x) px.push_back(static_cast<std::uint32_t>(y * w + x));
+    const SparseMask mask(w, h, thr);
+    ExactMask exact(pred.data(), w, h, thr, scratch);
+    mask.evaluate(pred.data(), px, exact, bits);
+    std::size_t set = 0;
+    for (std::uint64_t word : bits) set += static_cast<std::size_t>(__builtin_popcountll(word));
+    switch (mask.cover(pred.data(), x0, y0, rw, rh)) {
+      case SparseMask::Cover::None:
+        EXPECT_EQ(set, 0u) << "trial " << trial;
+        ++none;
+        break;
+      case SparseMask::Cover::All:
+        EXPECT_EQ(set, px.size()) << "trial " << trial;
+        ++all;
+        break;
+      case SparseMask::Cover::Some:
+        ++some;
+        break;
+    }
+  }
+  EXPECT_GT(none, 0);
+  EXPECT_GT(all, 0);
+  EXPECT_GT(some, 0);
+}
+
+// A band of rows is the whole resize's, bit for bit.
+TEST(SparseMask, RowsOfTheResizeAreTheWholeResizes) {
+  constexpr int w = 320, h = 240;
+  Rng rng(11, "resize-rows");
+  std::vector<float> pred(1024), whole(w * h), rows(w * h);
+  for (float& v : pred) v = static_cast<float>(rng.uniform() - 0.3);
+  vision::resize_bilinear(pred.data(), 32, 32, whole.data(), w, h);
+  for (const auto& [y0, y1] : {std::pair{0, 1}, std::pair{37, 90}, std::pair{239, 240}}) {
+    vision::resize_bilinear_rows(pred.data(), 32, 32, rows.data(), w, h, y0, y1);
+    EXPECT_EQ(std::memcmp(rows.data(), whole.data() + y0 * w,
+                          static_cast<std::size_t>((y1 - y0) * w) * sizeof(float)),
+              0)
+        << y0;
+  }
 }
 
 // The crop path predicts only some images, in batches of its own: it relies on a sample's
