@@ -61,6 +61,14 @@ bool parse_dataset(const std::string& rest, AsRun& a) {
 
 }  // namespace
 
+AsRun as_run_of(const std::vector<DatasetSpec>& datasets, int reps, std::optional<int> reps_flag) {
+  AsRun a{reps, reps_flag, {}};
+  a.datasets.reserve(datasets.size());
+  for (const DatasetSpec& d : datasets)
+    a.datasets.push_back({d.name, d.file, d.job.dataset.samples, d.job.dataset.test_only});
+  return a;
+}
+
 std::string as_run_text(const AsRun& a) {
   std::string s = "\n";
   s += kPrefix;

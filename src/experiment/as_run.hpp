@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "experiment/job.hpp"
+
 namespace efference::experiment {
 
 struct AsRunDataset {
@@ -27,6 +29,9 @@ struct AsRun {
   std::vector<AsRunDataset> datasets;
 };
 
+// A job's datasets as this call uses them (their files and sizes), with its runs.
+AsRun as_run_of(const std::vector<DatasetSpec>& datasets, int reps,
+                std::optional<int> reps_flag = std::nullopt);
 std::string as_run_text(const AsRun& a);
 // Empty when the file has no "as run" lines (a record written before they existed, or of a
 // job whose training never started); InputError naming the file and line for a malformed one.

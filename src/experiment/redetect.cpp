@@ -83,14 +83,6 @@ std::vector<TestSet> test_sets(const ExperimentJob& job) {
   return out;
 }
 
-// The datasets as this call used them, for its job.toml.
-AsRun used(const ExperimentJob& job) {
-  AsRun a{job.reps, std::nullopt, {}};
-  for (const DatasetSpec& d : job.datasets)
-    a.datasets.push_back({d.name, d.file, d.job.dataset.samples, d.job.dataset.test_only});
-  return a;
-}
-
 // The epochs a run's weights are kept for: every epoch of every phase when its epochs/
 // folder holds them (RunOptions::keep_epochs), else its checkpoint's, the last.
 struct EpochWeights {
@@ -202,7 +194,7 @@ RedetectResult redetect(const RedetectOptions& o) {
   write_file_atomic(dir.temp_path() / "job.toml",
                     provenance(job.config_hash, job.train.seed, job.canonical) +
                         "\n# detect: recounted from the checkpoints of " + o.job_dir.string() +
-                        "\n" + as_run_text(used(job)));
+                        "\n" + as_run_text(as_run_of(job.datasets, job.reps)));
   dir.commit();
   return r;
 }

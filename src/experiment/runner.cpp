@@ -157,9 +157,8 @@ RunSummary run_experiment(const ExperimentJob& job, const RunOptions& o) {
   if (o.stage == Stage::Generate) return s;
 
   // What ran, beside the job file's own text: the runs and the datasets' sizes as used.
-  AsRun as_run{s.reps, o.reps > 0 ? std::optional<int>(o.reps) : std::nullopt, {}};
-  for (const DatasetSpec& d : job.datasets)
-    as_run.datasets.push_back({d.name, d.file, d.job.dataset.samples, d.job.dataset.test_only});
+  const AsRun as_run =
+      as_run_of(job.datasets, s.reps, o.reps > 0 ? std::optional<int>(o.reps) : std::nullopt);
   const std::vector<train::RunResult> results =
       train_stage(job.train, job.detect, t, o.out / "job.toml",
                   provenance(job.config_hash, job.train.seed, job.canonical) + as_run_text(as_run));
