@@ -17,7 +17,7 @@
 # (jobs/exp1.toml .. exp7.toml); do not mix the two forms in one OUT (compare refuses an
 # experiment given twice).
 # EXPS="4 5" runs only those experiments (then compares what OUT holds), so a shorter sitting
-# can do the paper a few experiments at a time. The whole paper takes about 1 h 36 min on 2
+# can do the paper a few experiments at a time. The whole paper takes about 1 h 13 min on 2
 # free cores (docs/reproduction.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
