@@ -157,8 +157,8 @@ TEST(Reliability, CompareRefusesTheRootItsInputAndALockedFolder) {
   const fs::path repro = fs::path(EFFERENCE_SOURCE_DIR) / "analysis" / "reproduction" / "quick";
   const std::string paper = std::string(EFFERENCE_SOURCE_DIR) + "/analysis/paper.toml";
   const fs::path in = f.dir.path / "in";
-  fs::create_directories(in / "exp1");
-  fs::copy_file(repro / "exp1" / "metrics.csv", in / "exp1" / "metrics.csv");
+  fs::create_directories(in / "exp1+2+3");
+  fs::copy_file(repro / "exp1+2+3" / "metrics.csv", in / "exp1+2+3" / "metrics.csv");
   std::ofstream(in / "notes.txt") << "mine";
   const auto before = contents(in);
   const auto compare = [&](const fs::path& out) {
@@ -194,9 +194,9 @@ TEST(Reliability, CompareRefusesTheRootItsInputAndALockedFolder) {
   EXPECT_NE(r.err.find("holds metrics.csv"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(busy / "metrics.csv"), "x");
   // analyse alike: its --out may not hold its input.
-  r = run_cli(
-      "analyse " + (in / "exp1" / "metrics.csv").string() + " --out " + (in / "exp1").string(),
-      f.dir.path);
+  r = run_cli("analyse " + (in / "exp1+2+3" / "metrics.csv").string() + " --out " +
+                  (in / "exp1+2+3").string(),
+              f.dir.path);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(contents(in), before);
   // Empty names are usage errors.
